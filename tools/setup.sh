@@ -21,7 +21,12 @@ fi
 STAMP=install/.gear_sim_ros.stamp
 if [ ! -f "$STAMP" ] || [ -n "$(find gear_sim_ros config launch resource setup.py setup.cfg package.xml -newer "$STAMP" -print -quit)" ]; then
     echo "[setup] colcon build" >&2
-    (. .venv/bin/activate && colcon --log-base log build --base-paths . --build-base build \
-        --install-base install --packages-select gear_sim_ros >&2)
+    mkdir -p log
+    if ! (. .venv/bin/activate && colcon --log-base log build --base-paths . --build-base build \
+        --install-base install --packages-select gear_sim_ros) > log/setup-build.log 2>&1; then
+        cat log/setup-build.log >&2
+        echo "[setup] colcon build failed" >&2
+        exit 1
+    fi
     touch "$STAMP"
 fi

@@ -29,6 +29,7 @@ def contact_code(p: ArrayLike, b: ArrayLike, model: int = 0) -> NDArray[np.int8]
     b = np.asarray(b, dtype=np.float64)
     if model == 1:
         b = np.maximum(b, 0.0)
+    b = np.asarray(b, dtype=np.float64)
     drive = p > b
     back = p < -b
     if model == 2:

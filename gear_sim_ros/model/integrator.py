@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.model import kernel
 from gear_sim_ros.model.gear_pair import GearPair
-from gear_sim_ros.model.schema import ParamValue, resolve
+from gear_sim_ros.model.schema import resolve
 
 
 @dataclass(frozen=True)
@@ -119,8 +119,8 @@ class StreamingIntegrator:
             pair.zeta, pair.fm, pair.fah, pair.omega_h, pair.backlash_model,
             out[0], out[1], out[2], out[3])
         idx = self.sample_index + np.arange(written)
-        tau = idx * self.sample_step_tau
-        time_s = idx / float(self.params["sample_rate_hz"])
+        tau = np.asarray(idx * self.sample_step_tau, dtype=np.float64)
+        time_s = np.asarray(idx / float(self.params["sample_rate_hz"]), dtype=np.float64)
         block = Block(self.sample_index, tau, time_s, out[0, :written], out[1, :written],
                       out[2, :written], out[3, :written], int(events), bool(finite))
         self.sample_index += written
@@ -131,7 +131,7 @@ def simulate(params: Mapping[str, Any] | None, duration_tau: float,
              block_samples: int = 65536) -> Block:
     """One run from rest over ``duration_tau`` (at least one sample)."""
     integ = StreamingIntegrator(params)
-    total = max(1, int(math.floor(duration_tau / integ.sample_step_tau + 1e-9)) + 1)
+    total = max(1, math.floor(duration_tau / integ.sample_step_tau + 1e-9) + 1)
     blocks = []
     while total > 0:
         blk = integ.step(min(block_samples, total))

@@ -87,14 +87,14 @@ def reference_solution(params: Mapping[str, Any] | None, tau_out: NDArray[np.flo
                         rtol=rtol, atol=atol, events=events_for(signs), dense_output=True,
                         max_step=max_step)
         t_stop = float(sol.t[-1])
-        upto = np.searchsorted(tau_out, t_stop, side="right")
+        upto = int(np.searchsorted(tau_out, t_stop, side="right"))
         if upto > done:
             out[:, done:upto] = sol.sol(tau_out[done:upto])
             done = upto
         t, y = t_stop, sol.y[:, -1].copy()
         if sol.status == 1:
             hit = [i for i, te in enumerate(sol.t_events) if te.size]
-            signs ^= sum(1 << i for i in hit)
+            signs ^= int(sum(1 << int(i) for i in hit))
         elif sol.status != 0:
             raise RuntimeError(f"reference solver failed at tau={t}: {sol.message}")
     return out

@@ -102,7 +102,8 @@ SCHEMA: tuple[ParamSpec, ...] = (
     _f("ra2", 0.8, 0.0, 50.0, "um", "arithmetic mean roughness Ra of gear 2's tooth surface"),
     _f("d1", 1.1, 1.01, 1.99, "", "fractal dimension D of gear 1's tooth surface (1 < D < 2)"),
     _f("d2", 1.1, 1.01, 1.99, "", "fractal dimension D of gear 2's tooth surface (1 < D < 2)"),
-    _f("b0", 0.0, 0.0, 5.0, "b_c", "initial half-backlash b0, in units of the characteristic length b_c"),
+    _f("b0", 0.0, 0.0, 5.0, "b_c", "initial half-backlash b0, in units of"
+       " the characteristic length b_c"),
     _f("epsilon", 0.1, 0.0, 0.9, "", "mesh stiffness variation k_har/k_hm"),
     _f("zeta", 0.1, 0.0, 2.0, "", "damping ratio c_h/(2 m_e w_n)"),
     _f("fm", 0.2, 0.0, 5.0, "", "mean dimensionless load f_m/(m_e b_c w_n^2)"),

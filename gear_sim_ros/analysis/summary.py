@@ -1,0 +1,53 @@
+"""Steady-state summary of a run: the figures `gear_sim simulate` prints."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from gear_sim_ros.errors import GearSimError
+from gear_sim_ros.model.gear_pair import BACK, NO_CONTACT, contact_code
+
+
+@dataclass(frozen=True)
+class SteadyState:
+    """Figures of p' after the settle time (p in units of b_c)."""
+
+    samples: int
+    p_peak_to_peak: float
+    p_mean: float
+    p_max: float
+    p_min: float
+    p_rms: float
+    dynamic_factor: float
+    contact_loss_fraction: float
+    backside_contact_fraction: float
+
+    def as_dict(self) -> dict[str, float | int]:
+        return asdict(self)
+
+
+def steady_state(tau: NDArray[np.float64], p: NDArray[np.float64],
+                 mesh_force: NDArray[np.float64], backlash: NDArray[np.float64],
+                 fm: float, settle_tau: float, backlash_model: int = 0) -> SteadyState:
+    """Summarise the samples with tau >= settle_tau; GearSimError if there are none."""
+    keep = np.asarray(tau) >= settle_tau
+    if not np.any(keep):
+        raise GearSimError(f"no samples after the settle time {settle_tau} tau; "
+                           "make the duration longer than the settle time")
+    pk, fk = p[keep], mesh_force[keep]
+    code = contact_code(pk, backlash[keep], backlash_model)
+    dyn = float(fk.max() / fm) if fm > 0 else float("nan")
+    return SteadyState(
+        samples=int(pk.size),
+        p_peak_to_peak=float(pk.max() - pk.min()),
+        p_mean=float(pk.mean()),
+        p_max=float(pk.max()),
+        p_min=float(pk.min()),
+        p_rms=float(np.sqrt(np.mean(pk * pk))),
+        dynamic_factor=dyn,
+        contact_loss_fraction=float(np.mean(code == NO_CONTACT)),
+        backside_contact_fraction=float(np.mean((code & BACK) != 0)),
+    )

@@ -1,0 +1,39 @@
+"""Plain array outputs of a run: .npz and .csv."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from gear_sim_ros.errors import GearSimError
+from gear_sim_ros.model.integrator import Block
+
+COLUMNS = ("time_s", "tau", "p", "velocity", "mesh_force", "backlash")
+
+
+def write_block(block: Block, path: str | Path) -> None:
+    """Write a run to ``path`` (.npz or .csv), atomically: no partial file on error."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in (".npz", ".csv"):
+        raise GearSimError(f"{path}: unknown output format '{suffix}'; use .npz, .csv or .mcap")
+    cols = {name: getattr(block, name) for name in COLUMNS}
+    directory = path.parent if str(path.parent) else Path(".")
+    if not directory.is_dir():
+        raise GearSimError(f"{path}: directory {directory} does not exist")
+    fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{path.name}.", suffix=suffix)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            if suffix == ".npz":
+                np.savez(fh, **cols)
+            else:
+                table = np.column_stack([cols[c] for c in COLUMNS])
+                np.savetxt(fh, table, delimiter=",", header=",".join(COLUMNS), comments="",
+                           fmt="%.17g")
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise

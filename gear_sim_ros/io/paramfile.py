@@ -1,0 +1,57 @@
+"""Parameter files: plain YAML or ROS 2 ``--params-file`` form, and the generated config."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from gear_sim_ros.errors import ParameterError
+from gear_sim_ros.model.schema import SCHEMA, ParamValue, resolve
+
+NODE_NAME = "gear_node"
+
+
+def load_params(path: str | Path) -> dict[str, ParamValue]:
+    """Validated overrides from ``path``.
+
+    Accepts ``{name: value}`` or the ROS form ``{node_or_/**: {ros__parameters: {...}}}``.
+    Raises ParameterError naming the file and what is wrong.
+    """
+    path = Path(path)
+    try:
+        data: Any = yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise ParameterError(f"{path}: cannot read parameter file: {exc.strerror}") from None
+    except yaml.YAMLError as exc:
+        raise ParameterError(f"{path}: not valid YAML: {exc}") from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise ParameterError(f"{path}: expected a mapping of parameter names to values")
+    flat: dict[str, Any] = {}
+    for key, value in data.items():
+        if isinstance(value, dict) and "ros__parameters" in value:
+            flat.update(value["ros__parameters"] or {})
+        else:
+            flat[key] = value
+    try:
+        resolved = resolve(flat)
+    except ParameterError as exc:
+        raise ParameterError(f"{path}: {exc}") from None
+    return {name: resolved[name] for name in flat}
+
+
+def config_yaml(node_name: str = NODE_NAME) -> str:
+    """config/gear_sim.yaml as generated from the schema (every default, with units)."""
+    lines = ["# Generated from gear_sim_ros/model/schema.py by `gear_sim params --yaml`;",
+             "# edit the schema, not this file. Use: --ros-args --params-file gear_sim.yaml",
+             f"{node_name}:", "  ros__parameters:"]
+    for s in SCHEMA:
+        value = yaml.safe_dump(s.default, default_flow_style=True).strip()
+        value = value.removesuffix("...").strip()
+        unit = f" [{s.unit}]" if s.unit else ""
+        ro = " (read-only)" if s.read_only else ""
+        lines.append(f"    {s.name}: {value}  # {s.description}{unit}; {s.allowed()}{ro}")
+    return "\n".join(lines) + "\n"

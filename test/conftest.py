@@ -1,0 +1,58 @@
+"""Shared fixtures: the installed package's environment and a private DDS domain per run."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def ros_env(domain: int | None = None) -> dict[str, str]:
+    """Environment for a node subprocess: localhost-only discovery on this run's domain."""
+    env = dict(os.environ)
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env["ROS_DOMAIN_ID"] = str(domain if domain is not None else domain_id())
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
+def domain_id() -> int:
+    """A domain id of this test run's own (0-101), stable within the run."""
+    fixed = os.environ.get("GEAR_SIM_TEST_DOMAIN_ID")
+    if fixed:
+        return int(fixed)
+    return 1 + os.getpid() % 100
+
+
+def executable(name: str) -> str:
+    """Path of an installed console script (install/gear_sim_ros/lib/gear_sim_ros/NAME)."""
+    found = ROOT / "install" / "gear_sim_ros" / "lib" / "gear_sim_ros" / name
+    if found.exists():
+        return str(found)
+    which = shutil.which(name)
+    if which is None:
+        pytest.fail(f"{name} is not installed; run tools/setup.sh")
+    return which
+
+
+def run_cli(*args: str, cwd: Path | None = None,
+            timeout: float = 300) -> subprocess.CompletedProcess[str]:
+    """Run the installed `gear_sim` with ``args``."""
+    return subprocess.run([executable("gear_sim"), *args], capture_output=True, text=True,
+                          cwd=cwd, timeout=timeout, env=ros_env(), check=False)
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _domain_env() -> None:
+    os.environ.setdefault("GEAR_SIM_TEST_DOMAIN_ID", str(1 + os.getpid() % 100))
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    os.environ["ROS_DOMAIN_ID"] = os.environ["GEAR_SIM_TEST_DOMAIN_ID"]
+
+
+__all__ = ["ROOT", "domain_id", "executable", "ros_env", "run_cli", "sys"]
