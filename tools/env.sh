@@ -8,5 +8,7 @@ COLCON_CURRENT_PREFIX="$_GS_ROOT/install" . "$_GS_ROOT/install/local_setup.sh"
 unset _GS_U
 # The wheels make the venv an ament prefix without putting it on AMENT_PREFIX_PATH.
 export AMENT_PREFIX_PATH="${AMENT_PREFIX_PATH:+$AMENT_PREFIX_PATH:}$_GS_ROOT/.venv"
+# Where `ros2 run gear_sim_ros EXE` looks; on PATH so that the executables run by name here.
+export PATH="$_GS_ROOT/install/gear_sim_ros/lib/gear_sim_ros:$PATH"
 export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$_GS_ROOT/build/numba_cache}"
 unset _GS_ROOT
