@@ -13,7 +13,8 @@ gear_node:
     fah: 0.05  # dimensionless static transmission error amplitude e_r/b_c; a number in [0, 2]
     omega_h: 0.85  # mesh frequency over natural frequency w_h/w_n; a number in [0.05, 5]
     lambda_wm: 1.5  # W-M characteristic scale coefficient lambda; a number in [1.05, 3]
-    wm_terms: 12  # number of W-M terms, k = 0 .. wm_terms-1; an integer in [1, 30]
+    wm_terms: 12  # number of W-M terms, k = wm_first_k .. wm_first_k+wm_terms-1; an integer in [1, 30]
+    wm_first_k: 0  # first index k of the W-M sum (Eq. 5 starts at 0); an integer in [0, 10]
     bc_um: 1000.0  # characteristic length b_c in micrometres: Ra enters Eq. 9 as Ra/bc_um [um]; a number in [0.1, 1e+06] um
     backlash_model: double_flank  # how f'_h treats b'_h < 0: double_flank (each flank a unilateral spring), clamp (b'_h floored at 0) or branch_order (the if/else order of Eq. 4); one of 'double_flank', 'clamp', 'branch_order'
     max_step_tau: 0.02  # largest internal RK4 step in nominal time [tau]; a number in [0.0001, 0.2] tau

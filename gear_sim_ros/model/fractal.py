@@ -1,8 +1,8 @@
 """The Weierstrass-Mandelbrot roughness and the time-varying backlash of Eq. 5-9.
 
-z(t) = sum_k lambda^((D-2)k) sin(lambda^k t), k = 0 .. N-1, with the argument t
+z(t) = sum_k lambda^((D-2)k) sin(lambda^k t), k = k0 .. k0+N-1, with the argument t
 taken as the nominal time tau. RaD(D) is the arithmetic mean deviation of the
-unscaled series, computed once per (D, lambda, N) by :func:`ra_of_unscaled`.
+unscaled series, computed once per (D, lambda, N, k0) by :func:`ra_of_unscaled`.
 """
 
 from __future__ import annotations
@@ -21,14 +21,15 @@ RAD_PERIODS = 2000
 RAD_POINTS_PER_FASTEST_PERIOD = 32
 
 
-def wm_frequencies(lambda_wm: float, terms: int) -> NDArray[np.float64]:
-    """Angular frequencies lambda^k of the series, k = 0 .. terms-1."""
-    return np.asarray(lambda_wm ** np.arange(terms), dtype=np.float64)
+def wm_frequencies(lambda_wm: float, terms: int, first_k: int = 0) -> NDArray[np.float64]:
+    """Angular frequencies lambda^k of the series, k = first_k .. first_k+terms-1."""
+    return np.asarray(lambda_wm ** np.arange(first_k, first_k + terms), dtype=np.float64)
 
 
-def wm_amplitudes(d: float, lambda_wm: float, terms: int) -> NDArray[np.float64]:
+def wm_amplitudes(d: float, lambda_wm: float, terms: int, first_k: int = 0) -> NDArray[np.float64]:
     """Amplitudes lambda^((D-2)k) of the unscaled series."""
-    return np.asarray(lambda_wm ** ((d - 2.0) * np.arange(terms)), dtype=np.float64)
+    k = np.arange(first_k, first_k + terms)
+    return np.asarray(lambda_wm ** ((d - 2.0) * k), dtype=np.float64)
 
 
 def wm_series(t: NDArray[np.float64], amplitudes: NDArray[np.float64],
@@ -46,14 +47,14 @@ def wm_series(t: NDArray[np.float64], amplitudes: NDArray[np.float64],
 
 
 @lru_cache(maxsize=256)
-def ra_of_unscaled(d: float, lambda_wm: float, terms: int) -> float:
+def ra_of_unscaled(d: float, lambda_wm: float, terms: int, first_k: int = 0) -> float:
     """RaD(D): arithmetic mean deviation of the unscaled W-M series (cached)."""
-    freqs = wm_frequencies(lambda_wm, terms)
+    freqs = wm_frequencies(lambda_wm, terms, first_k)
     span = RAD_PERIODS * 2.0 * np.pi / freqs[0]
     dt = 2.0 * np.pi / freqs[-1] / RAD_POINTS_PER_FASTEST_PERIOD
     n = min(int(span / dt) + 1, 4_000_000)
     t = np.linspace(0.0, span, n)
-    z = wm_series(t, wm_amplitudes(d, lambda_wm, terms), freqs)
+    z = wm_series(t, wm_amplitudes(d, lambda_wm, terms, first_k), freqs)
     return float(np.mean(np.abs(z - z.mean())))
 
 
@@ -72,11 +73,12 @@ class Roughness:
 
     @classmethod
     def from_params(cls, ra1: float, d1: float, ra2: float, d2: float,
-                    lambda_wm: float, terms: int, bc_um: float) -> Roughness:
-        freqs = wm_frequencies(lambda_wm, terms)
-        xi1 = (ra1 / bc_um) / ra_of_unscaled(d1, lambda_wm, terms)
-        xi2 = (ra2 / bc_um) / ra_of_unscaled(d2, lambda_wm, terms)
-        coef = xi1 * wm_amplitudes(d1, lambda_wm, terms) + xi2 * wm_amplitudes(d2, lambda_wm, terms)
+                    lambda_wm: float, terms: int, bc_um: float, first_k: int = 0) -> Roughness:
+        freqs = wm_frequencies(lambda_wm, terms, first_k)
+        xi1 = (ra1 / bc_um) / ra_of_unscaled(d1, lambda_wm, terms, first_k)
+        xi2 = (ra2 / bc_um) / ra_of_unscaled(d2, lambda_wm, terms, first_k)
+        coef = (xi1 * wm_amplitudes(d1, lambda_wm, terms, first_k)
+                + xi2 * wm_amplitudes(d2, lambda_wm, terms, first_k))
         return cls(freqs, coef, xi1, xi2)
 
     def height(self, tau: NDArray[np.float64]) -> NDArray[np.float64]:

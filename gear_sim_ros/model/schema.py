@@ -112,8 +112,10 @@ SCHEMA: tuple[ParamSpec, ...] = (
     # How the W-M roughness and the dead zone are realised (MODEL.md section 4).
     _f("lambda_wm", 1.5, 1.05, 3.0, "", "W-M characteristic scale coefficient lambda",
        scope="numerics"),
-    ParamSpec("wm_terms", "int", 12, "number of W-M terms, k = 0 .. wm_terms-1", "", 1, 30,
-              scope="numerics"),
+    ParamSpec("wm_terms", "int", 12, "number of W-M terms, k = wm_first_k .. wm_first_k+wm_terms-1",
+              "", 1, 30, scope="numerics"),
+    ParamSpec("wm_first_k", "int", 0, "first index k of the W-M sum (Eq. 5 starts at 0)", "",
+              0, 10, scope="numerics"),
     _f("bc_um", 1000.0, 0.1, 1.0e6, "um",
        "characteristic length b_c in micrometres: Ra enters Eq. 9 as Ra/bc_um", scope="numerics"),
     ParamSpec("backlash_model", "str", "double_flank",

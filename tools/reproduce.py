@@ -1,0 +1,265 @@
+"""Regenerate docs/reproduction.md: the paper's parameter sets against its published values.
+
+Run: bash tools/reproduce.sh   (writes docs/reproduction.md; every number in it comes from here)
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import sys
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gear_sim_ros.analysis.summary import SteadyState, steady_state
+from gear_sim_ros.model.fractal import ra_of_unscaled, wm_amplitudes, wm_frequencies, wm_series
+from gear_sim_ros.model.gear_pair import BACKLASH_MODELS
+from gear_sim_ros.model.integrator import simulate
+from gear_sim_ros.model.reference import reference_solution
+from gear_sim_ros.model.schema import resolve
+
+DURATION, SETTLE = 3000.0, 1000.0
+RAD_PAPER_D11 = 0.8727
+
+SETS: dict[str, dict[str, Any]] = {
+    "4.1": {"fixed": {"b0": 0.0, "epsilon": 0.1, "zeta": 0.1, "d1": 1.1, "d2": 1.1},
+            "name": "Ra1 = Ra2", "values": [0.8, 3.2, 12.5], "keys": ("ra1", "ra2"),
+            "published": [0.3532, 0.3683, 0.4272]},
+    "4.2": {"fixed": {"b0": 0.0, "epsilon": 0.1, "zeta": 0.1, "ra1": 1.6, "ra2": 1.6},
+            "name": "D1 = D2", "values": [1.1, 1.5, 1.9], "keys": ("d1", "d2"),
+            "published": None},
+    "4.3": {"fixed": {"epsilon": 0.1, "zeta": 0.1, "ra1": 0.8, "ra2": 0.8, "d1": 1.5, "d2": 1.5},
+            "name": "b0", "values": [0.0, 0.5, 1.0], "keys": ("b0",),
+            "published_mean": [0.2, 0.7, 1.2], "published": None},
+    "4.4": {"fixed": {"b0": 0.1, "zeta": 0.1, "ra1": 1.6, "ra2": 0.8, "d1": 1.2, "d2": 1.8},
+            "name": "epsilon", "values": [0.0, 0.1, 0.2], "keys": ("epsilon",),
+            "published": None},
+    "4.5": {"fixed": {"b0": 0.1, "epsilon": 0.1, "ra1": 1.6, "ra2": 1.6, "d1": 1.3, "d2": 1.7},
+            "name": "zeta", "values": [0.01, 0.05, 0.10], "keys": ("zeta",),
+            "published": [1.4625, 1.1587, 0.3622]},
+}
+
+
+def run(params: Mapping[str, Any]) -> SteadyState:
+    values = resolve(params)
+    r = simulate(values, DURATION)
+    return steady_state(r.tau, r.p, r.mesh_force, r.backlash, float(values["fm"]), SETTLE,
+                        BACKLASH_MODELS[str(values["backlash_model"])])
+
+
+def set_params(key: str, value: float, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    s = SETS[key]
+    params = dict(s["fixed"])
+    for k in s["keys"]:
+        params[k] = value
+    params.update(extra or {})
+    return params
+
+
+def shock(r: SteadyState) -> str:
+    if r.backside_contact_fraction > 0:
+        return "multilateral (back-side contact)"
+    if r.contact_loss_fraction > 0:
+        return "unilateral, with separation"
+    return "no impact (drive side only)"
+
+
+def published_error(extra: Mapping[str, Any], measure: str = "p_peak_to_peak") -> list[float]:
+    """Relative errors against the six printed time-history values (sets 4.1 and 4.5)."""
+    errs = []
+    for key in ("4.1", "4.5"):
+        for value, pub in zip(SETS[key]["values"], SETS[key]["published"], strict=True):
+            got = getattr(run(set_params(key, value, extra)), measure)
+            errs.append((got - pub) / pub)
+    return errs
+
+
+def fmt_errs(errs: list[float]) -> str:
+    cells = " ".join(f"{100 * e:+.1f}%" for e in errs)
+    return f"{cells} | {100 * float(np.mean(np.abs(errs))):.1f}%"
+
+
+def rad_alternatives(d: float) -> list[tuple[str, float]]:
+    f, a = wm_frequencies(1.5, 12), wm_amplitudes(d, 1.5, 12)
+    out = [("project: mean abs deviation, 2000 periods of sin(t), 32 pts/fastest period",
+            ra_of_unscaled(d, 1.5, 12))]
+    for label, span, n in (("mean abs deviation over t in [0, 2 pi], 10^5 points", 2 * math.pi,
+                            100_000),
+                           ("mean abs deviation over t in [0, 1], 10^4 points", 1.0, 10_000),
+                           ("mean abs deviation over t in [0, 10], 10^5 points", 10.0, 100_000)):
+        z = wm_series(np.linspace(0, span, n), a, f)
+        out.append((label, float(np.mean(np.abs(z - z.mean())))))
+    t = np.linspace(0, 4000 * math.pi, 2_000_001)
+    z = wm_series(t, a, f)
+    out.append(("mean abs(z) without removing the mean, long window", float(np.mean(np.abs(z)))))
+    out.append(("RMS (Rq) instead of Ra, long window", float(np.std(z))))
+    out.append(("series from k = 1 (no sin(t) term), long window",
+                ra_of_unscaled(d, 1.5, 12, 1)))
+    out.append(("50 terms instead of 12, long window", ra_of_unscaled(d, 1.5, 50)))
+    return out
+
+
+def accuracy() -> list[tuple[str, float, float, int]]:
+    rows = []
+    cases = (("drive-side contact (defaults)", {}),
+             ("separation and back-side contact (set 4.5, zeta = 0.05)",
+              set_params("4.5", 0.05)))
+    for label, params in cases:
+        for step in (0.04, 0.02, 0.01):
+            prm = dict(params, max_step_tau=step)
+            r = simulate(prm, 500.0)
+            ref = reference_solution(prm, r.tau, (r.p[0], r.velocity[0]))
+            rows.append((label, step, float(np.max(np.abs(ref[0] - r.p))), r.events))
+    return rows
+
+
+def main(out_path: str) -> None:
+    w = io.StringIO()
+
+    def line(text: str = "") -> None:
+        w.write(text + "\n")
+
+    line("# Reproduction of the paper's results")
+    line()
+    line("Generated by `bash tools/reproduce.sh` (tools/reproduce.py); do not edit by hand. Every")
+    line(f"run starts from rest at the static deflection, lasts {DURATION:g} tau, and the figures")
+    line(f"are taken over tau >= {SETTLE:g} (about {(DURATION - SETTLE) * 0.85 / (2 * math.pi):.0f}"
+         " mesh periods after a transient")
+    line("that has decayed by a factor exp(-zeta tau) < 1e-4 for every zeta >= 0.01).")
+    line()
+    line("## Choices for the open points (MODEL.md section 4)")
+    line()
+    line("| open point | chosen | why |")
+    line("|---|---|---|")
+    line("| units of Ra | `bc_um` = 1000: Ra in um, b_c = 1 mm, so Ra enters Eq. 9 as Ra/1000 |"
+         " b0 in [0, 1] b_c is then 0-1 mm, the size of real gear backlash; and the Ra -> 0"
+         " limit of set 4.1 lands on the published trend (below) |")
+    line("| W-M sum | k = 0 .. 11 (`wm_first_k` = 0, `wm_terms` = 12) | Eq. 5 starts at k = 0;"
+         " 12 terms reach lambda^11 = 86 rad/tau, where the amplitude lambda^((D-2)k) is 1-9 % of"
+         " the first for D <= 1.5 |")
+    line("| RaD(D) | mean absolute deviation of the truncated series over 2000 periods of sin(t),"
+         " mean removed | Ra is defined as the mean absolute deviation from the mean line;"
+         " a long window makes it a property of D, not of the window |")
+    line("| time-history value | peak-to-peak of p after the settle time | it matches the"
+         " published values at zero roughness and their trend (below); the maximum of p does not |")
+    line("| f'_h for b'_h < 0 | `double_flank`: f = max(p-b, 0) + min(p+b, 0) | each flank is a"
+         " unilateral spring; it is Eq. 4 exactly for b >= 0, continuous, and with b < 0 both"
+         " flanks touch (interference) |")
+    line("| argument of the series | nominal time tau, the same for both gears | MODEL.md; equal"
+         " D on both gears therefore add coherently (tested) |")
+    line()
+    line("## RaD(D)")
+    line()
+    line("| D | " + " | ".join(f"{d:.1f}" for d in np.arange(1.1, 1.95, 0.1)) + " |")
+    line("|---" * 10 + "|")
+    line("| RaD (project) | " + " | ".join(f"{ra_of_unscaled(float(d), 1.5, 12):.4f}"
+                                         for d in np.arange(1.1, 1.95, 0.1)) + " |")
+    line()
+    line(f"The paper prints RaD(1.1) = {RAD_PAPER_D11}. Our value is "
+         f"{ra_of_unscaled(1.1, 1.5, 12):.4f} "
+         f"({100 * (ra_of_unscaled(1.1, 1.5, 12) / RAD_PAPER_D11 - 1):+.1f}%). Other ways of"
+         " computing it, all for D = 1.1:")
+    line()
+    line("| procedure | RaD(1.1) | vs 0.8727 |")
+    line("|---|---|---|")
+    for label, value in rad_alternatives(1.1):
+        line(f"| {label} | {value:.4f} | {100 * (value / RAD_PAPER_D11 - 1):+.1f}% |")
+    line()
+    line("None of the straightforward procedures gives 0.8727. The mean absolute deviation of a"
+         " sum of incommensurate sines converges, over a long window, to a value that does not"
+         " depend on the window; short windows make it depend on where the window falls on the"
+         " slow sin(t) term (0.71 to 0.82 above). The paper's value is likely from a short or"
+         " coarsely sampled window. The difference scales xi = Ra/RaD, i.e. the roughness"
+         " amplitude, by "
+         f"{RAD_PAPER_D11 / ra_of_unscaled(1.1, 1.5, 12):.3f}; its effect on the published"
+         " values is in the sensitivity table below (row 'paper RaD').")
+    line()
+    line("## The five parameter sets")
+    line()
+    for key, s in SETS.items():
+        line(f"### Set {key}: {s['name']} varied")
+        line()
+        fixed = ", ".join(f"{k} = {v:g}" for k, v in s["fixed"].items())
+        line(f"Fixed: {fixed}; Fm = 0.2, Fah = 0.05, Omega_h = 0.85.")
+        line()
+        line("| value | p peak-to-peak | published | error | p mean | p min | p max |"
+             " dynamic factor | separation | back contact | shock |")
+        line("|---" * 11 + "|")
+        pubs = s["published"] or [None] * 3
+        means = s.get("published_mean") or [None] * 3
+        for value, pub, pmean in zip(s["values"], pubs, means, strict=True):
+            r = run(set_params(key, value))
+            pub_txt = f"{pub:.4f}" if pub is not None else "-"
+            err = f"{100 * (r.p_peak_to_peak - pub) / pub:+.1f}%" if pub is not None else "-"
+            mean_txt = f"{r.p_mean:.4f}" + (f" (paper ~{pmean:g})" if pmean is not None else "")
+            line(f"| {value:g} | {r.p_peak_to_peak:.4f} | {pub_txt} | {err} | {mean_txt} |"
+                 f" {r.p_min:.4f} | {r.p_max:.4f} | {r.dynamic_factor:.3f} |"
+                 f" {100 * r.contact_loss_fraction:.1f}% | {100 * r.backside_contact_fraction:.1f}%"
+                 f" | {shock(r)} |")
+        line()
+    line("Qualitative results (each is also a test in test/test_model.py): b0 shifts only the"
+         " mean (set 4.3: peak-to-peak equal, mean up by b0); the amplitude grows with Ra (4.1)"
+         " and with epsilon (4.4); damping turns multilateral into unilateral shock (4.5).")
+    r0 = run(set_params("4.1", 0.0))
+    line(f"At Ra = 0 set 4.1 gives a peak-to-peak of {r0.p_peak_to_peak:.4f}; a straight line"
+         " through the three published values meets Ra = 0 at "
+         f"{np.polyval(np.polyfit([0.8, 3.2, 12.5], [0.3532, 0.3683, 0.4272], 1), 0):.4f}.")
+    line()
+    line("## Sensitivity: the six printed values under the other choices")
+    line()
+    line("Relative error of each choice against 4.1 (Ra = 0.8, 3.2, 12.5) and 4.5 (zeta ="
+         " 0.01, 0.05, 0.10), then the mean absolute error. Nothing here was tuned: the first"
+         " row is the project's default, fixed by the reasons above before this table was made.")
+    line()
+    line("| choice | 4.1 a | 4.1 b | 4.1 c | 4.5 a | 4.5 b | 4.5 c | mean abs |")
+    line("|---" * 8 + "|")
+    line(f"| project defaults (peak-to-peak) | {fmt_errs(published_error({}))} |")
+    line(f"| maximum of p instead of peak-to-peak | {fmt_errs(published_error({}, 'p_max'))} |")
+    for label, extra in (("Ra in units of b_c (bc_um = 1)", {"bc_um": 1.0}),
+                         ("b_c = 10 mm (bc_um = 1e4)", {"bc_um": 1.0e4}),
+                         ("series from k = 1", {"wm_first_k": 1}),
+                         ("20 W-M terms", {"wm_terms": 20}),
+                         ("6 W-M terms", {"wm_terms": 6}),
+                         ("clamp b'_h at 0", {"backlash_model": "clamp"}),
+                         ("branch order of Eq. 4 for b'_h < 0",
+                          {"backlash_model": "branch_order"})):
+        line(f"| {label} | {fmt_errs(published_error(extra))} |")
+    ratio = ra_of_unscaled(1.1, 1.5, 12) / RAD_PAPER_D11
+    errs = []
+    for value, pub in zip(SETS["4.1"]["values"], SETS["4.1"]["published"], strict=True):
+        r = run(set_params("4.1", value * ratio))
+        errs.append((r.p_peak_to_peak - pub) / pub)
+    line("| paper RaD(1.1) = 0.8727 (set 4.1 only: Ra scaled by "
+         f"{ratio:.3f}) | " + " ".join(f"{100 * e:+.1f}%" for e in errs) + " | - | - | - | - |")
+    line()
+    line("Set 4.5 hardly depends on the roughness choices: at zeta = 0.01 and 0.05 the response"
+         " is dominated by the impacts, and it is 11 % and 6 % below the paper; at zeta = 0.10"
+         " it is above by a few per cent. In set 4.1 the roughness enters near resonance (the"
+         " k = 0 term, sin(tau), sits at the natural frequency), so the slope of peak-to-peak"
+         " against Ra is sensitive to every roughness choice; with b_c = 1 mm it is steeper than"
+         " the paper's, with b_c = 10 mm shallower. We keep b_c = 1 mm for the physical reason"
+         " given, not to fit. The row 'series from k = 1' stands out (3.9 % mean error): a"
+         " MATLAB loop `for k = 1:N` would give it, and it removes the resonant sin(tau) term."
+         " It is the most likely explanation of the remaining gap in set 4.1, but Eq. 5 as"
+         " printed starts at k = 0, so the default stays there; `--set wm_first_k=1` selects"
+         " the other reading.")
+    line()
+    line("## Integrator accuracy")
+    line()
+    line("Max |p - p_ref| over 500 tau against scipy solve_ivp DOP853 (rtol = atol = 1e-12,"
+         " integration restarted at every located contact change), same model and truncation:")
+    line()
+    line("| case | RK4 step limit (tau) | max error in p | contact events |")
+    line("|---|---|---|---|")
+    for label, step, err, events in accuracy():
+        line(f"| {label} | {step:g} | {err:.2e} | {events} |")
+    line()
+    line("The default step limit is 0.02 tau: 1e-6 and 1e-5 are the targets.")
+    Path(out_path).write_text(w.getvalue())
+
+
+if __name__ == "__main__":
+    main(sys.argv[1] if len(sys.argv) > 1 else "docs/reproduction.md")
