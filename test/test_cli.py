@@ -6,9 +6,10 @@ import json
 from pathlib import Path
 
 import numpy as np
-from conftest import run_cli
 
 from gear_sim_ros.model.integrator import simulate
+
+from conftest import run_cli
 
 
 def test_simulate_prints_summary_and_writes_npz(tmp_path: Path) -> None:

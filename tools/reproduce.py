@@ -84,7 +84,7 @@ def fmt_errs(errs: list[float]) -> str:
 
 def rad_alternatives(d: float) -> list[tuple[str, float]]:
     f, a = wm_frequencies(1.5, 12), wm_amplitudes(d, 1.5, 12)
-    out = [("project: mean abs deviation, 2000 periods of sin(t), 32 pts/fastest period",
+    out = [("project: mean abs deviation, 2000 periods of sin(t), 8 pts/fastest period",
             ra_of_unscaled(d, 1.5, 12))]
     for label, span, n in (("mean abs deviation over t in [0, 2 pi], 10^5 points", 2 * math.pi,
                             100_000),

@@ -14,11 +14,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 # RaD procedure (MODEL.md section 4): the series with the simulation's own
-# truncation, sampled at 32 points per period of its highest term over
+# truncation, sampled at 8 points per period of its highest term over
 # 2000 periods of its lowest (sin(t), period 2 pi), mean removed, then mean |z|.
 # Over that window the estimate has converged to 4 digits (docs/reproduction.md).
 RAD_PERIODS = 2000
-RAD_POINTS_PER_FASTEST_PERIOD = 32
+RAD_POINTS_PER_FASTEST_PERIOD = 8
 
 
 def wm_frequencies(lambda_wm: float, terms: int, first_k: int = 0) -> NDArray[np.float64]:

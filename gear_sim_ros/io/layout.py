@@ -1,0 +1,78 @@
+"""The topics' message layouts, one place: names, labels, and packing to and from arrays.
+
+A telemetry block is std_msgs/msg/Float64MultiArray with
+layout.dim[0] = (label "sample", size n, stride 2n),
+layout.dim[1] = (label "time_s,value", size 2, stride 2),
+data = t0, x0, t1, x1, ... (t in seconds of simulation time).
+"""
+
+from __future__ import annotations
+
+import array
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
+
+from gear_sim_ros.errors import GearSimError
+
+# Relative names, so that a namespace runs several gearboxes side by side.
+TELEMETRY_TOPICS = {"p": "gear/p", "velocity": "gear/velocity",
+                    "mesh_force": "gear/mesh_force", "backlash": "gear/backlash"}
+SPECTRUM_TOPIC = "gear/spectrum"
+POINCARE_TOPIC = "gear/poincare"
+
+BLOCK_LABELS = ("sample", "time_s,value")
+SPECTRUM_LABELS = ("bin", "frequency_hz,amplitude")
+POINCARE_LABELS = ("point", "p,velocity")
+
+
+class LayoutError(GearSimError):
+    """A message whose layout is not the one its topic carries."""
+
+
+def pack_pairs(first: NDArray[np.float64], second: NDArray[np.float64],
+               labels: tuple[str, str] = BLOCK_LABELS) -> Float64MultiArray:
+    """Interleave two equal-length columns into a two-column Float64MultiArray."""
+    n = int(first.shape[0])
+    inter = np.empty(2 * n, dtype=np.float64)
+    inter[0::2] = first
+    inter[1::2] = second
+    msg = Float64MultiArray()
+    msg.layout = MultiArrayLayout(dim=[
+        MultiArrayDimension(label=labels[0], size=n, stride=2 * n),
+        MultiArrayDimension(label=labels[1], size=2, stride=2)], data_offset=0)
+    data = array.array("d")
+    data.frombytes(inter.tobytes())  # the generated class takes array.array without a copy loop
+    msg.data = data
+    return msg
+
+
+@dataclass(frozen=True)
+class Pairs:
+    """An unpacked two-column message."""
+
+    first: NDArray[np.float64]
+    second: NDArray[np.float64]
+
+
+def unpack_pairs(msg: Float64MultiArray, labels: tuple[str, str] = BLOCK_LABELS) -> Pairs:
+    """The two columns of ``msg``; LayoutError if its layout is not ``labels``' layout."""
+    dims = msg.layout.dim
+    if len(dims) != 2:
+        raise LayoutError(f"expected 2 layout dimensions {labels}, got {len(dims)}")
+    got = (dims[0].label, dims[1].label)
+    if got != labels:
+        raise LayoutError(f"expected layout labels {labels}, got {got}")
+    n = int(dims[0].size)
+    if dims[1].size != 2 or dims[0].stride != 2 * n or dims[1].stride != 2:
+        raise LayoutError(f"layout sizes/strides ({n}, {dims[0].stride}, {dims[1].size}, "
+                          f"{dims[1].stride}) do not describe n x 2 pairs")
+    data = np.frombuffer(memoryview(msg.data).cast("B"), dtype=np.float64) if isinstance(
+        msg.data, array.array) else np.asarray(msg.data, dtype=np.float64)
+    off = int(msg.layout.data_offset)
+    if data.shape[0] < off + 2 * n:
+        raise LayoutError(f"data has {data.shape[0]} values, layout needs {off + 2 * n}")
+    body = data[off:off + 2 * n]
+    return Pairs(body[0::2].copy(), body[1::2].copy())

@@ -1,0 +1,214 @@
+"""gear_node: the gear pair integrated in real time and streamed as telemetry blocks.
+
+    ros2 run gear_sim_ros gear_node
+    ros2 run gear_sim_ros gear_node --ros-args -r __ns:=/box1 --params-file config/gear_sim.yaml
+    ros2 param set /gear_node ra1 3.2        # from the next sample on, state kept
+
+Publishes gear/p, gear/velocity, gear/mesh_force, gear/backlash
+(std_msgs/Float64MultiArray, see gear_sim_ros/io/layout.py), /clock and /diagnostics.
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+import sys
+import time
+from types import FrameType
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.exceptions import InvalidParameterValueException
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64MultiArray
+
+from gear_sim_ros.errors import GearSimError
+from gear_sim_ros.io.layout import TELEMETRY_TOPICS, pack_pairs
+from gear_sim_ros.model.gear_pair import GearPair
+from gear_sim_ros.model.integrator import Block, StreamingIntegrator
+from gear_sim_ros.model.schema import SCHEMA, ParamValue, Scope
+from gear_sim_ros.nodes.pacing import Pacer
+from gear_sim_ros.nodes.ros_params import coerce_integers, declare_schema, validate_update
+
+NODE_NAME = "gear_node"
+SCOPES: set[Scope] = {"model", "numerics", "pacing", "node"}
+
+
+def telemetry_qos(publish_rate_hz: float) -> QoSProfile:
+    """Reliable, two seconds of blocks deep: a reliable subscriber or recorder loses nothing."""
+    return QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
+                      depth=max(10, math.ceil(2 * publish_rate_hz)),
+                      durability=DurabilityPolicy.VOLATILE)
+
+
+def sim_time_msg(seconds: float) -> Clock:
+    msg = Clock()
+    sec = math.floor(seconds)
+    msg.clock.sec = int(sec)
+    msg.clock.nanosec = min(999_999_999, round((seconds - sec) * 1e9))
+    return msg
+
+
+class GearNode(Node):
+    """Integrates the model paced to the wall clock and publishes gap-free blocks."""
+
+    def __init__(self) -> None:
+        super().__init__(NODE_NAME)
+        self.values: dict[str, ParamValue] = declare_schema(self, SCHEMA)
+        self.integ = StreamingIntegrator({k: v for k, v in self.values.items()})
+        fs = float(self.values["sample_rate_hz"])
+        rate = float(self.values["publish_rate_hz"])
+        self.block_samples = max(1, round(fs / rate))
+        qos = telemetry_qos(rate)
+        self.pubs = {key: self.create_publisher(Float64MultiArray, topic, qos)
+                     for key, topic in TELEMETRY_TOPICS.items()}
+        self.clock_pub = (self.create_publisher(Clock, "/clock", 10)
+                          if self.values["publish_clock"] else None)
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.add_pre_set_parameters_callback(coerce_integers)
+        self.add_on_set_parameters_callback(self._validate)
+        self.add_post_set_parameters_callback(self._apply)
+        now = time.monotonic()
+        self.pacer = Pacer(self.block_samples / fs, float(self.values["real_time_factor"]), now)
+        self.samples_published = 0
+        self.non_finite_restarts = 0
+        self.last_error = ""
+        self.events = 0
+        self._diag_wall, self._diag_samples = now, 0
+        self._free_run = self.pacer.real_time_factor <= 0.0
+        self.timer = self.create_timer(self._timer_period(), self._on_timer)
+        self.diag_timer = self.create_timer(1.0, self._publish_diagnostics)
+        self.get_logger().info(
+            f"streaming {fs:g} Hz in blocks of {self.block_samples} at f_n = "
+            f"{self.values['natural_frequency_hz']:g} Hz, real_time_factor = "
+            f"{self.values['real_time_factor']:g}")
+
+    def _timer_period(self) -> float:
+        return 0.001 if self._free_run else 0.5 * self.pacer.block_period_s / max(
+            self.pacer.real_time_factor, 1e-9)
+
+    # Parameters: validate without side effects, apply after they are set.
+    def _validate(self, params: list[Parameter]) -> SetParametersResult:
+        result, values = validate_update(params, SCOPES)
+        if not result.successful:
+            return result
+        try:
+            GearPair.from_params({**self.values, **values})
+        except GearSimError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        return result
+
+    def _apply(self, params: list[Parameter]) -> None:
+        _, values = validate_update(params, SCOPES)
+        self.values.update(values)
+        model = {k: v for k, v in values.items() if k in self.integ.params}
+        if model:
+            self.integ.set_params(model)
+        if "real_time_factor" in values:
+            self.pacer.set_real_time_factor(float(values["real_time_factor"]), time.monotonic())
+            free = self.pacer.real_time_factor <= 0.0
+            if free != self._free_run or not free:
+                self._free_run = free
+                self.timer.cancel()
+                self.destroy_timer(self.timer)
+                self.timer = self.create_timer(self._timer_period(), self._on_timer)
+        self.get_logger().info("parameters set: " + ", ".join(f"{k}={v}" for k, v in
+                                                              values.items()))
+
+    # Streaming.
+    def _on_timer(self) -> None:
+        if self._free_run:
+            deadline = time.monotonic() + self.pacer.free_run_budget_s
+            while time.monotonic() < deadline:
+                self._publish_block()
+            return
+        for _ in range(self.pacer.due(time.monotonic())):
+            self._publish_block()
+
+    def _next_block(self) -> Block:
+        block = self.integ.step(self.block_samples)
+        if block.finite:
+            return block
+        # Never publish a non-finite state: keep the finite samples, restart from rest.
+        self.non_finite_restarts += 1
+        t_s = self.integ.sample_index / float(self.values["sample_rate_hz"])
+        self.last_error = f"non-finite state at t = {t_s:.6f} s; restarted from rest"
+        self.get_logger().error(self.last_error)
+        self.integ.reset()
+        rest = self.integ.step(self.block_samples - len(block))
+        return Block.concatenate([block, rest])
+
+    def _publish_block(self) -> None:
+        block = self._next_block()
+        for key, pub in self.pubs.items():
+            pub.publish(pack_pairs(block.time_s, getattr(block, key)))
+        self.samples_published += len(block)
+        self.events += block.events
+        self.pacer.produced()
+        if self.clock_pub is not None:
+            self.clock_pub.publish(sim_time_msg(float(block.time_s[-1])))
+
+    def _publish_diagnostics(self) -> None:
+        now = time.monotonic()
+        fs = float(self.values["sample_rate_hz"])
+        rtf = (self.samples_published - self._diag_samples) / fs / max(now - self._diag_wall,
+                                                                         1e-9)
+        self._diag_wall, self._diag_samples = now, self.samples_published
+        status = DiagnosticStatus(name=f"{self.get_name()}: simulation",
+                                  hardware_id=self.get_fully_qualified_name())
+        stats = self.pacer.stats
+        if self.last_error:
+            status.level, status.message = DiagnosticStatus.ERROR, self.last_error
+            self.last_error = ""
+        elif stats.overruns:
+            status.level = DiagnosticStatus.WARN
+            status.message = f"cannot keep up: {stats.overruns} overruns"
+        else:
+            status.level, status.message = DiagnosticStatus.OK, "streaming"
+        pairs = {
+            "real_time_factor_achieved": f"{rtf:.4f}",
+            "real_time_factor_requested": f"{self.pacer.real_time_factor:g}",
+            "samples_published": str(self.samples_published),
+            "blocks_published": str(stats.blocks),
+            "sim_time_s": f"{self.samples_published / fs:.6f}",
+            "overruns": str(stats.overruns),
+            "late_callbacks": str(stats.late_callbacks),
+            "non_finite_restarts": str(self.non_finite_restarts),
+            "contact_events": str(self.events),
+        }
+        status.values = [KeyValue(key=k, value=v) for k, v in pairs.items()]
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self.diag_pub.publish(msg)
+
+
+def _terminate(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt
+
+
+def main(args: list[str] | None = None) -> int:
+    rclpy.init(args=args)
+    signal.signal(signal.SIGTERM, _terminate)
+    node: GearNode | None = None
+    try:
+        node = GearNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (GearSimError, InvalidParameterValueException) as exc:
+        print(f"gear_node: error: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

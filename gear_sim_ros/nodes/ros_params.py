@@ -1,0 +1,81 @@
+"""ROS parameter descriptors and validation, read from the one schema."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    ParameterType,
+    SetParametersResult,
+)
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from gear_sim_ros.errors import ParameterError
+from gear_sim_ros.model.schema import ParamSpec, ParamValue, Scope, spec
+
+_TYPES = {"float": ParameterType.PARAMETER_DOUBLE, "int": ParameterType.PARAMETER_INTEGER,
+          "str": ParameterType.PARAMETER_STRING, "bool": ParameterType.PARAMETER_BOOL}
+
+
+def descriptor(s: ParamSpec) -> ParameterDescriptor:
+    """What `ros2 param describe` shows: type, description with unit and range, read-only."""
+    unit = f" [{s.unit}]" if s.unit else ""
+    d = ParameterDescriptor(name=s.name, type=_TYPES[s.kind], read_only=s.read_only,
+                            description=f"{s.description}{unit}; {s.allowed()}")
+    if s.kind == "float":
+        assert s.minimum is not None and s.maximum is not None
+        d.floating_point_range = [FloatingPointRange(from_value=float(s.minimum),
+                                                     to_value=float(s.maximum), step=0.0)]
+    elif s.kind == "int":
+        assert s.minimum is not None and s.maximum is not None
+        d.integer_range = [IntegerRange(from_value=int(s.minimum), to_value=int(s.maximum),
+                                        step=1)]
+    elif s.kind == "str":
+        d.additional_constraints = "one of: " + ", ".join(s.choices)
+    return d
+
+
+def declare_schema(node: Node, specs: Iterable[ParamSpec]) -> dict[str, ParamValue]:
+    """Declare each spec on ``node`` (values from --params-file override the defaults).
+
+    Returns the validated values; raises ParameterError on a bad file value.
+    """
+    values: dict[str, ParamValue] = {}
+    for s in specs:
+        value = node.declare_parameter(s.name, s.default, descriptor(s)).value
+        values[s.name] = s.validate(value)
+    return values
+
+
+def coerce_integers(params: list[Parameter]) -> list[Parameter]:
+    """Pre-set hook: `ros2 param set /gear_node ra1 3` means 3.0 for a double parameter."""
+    out = []
+    for p in params:
+        try:
+            s = spec(p.name)
+        except ParameterError:
+            out.append(p)
+            continue
+        if s.kind == "float" and p.type_ == Parameter.Type.INTEGER:
+            p = Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
+        out.append(p)
+    return out
+
+
+def validate_update(params: list[Parameter], scopes: set[Scope]) -> tuple[
+        SetParametersResult, dict[str, ParamValue]]:
+    """Check an update against the schema; no side effects (a later callback may reject)."""
+    values: dict[str, ParamValue] = {}
+    for p in params:
+        try:
+            s = spec(p.name)
+            if s.scope not in scopes:
+                raise ParameterError(f"parameter '{p.name}' is not a parameter of this node")
+            values[p.name] = s.validate(p.value)
+        except ParameterError as exc:
+            return SetParametersResult(successful=False, reason=str(exc)), {}
+    return SetParametersResult(successful=True), values

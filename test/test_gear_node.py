@@ -1,0 +1,246 @@
+"""gear_node as a separate process over real DDS: data, timing, parameters, health, signals."""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rcl_interfaces.msg import ParameterType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64MultiArray
+
+from gear_sim_ros.io.layout import TELEMETRY_TOPICS, unpack_pairs
+from gear_sim_ros.model.integrator import StreamingIntegrator
+from gear_sim_ros.nodes.gear_node import telemetry_qos
+
+from rosutil import NodeProcess, ParamClient, spin_until
+
+FS, RATE = 20000.0, 50.0
+BLOCK = int(FS / RATE)
+
+
+@pytest.fixture(scope="module")
+def listener() -> Iterator[Node]:
+    rclpy.init()
+    node = Node("test_listener")
+    yield node
+    node.destroy_node()
+    rclpy.try_shutdown()
+
+
+class Recorder:
+    """Collects every block of the four telemetry topics, /clock and /diagnostics."""
+
+    def __init__(self, node: Node, namespace: str = "") -> None:
+        self.blocks: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {k: [] for k in
+                                                                       TELEMETRY_TOPICS}
+        self.clock: list[float] = []
+        self.diags: list[DiagnosticStatus] = []
+        self.subs = []
+        prefix = f"{namespace}/" if namespace else ""
+        for key, topic in TELEMETRY_TOPICS.items():
+            self.subs.append(node.create_subscription(
+                Float64MultiArray, prefix + topic, self._store(key), telemetry_qos(RATE)))
+        self.subs.append(node.create_subscription(
+            Clock, "/clock", lambda m: self.clock.append(m.clock.sec + 1e-9 * m.clock.nanosec),
+            10))
+        self.subs.append(node.create_subscription(
+            DiagnosticArray, "/diagnostics", lambda m: self.diags.extend(m.status), 10))
+        self.node = node
+
+    def _store(self, key: str):  # type: ignore[no-untyped-def]
+        def cb(msg: Float64MultiArray) -> None:
+            pairs = unpack_pairs(msg)
+            self.blocks[key].append((pairs.first, pairs.second))
+        return cb
+
+    def close(self) -> None:
+        for s in self.subs:
+            self.node.destroy_subscription(s)
+
+    def wait_blocks(self, n: int, timeout: float = 60.0) -> None:
+        spin_until(self.node, lambda: all(len(v) >= n for v in self.blocks.values()), timeout,
+                   f"{n} blocks on every telemetry topic")
+
+    def series(self, key: str) -> tuple[np.ndarray, np.ndarray]:
+        t = np.concatenate([b[0] for b in self.blocks[key]])
+        x = np.concatenate([b[1] for b in self.blocks[key]])
+        return t, x
+
+
+@pytest.fixture(scope="module")
+def gear_node() -> Iterator[NodeProcess]:
+    with NodeProcess("gear_node") as proc:
+        yield proc
+        code, _, err = proc.stop(signal.SIGINT)
+        assert code == 0, err
+
+
+def expected(n_until: int) -> dict[str, np.ndarray]:
+    blk = StreamingIntegrator().step(n_until)
+    return {"p": blk.p, "velocity": blk.velocity, "mesh_force": blk.mesh_force,
+            "backlash": blk.backlash, "time_s": blk.time_s}
+
+
+def test_topics_equal_the_core_integrator_and_are_gap_free(listener: Node,
+                                                           gear_node: NodeProcess) -> None:
+    rec = Recorder(listener)
+    try:
+        rec.wait_blocks(25)
+    finally:
+        rec.close()
+    for key in TELEMETRY_TOPICS:
+        assert all(len(b[0]) == BLOCK for b in rec.blocks[key])
+        t, x = rec.series(key)
+        idx = np.rint(t * FS).astype(int)
+        # Gap-free: every block continues the previous one's grid exactly.
+        assert np.all(np.diff(idx) == 1), f"{key}: gap or repeat in the sample grid"
+        np.testing.assert_allclose(t, idx / FS, rtol=0, atol=1e-12)
+        exp = expected(int(idx[-1]) + 1)
+        np.testing.assert_allclose(x, exp[key][idx], rtol=1e-12, atol=1e-14, err_msg=key)
+    assert rec.clock and all(b > a for a, b in zip(rec.clock, rec.clock[1:], strict=False))
+
+
+def test_diagnostics_report_rate_samples_and_overruns(listener: Node,
+                                                      gear_node: NodeProcess) -> None:
+    rec = Recorder(listener)
+    try:
+        spin_until(listener, lambda: len([d for d in rec.diags if "simulation" in d.name]) >= 2,
+                   10.0, "two /diagnostics reports")
+    finally:
+        rec.close()
+    status = [d for d in rec.diags if "simulation" in d.name][-1]
+    values = {kv.key: kv.value for kv in status.values}
+    assert status.level == DiagnosticStatus.OK
+    assert float(values["real_time_factor_achieved"]) == pytest.approx(1.0, abs=0.15)
+    assert int(values["samples_published"]) > 0 and "overruns" in values
+
+
+def test_parameters_are_described_with_units_and_ranges(listener: Node,
+                                                        gear_node: NodeProcess) -> None:
+    params = ParamClient(listener, "/gear_node")
+    ra1, terms, rate = params.describe("ra1", "wm_terms", "sample_rate_hz")
+    assert ra1.type == ParameterType.PARAMETER_DOUBLE and "[um]" in ra1.description
+    assert (ra1.floating_point_range[0].from_value, ra1.floating_point_range[0].to_value) == (
+        0.0, 50.0)
+    assert terms.integer_range[0].to_value == 30
+    assert rate.read_only and not ra1.read_only
+
+
+@pytest.mark.parametrize("name, value, words", [
+    ("ra1", math.nan, "ra1"), ("ra1", math.inf, "ra1"), ("zeta", 7.5, "zeta"),
+    ("d1", 1.0, "d1"), ("wm_terms", 99, "wm_terms"), ("ra1", "rough", "type"),
+    ("backlash_model", "soft", "'double_flank', 'clamp', 'branch_order'"),
+    ("sample_rate_hz", 1000.0, "read-only"),
+])
+def test_invalid_change_is_rejected_and_node_keeps_running(
+        listener: Node, gear_node: NodeProcess, name: str, value: object, words: str) -> None:
+    params = ParamClient(listener, "/gear_node")
+    before = params.get(name)[0]
+    (result,) = params.set(**{name: value})
+    assert not result.successful
+    assert words in result.reason
+    if isinstance(value, float) and name != "sample_rate_hz":
+        assert "range" in result.reason.lower()
+    assert params.get(name)[0] == before
+    assert gear_node.alive()
+
+
+def test_live_change_applies_from_next_sample_without_reset(listener: Node) -> None:
+    with NodeProcess("gear_node", "--ros-args", "-r", "__ns:=/live") as proc:
+        rec = Recorder(listener, "/live")
+        try:
+            rec.wait_blocks(5)
+            results = ParamClient(listener, "/live/gear_node").set(ra1=3.2, zeta=0.05)
+            assert all(r.successful for r in results), results
+            n_before = len(rec.blocks["p"])
+            rec.wait_blocks(n_before + 50)
+        finally:
+            rec.close()
+        code, _, err = proc.stop(signal.SIGTERM)
+        assert code == 0, err
+    t, p = rec.series("p")
+    idx = np.rint(t * FS).astype(int)
+    assert np.all(np.diff(idx) == 1)
+    old = expected(int(idx[-1]) + 1)["p"]
+    differs = np.nonzero(np.abs(p - old[idx]) > 1e-12)[0]
+    assert differs.size, "the change never took effect"
+    # The first sample to differ is the one after the boundary where the change applied.
+    first = int(idx[differs[0]]) - 1
+    assert first % BLOCK == 0
+    # It took effect at a block boundary, from that sample on, continuing the same state.
+    integ = StreamingIntegrator()
+    head = integ.step(first)
+    integ.set_params({"ra1": 3.2, "zeta": 0.05})
+    tail = integ.step(int(idx[-1]) + 1 - first)
+    np.testing.assert_allclose(p, np.concatenate([head.p, tail.p])[idx], rtol=1e-12, atol=1e-14)
+
+
+def test_int_is_accepted_for_a_double_parameter(listener: Node, gear_node: NodeProcess) -> None:
+    params = ParamClient(listener, "/gear_node")
+    (result,) = params.set(fah=0)
+    assert result.successful, result.reason
+    assert params.get("fah") == [0.0]
+    (result,) = params.set(fah=0.05)
+    assert result.successful
+
+
+def test_non_finite_state_is_never_published_and_reported_as_error(listener: Node) -> None:
+    args = ["--ros-args", "-r", "__ns:=/unstable", "-p", "zeta:=0.0", "-p", "epsilon:=0.9",
+            "-p", "omega_h:=2.0", "-p", "real_time_factor:=0.0"]
+    with NodeProcess("gear_node", *args) as proc:
+        rec = Recorder(listener, "/unstable")
+        try:
+            spin_until(listener, lambda: any(d.level == DiagnosticStatus.ERROR
+                                             for d in rec.diags), 60.0, "an ERROR status")
+        finally:
+            rec.close()
+        code, _, err = proc.stop(signal.SIGINT)
+    assert code == 0, err
+    assert "non-finite state" in err
+    for key in TELEMETRY_TOPICS:
+        _, x = rec.series(key)
+        assert x.size and np.all(np.isfinite(x))
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_signal_ends_cleanly(listener: Node, sig: int) -> None:
+    with NodeProcess("gear_node", "--ros-args", "-r", "__ns:=/sig") as proc:
+        rec = Recorder(listener, "/sig")
+        try:
+            rec.wait_blocks(2)
+        finally:
+            rec.close()
+        code, _, err = proc.stop(sig)
+    assert code == 0
+    assert "Traceback" not in err
+
+
+def test_bad_params_file_value_exits_with_clear_error(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("gear_node:\n  ros__parameters:\n    zeta: 9.0\n")
+    with NodeProcess("gear_node", "--ros-args", "--params-file", str(bad)) as proc:
+        _, err = proc.proc.communicate(timeout=60)
+        code = proc.proc.returncode
+    assert code == 2
+    assert "zeta" in err and "Traceback" not in err
+
+
+def test_ros2_run_contract() -> None:
+    from ament_index_python.packages import get_package_prefix, get_package_share_directory
+
+    prefix = Path(get_package_prefix("gear_sim_ros"))
+    for exe in ("gear_node", "gear_sim"):
+        path = prefix / "lib" / "gear_sim_ros" / exe
+        assert path.is_file() and os.access(path, os.X_OK)
+    share = Path(get_package_share_directory("gear_sim_ros"))
+    assert (share / "config" / "gear_sim.yaml").is_file()
+    assert (share / "launch" / "gear_sim.launch.py").is_file()
