@@ -1,0 +1,169 @@
+"""gear_node in real time and free-running, measured from a subscriber in another process.
+
+Run: bash tools/bench.sh node          (about 80 s; --duration to change the real-time run)
+
+Real time at the rig scale (f_n = 6.5 kHz, 20 kHz output): achieved real-time
+factor, samples received against expected, CPU of the node process, and the
+publish-to-receive latency (DDS source timestamp to receive time, same clock).
+Free-running (real_time_factor 0) at f_n = 1 kHz: simulated seconds per wall
+second, next to the bare kernel's in this same run (the ceiling the node can reach).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import psutil
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.node import Node
+from std_msgs.msg import Float64MultiArray
+
+from gear_sim_ros.io.layout import TELEMETRY_TOPICS, unpack_pairs
+from gear_sim_ros.model.integrator import StreamingIntegrator
+from gear_sim_ros.nodes.gear_node import telemetry_qos
+
+ROOT = Path(__file__).resolve().parents[1]
+EXE = ROOT / "install" / "gear_sim_ros" / "lib" / "gear_sim_ros" / "gear_node"
+
+
+def start(*params: str) -> subprocess.Popen[bytes]:
+    args = [str(EXE), "--ros-args"]
+    for p in params:
+        args += ["-p", p]
+    return subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def cpu_seconds(proc: psutil.Process) -> float:
+    total = 0.0
+    for p in [proc, *proc.children(recursive=True)]:
+        try:
+            t = p.cpu_times()
+            total += t.user + t.system
+        except psutil.NoSuchProcess:
+            pass
+    return total
+
+
+class Probe:
+    def __init__(self, node: Node, rate_hz: float) -> None:
+        self.samples: dict[str, list[np.ndarray]] = {k: [] for k in TELEMETRY_TOPICS}
+        self.latency_ms: list[float] = []
+        self.diag: list[dict[str, str]] = []
+        for key, topic in TELEMETRY_TOPICS.items():
+            node.create_subscription(Float64MultiArray, topic, self._cb(key),
+                                     telemetry_qos(rate_hz))
+        node.create_subscription(DiagnosticArray, "/diagnostics", self._diag, 10)
+
+    def _cb(self, key: str) -> Any:
+        def cb(msg: Float64MultiArray, info: Any) -> None:
+            self.samples[key].append(unpack_pairs(msg).first)
+            if key == "p":
+                self.latency_ms.append((info["received_timestamp"] - info["source_timestamp"])
+                                       / 1e6)
+        return cb
+
+    def _diag(self, msg: DiagnosticArray) -> None:
+        for s in msg.status:
+            if "simulation" in s.name:
+                self.diag.append({kv.key: kv.value for kv in s.values})
+
+
+def spin_for(node: Node, seconds: float) -> None:
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        rclpy.spin_once(node, timeout_sec=0.01)
+
+
+def real_time_run(duration: float, fn: float, fs: float, rate: float) -> dict[str, float]:
+    proc = start(f"natural_frequency_hz:={fn}", f"sample_rate_hz:={fs}",
+                 f"publish_rate_hz:={rate}")
+    node = Node("bench_probe")
+    probe = Probe(node, rate)
+    ps = psutil.Process(proc.pid)
+    spin_for(node, 5.0)  # discovery and the numba cache load
+    for v in probe.samples.values():
+        v.clear()
+    probe.latency_ms.clear()
+    c0, w0 = cpu_seconds(ps), time.monotonic()
+    spin_for(node, duration)
+    c1, w1 = cpu_seconds(ps), time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    code = proc.wait(timeout=20)
+    spin_for(node, 0.5)
+    node.destroy_node()
+    t = np.concatenate(probe.samples["p"])
+    idx = np.rint(t * fs).astype(np.int64)
+    expected = int(idx[-1] - idx[0] + 1)
+    lost = {k: expected - sum(len(a) for a in v if len(a) and a[0] <= t[-1] + 1e-12)
+            for k, v in probe.samples.items()}
+    gaps = int(np.sum(np.diff(idx) != 1))
+    lat = np.array(probe.latency_ms)
+    return {"rtf": float((t[-1] - t[0]) / (w1 - w0)), "cpu": (c1 - c0) / (w1 - w0),
+            "received": float(t.size), "expected": float(expected), "gaps": float(gaps),
+            "lost_max": float(max(lost.values())), "p50": float(np.percentile(lat, 50)),
+            "p99": float(np.percentile(lat, 99)), "exit": float(code)}
+
+
+def free_run(seconds: float, fn: float, fs: float) -> float:
+    proc = start(f"natural_frequency_hz:={fn}", f"sample_rate_hz:={fs}",
+                 "real_time_factor:=0.0")
+    node = Node("bench_free")
+    probe = Probe(node, 50.0)
+    spin_for(node, seconds)
+    proc.send_signal(signal.SIGINT)
+    proc.wait(timeout=20)
+    node.destroy_node()
+    rtfs = [float(d["real_time_factor_achieved"]) for d in probe.diag[1:]]
+    return float(np.median(rtfs)) if rtfs else float("nan")
+
+
+def kernel_rtf(fn: float, fs: float, seconds: float = 3.0) -> float:
+    integ = StreamingIntegrator({"natural_frequency_hz": fn, "sample_rate_hz": fs})
+    integ.step(400)
+    n, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        integ.step(400)
+        n += 400
+    return n / fs / (time.perf_counter() - t0)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--duration", type=float, default=60.0)
+    ap.add_argument("--free-seconds", type=float, default=12.0)
+    args = ap.parse_args()
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    os.environ.setdefault("ROS_DOMAIN_ID", str(102 - os.getpid() % 50))
+    rclpy.init()
+    fs, rate = 20000.0, 50.0
+    rt = real_time_run(args.duration, 6500.0, fs, rate)
+    free = free_run(args.free_seconds, 1000.0, fs)
+    bare = kernel_rtf(1000.0, fs)
+    bare_rig = kernel_rtf(6500.0, fs)
+    rclpy.try_shutdown()
+    block_ms = 1000.0 / rate
+    print(f"real time, f_n = 6.5 kHz, {fs:g} Hz output, {rate:g} blocks/s, {args.duration:g} s:")
+    print(f"  achieved real-time factor   {rt['rtf']:.4f}   (target 1.0)")
+    print(f"  node CPU                    {100 * rt['cpu']:.1f} % of one core   (target <= 50 %;"
+          f" bare kernel needs {100 / bare_rig:.1f} %)")
+    print(f"  samples received/expected   {rt['received']:.0f} / {rt['expected']:.0f}, gaps "
+          f"{rt['gaps']:.0f}, worst topic lost {rt['lost_max']:.0f}   (target 0 lost)")
+    print(f"  latency p50 / p99           {rt['p50']:.2f} / {rt['p99']:.2f} ms   (target p99 <= "
+          f"{block_ms + 5:.0f} ms = one block period + 5 ms)")
+    print(f"  exit status on SIGINT       {rt['exit']:.0f}")
+    print(f"free-running, f_n = 1 kHz: node {free:.1f}x real time; bare kernel {bare:.1f}x in "
+          f"this run   (target >= 20x)")
+    sys.stdout.flush()
+
+
+if __name__ == "__main__":
+    main()
