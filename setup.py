@@ -26,6 +26,7 @@ setup(
         "console_scripts": [
             "gear_sim = gear_sim_ros.cli:main",
             "gear_node = gear_sim_ros.nodes.gear_node:main",
+            "recorder_node = gear_sim_ros.nodes.recorder_node:main",
         ],
     },
 )

@@ -72,15 +72,78 @@ def _backlash_model(params: dict[str, ParamValue]) -> int:
 
 
 def _check_output(path: str) -> None:
-    suffix = path.lower().rsplit(".", 1)[-1] if "." in path else ""
-    if suffix not in ("npz", "csv"):
-        raise GearSimError(f"{path}: unknown output format; use .npz or .csv")
+    from pathlib import Path
+
+    p = Path(path)
+    if p.suffix.lower() in (".npz", ".csv", ".mcap"):
+        if not p.parent.is_dir():
+            raise GearSimError(f"{path}: directory {p.parent} does not exist")
+        if p.suffix.lower() == ".mcap" and p.exists():
+            raise GearSimError(f"{path} exists already, not overwriting")
+        return
+    if p.suffix:
+        raise GearSimError(f"{path}: unknown output format '{p.suffix}'; use .npz, .csv, .mcap "
+                           "or a directory name (rosbag2)")
+    if p.exists():
+        raise GearSimError(f"{path} exists already, not overwriting")
+    if not (p.parent if str(p.parent) else Path(".")).is_dir():
+        raise GearSimError(f"{path}: directory {p.parent} does not exist")
 
 
 def _write(run: Any, path: str, params: dict[str, ParamValue]) -> None:
-    from gear_sim_ros.io.arrays import write_block
+    from pathlib import Path
 
-    write_block(run, path)
+    if Path(path).suffix.lower() in (".npz", ".csv"):
+        from gear_sim_ros.io.arrays import write_block
+
+        write_block(run, path)
+        return
+    from gear_sim_ros.io.offline import write_run
+
+    write_run(path, run, params)
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    from gear_sim_ros.nodes.replay import replay
+
+    stats = replay(args.recording, rate=args.rate, topics=args.topics, loop=args.loop)
+    note = " (recording was cut short; replayed what is readable)" if stats.truncated else ""
+    print(f"gear_sim: replayed {stats.messages} messages in {stats.loops} pass(es){note}",
+          file=sys.stderr)
+    return 0
+
+
+def cmd_info(args: argparse.Namespace) -> int:
+    from gear_sim_ros.io.reader import Recording
+
+    rec = Recording(args.recording)
+    counts: dict[str, list[Any]] = {}
+    first = last = None
+    for m in rec.messages():
+        entry = counts.setdefault(m.topic, [m.msgtype, 0])
+        entry[1] += 1
+        first = m.log_time_ns if first is None else min(first, m.log_time_ns)
+        last = m.log_time_ns if last is None else max(last, m.log_time_ns)
+    total = sum(c[1] for c in counts.values())
+    duration = (last - first) / 1e9 if first is not None and last is not None else 0.0
+    print(f"file:      {rec.file}")
+    print(f"duration:  {duration:.3f} s")
+    print(f"messages:  {total}")
+    print("complete:  " + ("no, cut short (" + rec.error + "); run `gear_sim recover`"
+                           if rec.truncated else "yes"))
+    for topic, (msgtype, n) in sorted(counts.items()):
+        print(f"  {topic:32s} {msgtype:36s} {n:8d}")
+    return 0
+
+
+def cmd_recover(args: argparse.Namespace) -> int:
+    from gear_sim_ros.io.recover import recover
+
+    res = recover(args.recording)
+    state = "was cut short" if res.was_truncated else "was complete"
+    print(f"gear_sim: {args.recording} {state}; rewrote {res.messages} messages with summary, "
+          "index and metadata", file=sys.stderr)
+    return 0
 
 
 def cmd_params(args: argparse.Namespace) -> int:
@@ -109,8 +172,22 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--duration", type=float, default=3000.0, help="run length in tau")
     sim.add_argument("--settle", type=float, default=1000.0,
                      help="transient skipped by the summary, in tau")
-    sim.add_argument("--output", "-o", metavar="FILE", help="write the samples (.npz, .csv)")
+    sim.add_argument("--output", "-o", metavar="PATH",
+                     help="write the samples: .npz, .csv, .mcap, or a rosbag2 directory name")
     sim.set_defaults(func=cmd_simulate)
+    rep = sub.add_parser("replay", help="republish a recording with its original timing")
+    rep.add_argument("recording", help="rosbag2 directory or .mcap file")
+    rep.add_argument("--rate", type=float, default=1.0,
+                     help="playback speed factor; 0 plays as fast as possible")
+    rep.add_argument("--topics", nargs="+", metavar="TOPIC", help="only these topics")
+    rep.add_argument("--loop", action="store_true", help="play again from the start until ^C")
+    rep.set_defaults(func=cmd_replay)
+    inf = sub.add_parser("info", help="summarise a recording (like ros2 bag info)")
+    inf.add_argument("recording")
+    inf.set_defaults(func=cmd_info)
+    rec = sub.add_parser("recover", help="make a killed recording complete again, in place")
+    rec.add_argument("recording")
+    rec.set_defaults(func=cmd_recover)
     par = sub.add_parser("params", help="print the parameter schema")
     par.add_argument("--yaml", action="store_true", help="as config/gear_sim.yaml")
     par.add_argument("--markdown", action="store_true", help="as a Markdown table (default)")

@@ -20,6 +20,7 @@ from gear_sim_ros.errors import GearSimError
 # Relative names, so that a namespace runs several gearboxes side by side.
 TELEMETRY_TOPICS = {"p": "gear/p", "velocity": "gear/velocity",
                     "mesh_force": "gear/mesh_force", "backlash": "gear/backlash"}
+PARAMETERS_TOPIC = "gear/parameters"  # std_msgs/String, YAML of every parameter, latched
 SPECTRUM_TOPIC = "gear/spectrum"
 POINCARE_TOPIC = "gear/poincare"
 

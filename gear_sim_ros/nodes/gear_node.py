@@ -11,12 +11,11 @@ Publishes gear/p, gear/velocity, gear/mesh_force, gear/backlash
 from __future__ import annotations
 
 import math
-import signal
 import sys
 import time
-from types import FrameType
 
 import rclpy
+import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.exceptions import InvalidParameterValueException
@@ -25,13 +24,14 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Float64MultiArray, String
 
 from gear_sim_ros.errors import GearSimError
-from gear_sim_ros.io.layout import TELEMETRY_TOPICS, pack_pairs
+from gear_sim_ros.io.layout import PARAMETERS_TOPIC, TELEMETRY_TOPICS, pack_pairs
 from gear_sim_ros.model.gear_pair import GearPair
 from gear_sim_ros.model.integrator import Block, StreamingIntegrator
 from gear_sim_ros.model.schema import SCHEMA, ParamValue, Scope
+from gear_sim_ros.nodes import lifecycle
 from gear_sim_ros.nodes.pacing import Pacer
 from gear_sim_ros.nodes.ros_params import coerce_integers, declare_schema, validate_update
 
@@ -70,6 +70,10 @@ class GearNode(Node):
         self.clock_pub = (self.create_publisher(Clock, "/clock", 10)
                           if self.values["publish_clock"] else None)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.params_pub = self.create_publisher(String, PARAMETERS_TOPIC, QoSProfile(
+            depth=1, reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        self._publish_parameters()
         self.add_pre_set_parameters_callback(coerce_integers)
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._apply)
@@ -117,8 +121,13 @@ class GearNode(Node):
                 self.timer.cancel()
                 self.destroy_timer(self.timer)
                 self.timer = self.create_timer(self._timer_period(), self._on_timer)
+        self._publish_parameters()
         self.get_logger().info("parameters set: " + ", ".join(f"{k}={v}" for k, v in
                                                               values.items()))
+
+    def _publish_parameters(self) -> None:
+        """Every current value on gear/parameters (latched), so recordings carry them."""
+        self.params_pub.publish(String(data=yaml.safe_dump(self.values, sort_keys=False)))
 
     # Streaming.
     def _on_timer(self) -> None:
@@ -145,13 +154,16 @@ class GearNode(Node):
 
     def _publish_block(self) -> None:
         block = self._next_block()
-        for key, pub in self.pubs.items():
-            pub.publish(pack_pairs(block.time_s, getattr(block, key)))
-        self.samples_published += len(block)
-        self.events += block.events
-        self.pacer.produced()
-        if self.clock_pub is not None:
-            self.clock_pub.publish(sim_time_msg(float(block.time_s[-1])))
+        msgs = [(pub, pack_pairs(block.time_s, getattr(block, key)))
+                for key, pub in self.pubs.items()]
+        with lifecycle.atomic():  # all four topics carry every block, even at shutdown
+            for pub, msg in msgs:
+                pub.publish(msg)
+            self.samples_published += len(block)
+            self.events += block.events
+            self.pacer.produced()
+            if self.clock_pub is not None:
+                self.clock_pub.publish(sim_time_msg(float(block.time_s[-1])))
 
     def _publish_diagnostics(self) -> None:
         now = time.monotonic()
@@ -187,13 +199,9 @@ class GearNode(Node):
         self.diag_pub.publish(msg)
 
 
-def _terminate(signum: int, frame: FrameType | None) -> None:
-    raise KeyboardInterrupt
-
 
 def main(args: list[str] | None = None) -> int:
-    rclpy.init(args=args)
-    signal.signal(signal.SIGTERM, _terminate)
+    lifecycle.init(args)
     node: GearNode | None = None
     try:
         node = GearNode()
@@ -205,6 +213,8 @@ def main(args: list[str] | None = None) -> int:
         return 2
     finally:
         if node is not None:
+            print(f"gear_node: published {node.samples_published} samples in "
+                  f"{node.pacer.stats.blocks} blocks per topic", file=sys.stderr)
             node.destroy_node()
         rclpy.try_shutdown()
     return 0

@@ -1,0 +1,147 @@
+"""Read recordings (rosbag2 directories or .mcap files), complete or cut short by a kill.
+
+    from gear_sim_ros.io.reader import Recording
+    with Recording("rosbag2_2026_12_14-10_00_00") as rec:
+        t, p = rec.series("/gear/p")          # numpy arrays, gap-checked by the caller
+
+Reading is sequential (the MCAP summary is not needed), so a file whose writer
+was killed reads up to its last complete chunk; ``truncated`` then says so.
+"""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import IO, Any
+
+import numpy as np
+import yaml
+from mcap.exceptions import McapError
+from mcap.reader import NonSeekingReader
+from numpy.typing import NDArray
+
+from gear_sim_ros.errors import RecordingError
+from gear_sim_ros.io.bag_writer import STORE
+
+_READ_ERRORS = (McapError, EOFError, struct.error, ValueError, KeyError, IndexError,
+                MemoryError, OSError)
+
+
+@dataclass(frozen=True)
+class RawMessage:
+    """One message as stored: topic, type, times in ns, CDR bytes."""
+
+    topic: str
+    msgtype: str
+    log_time_ns: int
+    publish_time_ns: int
+    data: bytes
+
+
+def mcap_file(path: str | Path) -> Path:
+    """The MCAP file of a recording: ``path`` itself, or the one in a rosbag2 directory."""
+    path = Path(path)
+    if not path.exists():
+        raise RecordingError(f"{path}: no such recording")
+    if path.is_dir():
+        files = sorted(path.glob("*.mcap"))
+        if not files:
+            raise RecordingError(f"{path}: no .mcap file in this directory")
+        if len(files) > 1:
+            raise RecordingError(f"{path}: {len(files)} .mcap files; split recordings are not "
+                                 "supported")
+        return files[0]
+    return path
+
+
+class Recording:
+    """A recording opened for reading; iterate :meth:`messages` or ask for :meth:`series`."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.file = mcap_file(self.path)
+        self.truncated = False
+        self.error = ""
+        self.channel_metadata: dict[str, dict[str, str]] = {}
+        self._fh: IO[bytes] | None = None
+        with open(self.file, "rb") as fh:
+            if fh.read(8) != b"\x89MCAP0\r\n":
+                raise RecordingError(f"{self.file}: not an MCAP file (bad magic bytes)")
+
+    def __enter__(self) -> Recording:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        if self._fh is not None:
+            self._fh.close()
+            self._fh = None
+
+    def messages(self, topics: Iterable[str] | None = None) -> Iterator[RawMessage]:
+        """Every readable message in file order (optionally of ``topics`` only)."""
+        wanted = set(topics) if topics is not None else None
+        self.truncated, self.error = False, ""
+        with open(self.file, "rb") as fh:
+            reader = NonSeekingReader(fh, validate_crcs=True, record_size_limit=1 << 30)
+            it = reader.iter_messages()
+            while True:
+                try:
+                    schema, channel, message = next(it)
+                except StopIteration:
+                    return
+                except _READ_ERRORS as exc:
+                    self.truncated = True
+                    self.error = f"{type(exc).__name__}: {exc}"
+                    return
+                self.channel_metadata.setdefault(channel.topic, dict(channel.metadata))
+                if wanted is not None and channel.topic not in wanted:
+                    continue
+                yield RawMessage(channel.topic, schema.name if schema else "", message.log_time,
+                                 message.publish_time, bytes(message.data))
+
+    def offered_qos(self, topic: str) -> list[dict[str, Any]]:
+        """The recorded offered QoS profiles of ``topic`` (after it has been read)."""
+        text = self.channel_metadata.get(topic, {}).get("offered_qos_profiles", "")
+        try:
+            loaded = yaml.safe_load(text) if text else None
+        except yaml.YAMLError:
+            loaded = None
+        return loaded if isinstance(loaded, list) else []
+
+    def topics(self) -> dict[str, str]:
+        """Topic name to message type, for every topic with a readable message."""
+        out: dict[str, str] = {}
+        for m in self.messages():
+            out.setdefault(m.topic, m.msgtype)
+        return out
+
+    def decoded(self, topic: str) -> Iterator[tuple[RawMessage, Any]]:
+        """(raw, message object) pairs of ``topic``, decoded with the Jazzy type store."""
+        for m in self.messages([topic]):
+            try:
+                yield m, STORE.deserialize_cdr(m.data, m.msgtype)
+            except Exception as exc:  # corrupt payload: name it, never a traceback
+                raise RecordingError(f"{self.file}: message on {topic} at {m.log_time_ns} ns "
+                                     f"cannot be decoded as {m.msgtype}: {exc}") from None
+
+    def pairs(self, topic: str) -> Iterator[tuple[NDArray[np.float64], NDArray[np.float64]]]:
+        """Blocks of a two-column Float64MultiArray topic as (first, second) arrays."""
+        for _, msg in self.decoded(topic):
+            dims = msg.layout.dim
+            if len(dims) != 2 or dims[1].size != 2:
+                raise RecordingError(f"{self.file}: {topic} is not a two-column block layout")
+            n = int(dims[0].size)
+            off = int(msg.layout.data_offset)
+            body = np.asarray(msg.data, dtype=np.float64)[off:off + 2 * n]
+            yield body[0::2].copy(), body[1::2].copy()
+
+    def series(self, topic: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """All blocks of ``topic`` joined: (time_s, value). RecordingError if there are none."""
+        blocks = list(self.pairs(topic))
+        if not blocks:
+            raise RecordingError(f"{self.file}: no messages on {topic}")
+        return (np.concatenate([b[0] for b in blocks]), np.concatenate([b[1] for b in blocks]))

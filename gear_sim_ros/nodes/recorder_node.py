@@ -1,0 +1,180 @@
+"""recorder_node: record topics to a rosbag2-compatible MCAP recording, bytes as received.
+
+    ros2 run gear_sim_ros recorder_node                      # the default topics, ./rosbag2_<time>
+    ros2 run gear_sim_ros recorder_node -o run1 /gear/p /clock
+    ros2 run gear_sim_ros recorder_node -e '/box[0-9]+/gear/.*'
+    ros2 run gear_sim_ros recorder_node --all
+
+Subscriptions are raw (serialized CDR passes through untouched) and follow the
+publishers' QoS, as `ros2 bag record` does. SIGINT/SIGTERM finalize the file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import re
+import sys
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.utilities import remove_ros_args
+
+from gear_sim_ros.errors import RecordingError
+from gear_sim_ros.io.bag_writer import BagWriter, qos_profile
+from gear_sim_ros.io.layout import (
+    PARAMETERS_TOPIC,
+    POINCARE_TOPIC,
+    SPECTRUM_TOPIC,
+    TELEMETRY_TOPICS,
+)
+from gear_sim_ros.nodes import lifecycle
+
+DEFAULT_TOPICS = (*TELEMETRY_TOPICS.values(), PARAMETERS_TOPIC, SPECTRUM_TOPIC, POINCARE_TOPIC,
+                  "/clock", "/diagnostics", "/parameter_events")
+
+
+def message_class(msgtype: str) -> Any:
+    """The generated Python class of 'pkg/msg/Type'."""
+    pkg, kind, name = msgtype.split("/")
+    return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
+
+
+def default_output() -> Path:
+    return Path.cwd() / datetime.now().strftime("rosbag2_%Y_%m_%d-%H_%M_%S")
+
+
+class RecorderNode(Node):
+    """Subscribes to the wanted topics as they appear and writes every message."""
+
+    def __init__(self, bag: BagWriter, topics: list[str], pattern: str | None,
+                 record_all: bool) -> None:
+        super().__init__("recorder_node")
+        self.bag = bag
+        self.wanted = {self.resolve_topic_name(t) for t in topics}
+        self.pattern = re.compile(pattern) if pattern else None
+        self.record_all = record_all
+        self.subs: dict[str, Any] = {}
+        self.failed: RecordingError | None = None
+        self.create_timer(0.5, self._discover)
+        self.create_timer(0.25, self._tick)
+        self._discover()
+        self.get_logger().info(f"recording to {bag.path}")
+
+    def _wants(self, topic: str) -> bool:
+        if self.record_all or topic in self.wanted:
+            return True
+        return bool(self.pattern and self.pattern.fullmatch(topic))
+
+    def _discover(self) -> None:
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self.subs or not self._wants(topic) or len(types) != 1:
+                continue
+            self._subscribe(topic, types[0])
+
+    def _subscribe(self, topic: str, msgtype: str) -> None:
+        infos = self.get_publishers_info_by_topic(topic)
+        reliable = bool(infos) and all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE
+                                       for i in infos)
+        latched = bool(infos) and all(
+            i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
+        offered = [qos_profile(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE,
+                               i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL,
+                               int(i.qos_profile.depth)) for i in infos]
+        qos = QoSProfile(
+            history=HistoryPolicy.KEEP_LAST, depth=1000,
+            reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+        try:
+            cls = message_class(msgtype)
+            self.bag.add_topic(topic, msgtype, offered or [qos_profile()])
+        except (ImportError, AttributeError, ValueError, RecordingError) as exc:
+            self.get_logger().warning(f"not recording {topic} ({msgtype}): {exc}")
+            self.subs[topic] = None
+            return
+        self.subs[topic] = self.create_subscription(cls, topic, self._store(topic), qos, raw=True)
+        self.get_logger().info(f"subscribed to {topic} [{msgtype}]")
+
+    def _store(self, topic: str) -> Any:
+        def cb(data: bytes, info: dict[str, int]) -> None:
+            if self.failed is not None:
+                return
+            try:
+                with lifecycle.atomic():  # never interrupt an append half-way
+                    self.bag.write(topic, data, info["received_timestamp"],
+                                   info["source_timestamp"])
+            except RecordingError as exc:
+                self._fail(exc)
+        return cb
+
+    def _tick(self) -> None:
+        if self.failed is None:
+            try:
+                with lifecycle.atomic():
+                    self.bag.tick()
+            except RecordingError as exc:
+                self._fail(exc)
+
+    def _fail(self, exc: RecordingError) -> None:
+        self.failed = exc
+        self.get_logger().error(str(exc))
+        raise KeyboardInterrupt  # leaves spin; main() finalizes and exits non-zero
+
+
+def parse_args(argv: list[str]) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(prog="recorder_node", description=__doc__.splitlines()[0])
+    ap.add_argument("topics", nargs="*", help="topics to record (default: the gear_sim set)")
+    ap.add_argument("-o", "--output", help="recording directory, or FILE.mcap (default: "
+                    "./rosbag2_YYYY_MM_DD-HH_MM_SS)")
+    ap.add_argument("-a", "--all", action="store_true", help="record every topic")
+    ap.add_argument("-e", "--regex", help="also record topics whose full name matches")
+    ap.add_argument("--compression", choices=("zstd", "lz4", "none"), default="zstd")
+    ap.add_argument("--chunk-seconds", type=float, default=1.0,
+                    help="close a chunk at least this often (bounds the loss on a kill)")
+    return ap.parse_args(argv)
+
+
+
+def main(args: list[str] | None = None) -> int:
+    argv = remove_ros_args(args if args is not None else sys.argv)[1:]
+    opts = parse_args(argv)
+    topics = opts.topics or ([] if (opts.all or opts.regex) else list(DEFAULT_TOPICS))
+    bag = BagWriter(opts.output or default_output(), compression=opts.compression,
+                    chunk_seconds=opts.chunk_seconds)
+    try:
+        bag.open()
+    except RecordingError as exc:
+        print(f"recorder_node: error: {exc}", file=sys.stderr)
+        return 1
+    lifecycle.init(args)
+    node: RecorderNode | None = None
+    code = 0
+    try:
+        node = RecorderNode(bag, topics, opts.regex, opts.all)
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None and node.failed is not None:
+            code = 1
+        try:
+            bag.close()
+        except RecordingError as exc:
+            print(f"recorder_node: error: {exc}", file=sys.stderr)
+            code = 1
+        count = sum(t.count for t in bag.topics.values())
+        print(f"recorder_node: {count} messages on {len(bag.topics)} topics in {bag.path}",
+              file=sys.stderr)
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())
