@@ -106,7 +106,8 @@ def _write(run: Any, path: str, params: dict[str, ParamValue]) -> None:
 def cmd_replay(args: argparse.Namespace) -> int:
     from gear_sim_ros.nodes.replay import replay
 
-    stats = replay(args.recording, rate=args.rate, topics=args.topics, loop=args.loop)
+    stats = replay(args.recording, rate=args.rate, topics=args.topics, loop=args.loop,
+                   delay_s=args.delay, wait_for_subscribers=args.wait_for_subscribers)
     note = " (recording was cut short; replayed what is readable)" if stats.truncated else ""
     print(f"gear_sim: replayed {stats.messages} messages in {stats.loops} pass(es){note}",
           file=sys.stderr)
@@ -181,6 +182,11 @@ def build_parser() -> argparse.ArgumentParser:
                      help="playback speed factor; 0 plays as fast as possible")
     rep.add_argument("--topics", nargs="+", metavar="TOPIC", help="only these topics")
     rep.add_argument("--loop", action="store_true", help="play again from the start until ^C")
+    rep.add_argument("--delay", type=float, default=1.0,
+                     help="seconds between opening the publishers and the first message, for "
+                          "subscribers to match (default 1)")
+    rep.add_argument("--wait-for-subscribers", action="store_true",
+                     help="before playing, wait until every topic has a subscriber")
     rep.set_defaults(func=cmd_replay)
     inf = sub.add_parser("info", help="summarise a recording (like ros2 bag info)")
     inf.add_argument("recording")

@@ -61,6 +61,7 @@ class _Times:
     end: int = 0
     count: int = 0
     last_flush: float = field(default_factory=time.monotonic)
+    chunk_start_ns: int | None = None
     dirty: bool = False
 
 
@@ -151,10 +152,15 @@ class BagWriter:
         times.start = log_time_ns if times.start is None else min(times.start, log_time_ns)
         times.end = max(times.end, log_time_ns)
         times.dirty = True
-        self.tick()
+        if times.chunk_start_ns is None:
+            times.chunk_start_ns = log_time_ns
+        if log_time_ns - times.chunk_start_ns >= self.chunk_seconds * 1e9:
+            self.flush()  # by recorded time: offline runs get the same chunking as live ones
+        else:
+            self.tick()
 
     def tick(self) -> None:
-        """Close the chunk in progress if it is older than chunk_seconds (call it periodically)."""
+        """Close the chunk in progress if it was opened chunk_seconds ago (wall clock)."""
         if self._writer is None or not self._times.dirty:
             return
         if time.monotonic() - self._times.last_flush >= self.chunk_seconds:
@@ -168,6 +174,7 @@ class BagWriter:
         except OSError as exc:
             raise RecordingError(f"{self.mcap_path}: write failed: {exc.strerror}") from None
         self._times.last_flush = time.monotonic()
+        self._times.chunk_start_ns = None
         self._times.dirty = False
 
     def close(self) -> None:

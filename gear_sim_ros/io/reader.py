@@ -19,7 +19,7 @@ from typing import IO, Any
 import numpy as np
 import yaml
 from mcap.exceptions import McapError
-from mcap.reader import NonSeekingReader
+from mcap.reader import NonSeekingReader, make_reader
 from numpy.typing import NDArray
 
 from gear_sim_ros.errors import RecordingError
@@ -87,7 +87,7 @@ class Recording:
         self.truncated, self.error = False, ""
         with open(self.file, "rb") as fh:
             reader = NonSeekingReader(fh, validate_crcs=True, record_size_limit=1 << 30)
-            it = reader.iter_messages()
+            it = reader.iter_messages(log_time_order=False)  # streams; sorting would load all
             while True:
                 try:
                     schema, channel, message = next(it)
@@ -113,11 +113,23 @@ class Recording:
         return loaded if isinstance(loaded, list) else []
 
     def topics(self) -> dict[str, str]:
-        """Topic name to message type, for every topic with a readable message."""
-        out: dict[str, str] = {}
+        """Topic name to message type: from the summary when the file has one, else a scan."""
+        try:
+            with open(self.file, "rb") as fh:
+                summary = make_reader(fh).get_summary()
+        except _READ_ERRORS:
+            summary = None
+        if summary is not None:
+            out = {}
+            for ch in summary.channels.values():
+                schema = summary.schemas.get(ch.schema_id)
+                out[ch.topic] = schema.name if schema else ""
+                self.channel_metadata.setdefault(ch.topic, dict(ch.metadata))
+            return out
+        found: dict[str, str] = {}
         for m in self.messages():
-            out.setdefault(m.topic, m.msgtype)
-        return out
+            found.setdefault(m.topic, m.msgtype)
+        return found
 
     def decoded(self, topic: str) -> Iterator[tuple[RawMessage, Any]]:
         """(raw, message object) pairs of ``topic``, decoded with the Jazzy type store."""

@@ -18,6 +18,7 @@ import rclpy
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.duration import Duration
 from rclpy.exceptions import InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
@@ -165,6 +166,11 @@ class GearNode(Node):
             if self.clock_pub is not None:
                 self.clock_pub.publish(sim_time_msg(float(block.time_s[-1])))
 
+    def drain(self, timeout_s: float = 2.0) -> None:
+        """At shutdown: give reliable subscribers the chance to acknowledge the last blocks."""
+        for pub in self.pubs.values():
+            pub.wait_for_all_acked(Duration(seconds=timeout_s))
+
     def _publish_diagnostics(self) -> None:
         now = time.monotonic()
         fs = float(self.values["sample_rate_hz"])
@@ -213,6 +219,7 @@ def main(args: list[str] | None = None) -> int:
         return 2
     finally:
         if node is not None:
+            node.drain()
             print(f"gear_node: published {node.samples_published} samples in "
                   f"{node.pacer.stats.blocks} blocks per topic", file=sys.stderr)
             node.destroy_node()

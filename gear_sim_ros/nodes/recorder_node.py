@@ -38,6 +38,24 @@ from gear_sim_ros.nodes import lifecycle
 DEFAULT_TOPICS = (*TELEMETRY_TOPICS.values(), PARAMETERS_TOPIC, SPECTRUM_TOPIC, POINCARE_TOPIC,
                   "/clock", "/diagnostics", "/parameter_events")
 
+# Topics of this package whose type is known before any publisher appears: they are
+# subscribed at start, so that the first message of a node started later is recorded.
+_ARRAY = "std_msgs/msg/Float64MultiArray"
+KNOWN_TYPES = {**{name: _ARRAY for name in TELEMETRY_TOPICS.values()},
+               SPECTRUM_TOPIC: _ARRAY, POINCARE_TOPIC: _ARRAY,
+               PARAMETERS_TOPIC: "std_msgs/msg/String", "clock": "rosgraph_msgs/msg/Clock",
+               "diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
+               "parameter_events": "rcl_interfaces/msg/ParameterEvent"}
+LATCHED = {PARAMETERS_TOPIC}
+
+
+def known_type(topic: str) -> str | None:
+    """The type of a topic of this package, by the end of its name; None if not one."""
+    for suffix, msgtype in KNOWN_TYPES.items():
+        if topic == f"/{suffix}" or topic.endswith(f"/{suffix}"):
+            return msgtype
+    return None
+
 
 def message_class(msgtype: str) -> Any:
     """The generated Python class of 'pkg/msg/Type'."""
@@ -63,6 +81,11 @@ class RecorderNode(Node):
         self.failed: RecordingError | None = None
         self.create_timer(0.5, self._discover)
         self.create_timer(0.25, self._tick)
+        for topic in sorted(self.wanted):
+            msgtype = known_type(topic)
+            if msgtype is not None:
+                latched = any(topic.endswith(s) for s in LATCHED)
+                self._subscribe(topic, msgtype, assumed=(True, latched))
         self._discover()
         self.get_logger().info(f"recording to {bag.path}")
 
@@ -77,15 +100,21 @@ class RecorderNode(Node):
                 continue
             self._subscribe(topic, types[0])
 
-    def _subscribe(self, topic: str, msgtype: str) -> None:
-        infos = self.get_publishers_info_by_topic(topic)
-        reliable = bool(infos) and all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE
-                                       for i in infos)
-        latched = bool(infos) and all(
-            i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
-        offered = [qos_profile(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE,
-                               i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL,
-                               int(i.qos_profile.depth)) for i in infos]
+    def _subscribe(self, topic: str, msgtype: str,
+                   assumed: tuple[bool, bool] | None = None) -> None:
+        """Subscribe raw, matching the publishers' QoS (or ``assumed`` (reliable, latched))."""
+        if assumed is not None:
+            reliable, latched = assumed
+            offered = [qos_profile(reliable, latched, 1 if latched else 100)]
+        else:
+            infos = self.get_publishers_info_by_topic(topic)
+            reliable = bool(infos) and all(
+                i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
+            latched = bool(infos) and all(
+                i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
+            offered = [qos_profile(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE,
+                                   i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL,
+                                   int(i.qos_profile.depth)) for i in infos]
         qos = QoSProfile(
             history=HistoryPolicy.KEEP_LAST, depth=1000,
             reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,

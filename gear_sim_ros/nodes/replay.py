@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import rclpy
+from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -39,8 +40,10 @@ def _qos(profiles: list[dict[str, Any]]) -> QoSProfile:
     reliable = not profiles or all(p.get("reliability") == "reliable" for p in profiles)
     latched = bool(profiles) and all(p.get("durability") == "transient_local" for p in profiles)
     depth = max([int(p.get("depth") or 0) for p in profiles] + [100])
+    # Reliable topics keep all: at --rate 0 a slow reader then slows the replay instead of
+    # losing messages from a full KEEP_LAST history.
     return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=depth,
+        history=HistoryPolicy.KEEP_ALL if reliable else HistoryPolicy.KEEP_LAST, depth=depth,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
 
@@ -68,6 +71,25 @@ class Player(Node):
             self.pubs[topic] = pub
         return pub
 
+    def open_publishers(self, delay_s: float, wait_for_subscribers: bool = False,
+                        timeout_s: float = 60.0) -> None:
+        """A publisher for every topic to play, then ``delay_s`` for subscribers to match.
+
+        With ``wait_for_subscribers``, first wait (up to ``timeout_s``) until every
+        publisher has matched a subscriber: DDS discovery can take seconds.
+        """
+        for topic, msgtype in self.recording.topics().items():
+            if self.topics is None or topic in self.topics:
+                self._publisher(topic, msgtype)
+        if wait_for_subscribers:
+            end = time.monotonic() + timeout_s
+            while any(p.get_subscription_count() == 0 for p in self.pubs.values()):
+                if time.monotonic() > end:
+                    missing = [t for t, p in self.pubs.items() if p.get_subscription_count() == 0]
+                    raise RecordingError(f"no subscriber matched {missing} within {timeout_s} s")
+                rclpy.spin_once(self, timeout_sec=0.05)
+        self._settle(delay_s)
+
     def play_once(self) -> None:
         """One pass over the recording; returns when every message was published."""
         start_wall = None
@@ -76,8 +98,6 @@ class Player(Node):
             pub = self._publisher(m.topic, m.msgtype)
             if start_wall is None:
                 start_wall, first_log = time.monotonic(), m.log_time_ns
-                self._settle()
-                start_wall = time.monotonic()
             if self.rate > 0:
                 due = start_wall + (m.log_time_ns - first_log) / 1e9 / self.rate
                 while (delay := due - time.monotonic()) > 0:
@@ -86,6 +106,16 @@ class Player(Node):
             self.stats.messages += 1
         self.stats.truncated = self.stats.truncated or self.recording.truncated
         self.stats.loops += 1
+
+    def drain(self, linger_s: float, timeout_s: float = 10.0) -> None:
+        """Before leaving: wait until reliable subscribers acknowledged every message.
+
+        DDS repairs a lost sample only at its next heartbeat, so an exit right after
+        the last publish can lose what is still being repaired.
+        """
+        for pub in self.pubs.values():
+            pub.wait_for_all_acked(Duration(seconds=timeout_s))
+        self._settle(linger_s)
 
     def _settle(self, seconds: float = 1.0) -> None:
         """Give subscribers time to discover the new publishers before the first message."""
@@ -96,7 +126,8 @@ class Player(Node):
 
 
 def replay(path: str | Path, rate: float = 1.0, topics: Sequence[str] | None = None,
-           loop: bool = False, linger_s: float = 1.0) -> ReplayStats:
+           loop: bool = False, linger_s: float = 1.0, delay_s: float = 1.0,
+           wait_for_subscribers: bool = False) -> ReplayStats:
     """Run a replay to its end (or until interrupted, with --loop). Raises RecordingError."""
     if not (rate >= 0.0 and rate < float("inf")):
         raise RecordingError(f"--rate {rate!r}: expected a finite number >= 0 (0: as fast as "
@@ -106,6 +137,7 @@ def replay(path: str | Path, rate: float = 1.0, topics: Sequence[str] | None = N
     player: Player | None = None
     try:
         player = Player(path, rate, topics)
+        player.open_publishers(delay_s, wait_for_subscribers)
         while True:
             player.play_once()
             if player.stats.messages == 0:
@@ -113,9 +145,7 @@ def replay(path: str | Path, rate: float = 1.0, topics: Sequence[str] | None = N
                                      + (f" on {list(topics)}" if topics else ""))
             if not loop:
                 break
-        end = time.monotonic() + linger_s  # let reliable subscribers take the last messages
-        while time.monotonic() < end:
-            rclpy.spin_once(player, timeout_sec=0.05)
+        player.drain(linger_s)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
