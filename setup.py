@@ -27,6 +27,7 @@ setup(
             "gear_sim = gear_sim_ros.cli:main",
             "gear_node = gear_sim_ros.nodes.gear_node:main",
             "recorder_node = gear_sim_ros.nodes.recorder_node:main",
+            "diagnostics_node = gear_sim_ros.nodes.diagnostics_node:main",
         ],
     },
 )

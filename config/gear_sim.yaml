@@ -23,3 +23,9 @@ gear_node:
     publish_rate_hz: 50.0  # blocks published per second [Hz]; a number in [1, 1000] Hz (read-only)
     real_time_factor: 1.0  # simulated seconds per wall-clock second; 0 runs as fast as possible; a number in [0, 1000]
     publish_clock: true  # publish the simulation time on /clock once per block; true or false (read-only)
+diagnostics_node:
+  ros__parameters:
+    window_samples: 16384  # samples in the rolling analysis window (FFT length) [samples]; an integer in [256, 1048576] samples
+    update_rate_hz: 10.0  # spectrum, Poincare map and status updates [Hz]; a number in [0.1, 100] Hz (read-only)
+    poincare_points: 256  # latest Poincare points published on gear/poincare [points]; an integer in [8, 100000] points
+    mesh_phase: 0.0  # mesh phase W tau (mod 2 pi) at which the Poincare section is taken [rad]; a number in [0, 6.28319] rad

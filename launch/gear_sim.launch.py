@@ -1,4 +1,4 @@
-"""Start the virtual gearbox: gear_node with config/gear_sim.yaml.
+"""Start the virtual gearbox: gear_node and diagnostics_node with config/gear_sim.yaml.
 
     ros2 launch gear_sim_ros gear_sim.launch.py namespace:=box1
 """
@@ -25,4 +25,6 @@ def generate_launch_description() -> LaunchDescription:
                               description="namespace of this gearbox's topics"),
         Node(package=PACKAGE, executable="gear_node", name="gear_node", namespace=namespace,
              parameters=[params], output="screen", emulate_tty=True),
+        Node(package=PACKAGE, executable="diagnostics_node", name="diagnostics_node",
+             namespace=namespace, parameters=[params], output="screen", emulate_tty=True),
     ])

@@ -61,8 +61,10 @@ def test_every_default_is_valid() -> None:
 def test_config_yaml_is_generated_from_schema() -> None:
     committed = (ROOT / "config" / "gear_sim.yaml").read_text()
     assert committed == config_yaml(), "regenerate: gear_sim params --yaml > config/gear_sim.yaml"
-    values = yaml.safe_load(committed)["gear_node"]["ros__parameters"]
-    assert values == defaults()
+    data = yaml.safe_load(committed)
+    assert data["gear_node"]["ros__parameters"] == defaults(
+        ["model", "numerics", "pacing", "node"])
+    assert data["diagnostics_node"]["ros__parameters"] == defaults(["diagnostics"])
 
 
 def test_load_params_plain_and_ros_forms(tmp_path: Path) -> None:

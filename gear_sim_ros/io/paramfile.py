@@ -8,7 +8,7 @@ from typing import Any
 import yaml
 
 from gear_sim_ros.errors import ParameterError
-from gear_sim_ros.model.schema import SCHEMA, ParamValue, resolve
+from gear_sim_ros.model.schema import NODE_SCOPES, SCHEMA, ParamValue, resolve
 
 NODE_NAME = "gear_node"
 
@@ -43,15 +43,18 @@ def load_params(path: str | Path) -> dict[str, ParamValue]:
     return {name: resolved[name] for name in flat}
 
 
-def config_yaml(node_name: str = NODE_NAME) -> str:
+def config_yaml() -> str:
     """config/gear_sim.yaml as generated from the schema (every default, with units)."""
     lines = ["# Generated from gear_sim_ros/model/schema.py by `gear_sim params --yaml`;",
-             "# edit the schema, not this file. Use: --ros-args --params-file gear_sim.yaml",
-             f"{node_name}:", "  ros__parameters:"]
-    for s in SCHEMA:
-        value = yaml.safe_dump(s.default, default_flow_style=True).strip()
-        value = value.removesuffix("...").strip()
-        unit = f" [{s.unit}]" if s.unit else ""
-        ro = " (read-only)" if s.read_only else ""
-        lines.append(f"    {s.name}: {value}  # {s.description}{unit}; {s.allowed()}{ro}")
+             "# edit the schema, not this file. Use: --ros-args --params-file gear_sim.yaml"]
+    for node, scopes in NODE_SCOPES.items():
+        lines += [f"{node}:", "  ros__parameters:"]
+        for s in SCHEMA:
+            if s.scope not in scopes:
+                continue
+            value = yaml.safe_dump(s.default, default_flow_style=True).strip()
+            value = value.removesuffix("...").strip()
+            unit = f" [{s.unit}]" if s.unit else ""
+            ro = " (read-only)" if s.read_only else ""
+            lines.append(f"    {s.name}: {value}  # {s.description}{unit}; {s.allowed()}{ro}")
     return "\n".join(lines) + "\n"

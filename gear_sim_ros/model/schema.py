@@ -15,7 +15,7 @@ from typing import Any, Literal
 from gear_sim_ros.errors import ParameterError
 
 Kind = Literal["float", "int", "str", "bool"]
-Scope = Literal["model", "numerics", "pacing", "node"]
+Scope = Literal["model", "numerics", "pacing", "node", "diagnostics"]
 
 ParamValue = float | int | str | bool
 
@@ -40,7 +40,8 @@ class ParamSpec:
         if self.kind in ("float", "int"):
             unit = f" {self.unit}" if self.unit else ""
             kind = "a number" if self.kind == "float" else "an integer"
-            return f"{kind} in [{_fmt(self.minimum)}, {_fmt(self.maximum)}]{unit}"
+            fmt = _fmt if self.kind == "float" else _fmt_int
+            return f"{kind} in [{fmt(self.minimum)}, {fmt(self.maximum)}]{unit}"
         if self.kind == "str":
             return "one of " + ", ".join(repr(c) for c in self.choices)
         return "true or false"
@@ -69,6 +70,10 @@ class ParamSpec:
 
 def _fmt(x: float | None) -> str:
     return "-inf" if x is None else f"{x:g}"
+
+
+def _fmt_int(x: float | None) -> str:
+    return "-inf" if x is None else str(int(x))
 
 
 def _to_number(value: Any, kind: Kind, where: str, allowed: str) -> float | int:
@@ -136,7 +141,21 @@ SCHEMA: tuple[ParamSpec, ...] = (
        "simulated seconds per wall-clock second; 0 runs as fast as possible", scope="node"),
     ParamSpec("publish_clock", "bool", True, "publish the simulation time on /clock once per block",
               scope="node", read_only=True),
+    # diagnostics_node.
+    ParamSpec("window_samples", "int", 16384, "samples in the rolling analysis window (FFT length)",
+              "samples", 256, 1 << 20, scope="diagnostics"),
+    _f("update_rate_hz", 10.0, 0.1, 100.0, "Hz", "spectrum, Poincare map and status updates",
+       scope="diagnostics", read_only=True),
+    ParamSpec("poincare_points", "int", 256, "latest Poincare points published on gear/poincare",
+              "points", 8, 100000, scope="diagnostics"),
+    _f("mesh_phase", 0.0, 0.0, 6.283185307179586, "rad",
+       "mesh phase W tau (mod 2 pi) at which the Poincare section is taken", scope="diagnostics"),
 )
+
+NODE_SCOPES: dict[str, tuple[Scope, ...]] = {
+    "gear_node": ("model", "numerics", "pacing", "node"),
+    "diagnostics_node": ("diagnostics",),
+}
 
 SPECS: dict[str, ParamSpec] = {spec.name: spec for spec in SCHEMA}
 
@@ -152,7 +171,7 @@ def spec(name: str) -> ParamSpec:
 
 def defaults(scopes: Iterable[Scope] | None = None) -> dict[str, ParamValue]:
     """The default value of every parameter (of the given scopes, if named)."""
-    wanted = set(scopes) if scopes is not None else None
+    wanted: set[str] | None = set(scopes) if scopes is not None else None
     return {s.name: s.default for s in SCHEMA if wanted is None or s.scope in wanted}
 
 

@@ -31,13 +31,13 @@ from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.io.layout import PARAMETERS_TOPIC, TELEMETRY_TOPICS, pack_pairs
 from gear_sim_ros.model.gear_pair import GearPair
 from gear_sim_ros.model.integrator import Block, StreamingIntegrator
-from gear_sim_ros.model.schema import SCHEMA, ParamValue, Scope
+from gear_sim_ros.model.schema import NODE_SCOPES, SCHEMA, ParamValue, Scope
 from gear_sim_ros.nodes import lifecycle
 from gear_sim_ros.nodes.pacing import Pacer
 from gear_sim_ros.nodes.ros_params import coerce_integers, declare_schema, validate_update
 
 NODE_NAME = "gear_node"
-SCOPES: set[Scope] = {"model", "numerics", "pacing", "node"}
+SCOPES: set[Scope] = set(NODE_SCOPES[NODE_NAME])
 
 
 def telemetry_qos(publish_rate_hz: float) -> QoSProfile:
@@ -60,7 +60,8 @@ class GearNode(Node):
 
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
-        self.values: dict[str, ParamValue] = declare_schema(self, SCHEMA)
+        self.values: dict[str, ParamValue] = declare_schema(
+            self, [s for s in SCHEMA if s.scope in SCOPES])
         self.integ = StreamingIntegrator({k: v for k, v in self.values.items()})
         fs = float(self.values["sample_rate_hz"])
         rate = float(self.values["publish_rate_hz"])

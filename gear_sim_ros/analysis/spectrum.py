@@ -1,0 +1,44 @@
+"""Amplitude spectrum of a sampled signal (Hann window, single-sided, amplitude-true)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.signal import get_window
+
+from gear_sim_ros.errors import GearSimError
+
+
+@dataclass(frozen=True)
+class Spectrum:
+    frequency_hz: NDArray[np.float64]
+    amplitude: NDArray[np.float64]
+
+    def dominant(self, skip_dc_bins: int = 1) -> tuple[float, float]:
+        """(frequency_hz, amplitude) of the largest peak above the first ``skip_dc_bins`` bins."""
+        if self.amplitude.size <= skip_dc_bins:
+            raise GearSimError("spectrum too short for a dominant frequency")
+        k = skip_dc_bins + int(np.argmax(self.amplitude[skip_dc_bins:]))
+        return float(self.frequency_hz[k]), float(self.amplitude[k])
+
+
+def amplitude_spectrum(x: NDArray[np.float64], sample_rate_hz: float,
+                       window: str = "hann") -> Spectrum:
+    """Single-sided amplitude spectrum of ``x`` with its mean removed.
+
+    Scaled so that a sinusoid of amplitude A on a bin reads A (coherent gain of
+    the window divided out).
+    """
+    x = np.asarray(x, dtype=np.float64)
+    if x.size < 4:
+        raise GearSimError(f"need at least 4 samples for a spectrum, got {x.size}")
+    w = get_window(window, x.size, fftbins=True)
+    spec = np.fft.rfft((x - x.mean()) * w)
+    amp = np.abs(spec) * (2.0 / w.sum())
+    amp[0] /= 2.0
+    if x.size % 2 == 0:
+        amp[-1] /= 2.0
+    freqs = np.fft.rfftfreq(x.size, d=1.0 / sample_rate_hz)
+    return Spectrum(np.asarray(freqs, dtype=np.float64), np.asarray(amp, dtype=np.float64))

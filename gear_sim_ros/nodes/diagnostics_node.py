@@ -1,0 +1,206 @@
+"""diagnostics_node: rolling spectrum, Poincaré map and regime of a gearbox's telemetry.
+
+    ros2 run gear_sim_ros diagnostics_node
+    ros2 run gear_sim_ros diagnostics_node --ros-args -r __ns:=/box1 -p window_samples:=32768
+
+Subscribes to gear/p, gear/velocity, gear/mesh_force, gear/backlash and the latched
+gear/parameters of its namespace (so it follows Omega_h and f_n live), and at
+update_rate_hz publishes gear/spectrum, gear/poincare and a status on /diagnostics.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+import numpy as np
+import rclpy
+import yaml
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float64MultiArray, String
+
+from gear_sim_ros.analysis.diagnosis import LEVEL_NAMES, WARN, Analysis, analyse
+from gear_sim_ros.analysis.window import RollingWindow
+from gear_sim_ros.errors import GearSimError
+from gear_sim_ros.io.layout import (
+    PARAMETERS_TOPIC,
+    POINCARE_LABELS,
+    POINCARE_TOPIC,
+    SPECTRUM_LABELS,
+    SPECTRUM_TOPIC,
+    TELEMETRY_TOPICS,
+    LayoutError,
+    pack_pairs,
+    unpack_pairs,
+)
+from gear_sim_ros.model.gear_pair import BACKLASH_MODELS
+from gear_sim_ros.model.schema import NODE_SCOPES, SCHEMA, ParamValue, Scope, defaults
+from gear_sim_ros.nodes import lifecycle
+from gear_sim_ros.nodes.gear_node import telemetry_qos
+from gear_sim_ros.nodes.ros_params import coerce_integers, declare_schema, validate_update
+
+NODE_NAME = "diagnostics_node"
+SCOPES: set[Scope] = set(NODE_SCOPES[NODE_NAME])
+# What the analysis needs to know of the gearbox, and what changes its regime.
+GEAR_KEYS = ("natural_frequency_hz", "sample_rate_hz", "omega_h", "fm", "backlash_model")
+
+
+class DiagnosticsNode(Node):
+    """Analyses the latest window of a namespace's telemetry at a fixed rate."""
+
+    def __init__(self) -> None:
+        super().__init__(NODE_NAME)
+        self.values: dict[str, ParamValue] = declare_schema(
+            self, [s for s in SCHEMA if s.scope in SCOPES])
+        self.add_pre_set_parameters_callback(coerce_integers)
+        self.add_on_set_parameters_callback(self._validate)
+        self.add_post_set_parameters_callback(self._apply)
+        self.gear: dict[str, Any] = dict(defaults(["model", "numerics", "pacing", "node"]))
+        self.gear_known = False
+        self.window = self._new_window()
+        self.last: Analysis | None = None
+        qos = telemetry_qos(50.0)
+        self.subs = [self.create_subscription(Float64MultiArray, topic, self._on_block(key), qos)
+                     for key, topic in TELEMETRY_TOPICS.items()]
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.subs.append(self.create_subscription(String, PARAMETERS_TOPIC, self._on_params,
+                                                  latched))
+        self.spectrum_pub = self.create_publisher(Float64MultiArray, SPECTRUM_TOPIC, 10)
+        self.poincare_pub = self.create_publisher(Float64MultiArray, POINCARE_TOPIC, 10)
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.create_timer(1.0 / float(self.values["update_rate_hz"]), self._update)
+        self.points = np.empty((0, 2))
+
+    def _new_window(self) -> RollingWindow:
+        return RollingWindow(tuple(TELEMETRY_TOPICS), int(self.values["window_samples"]),
+                             float(self.gear["sample_rate_hz"]))
+
+    def _validate(self, params: list[Parameter]) -> SetParametersResult:
+        return validate_update(params, SCOPES)[0]
+
+    def _apply(self, params: list[Parameter]) -> None:
+        _, values = validate_update(params, SCOPES)
+        self.values.update(values)
+        if "window_samples" in values:
+            self.window.capacity = int(values["window_samples"])
+        if "mesh_phase" in values:
+            self.points = np.empty((0, 2))
+
+    def _on_params(self, msg: String) -> None:
+        try:
+            data = yaml.safe_load(msg.data)
+        except yaml.YAMLError:
+            data = None
+        if not isinstance(data, dict):
+            self.window.stats.last_problem = "unreadable gear/parameters message"
+            return
+        changed = any(data.get(k) != self.gear.get(k) for k in data if k in self.gear)
+        self.gear.update({k: v for k, v in data.items() if k in self.gear})
+        if changed or not self.gear_known:
+            stats = self.window.stats
+            self.window = self._new_window()
+            self.window.stats = stats
+            self.points = np.empty((0, 2))
+            self.get_logger().info("gearbox parameters: " + ", ".join(
+                f"{k}={self.gear[k]}" for k in GEAR_KEYS))
+        self.gear_known = True
+
+    def _on_block(self, key: str) -> Any:
+        def cb(msg: Float64MultiArray) -> None:
+            try:
+                pairs = unpack_pairs(msg)
+            except LayoutError as exc:
+                self.window.stats.bad_layout_blocks += 1
+                self.window.stats.last_problem = f"{key}: {exc}"
+                return
+            self.window.add(key, pairs.first, pairs.second)
+        return cb
+
+    def _update(self) -> None:
+        n = int(self.values["window_samples"])
+        resets = self.window.stats.resets
+        if self.window.available() < n:
+            self._publish_status(None, resets)
+            return
+        time_s, sig = self.window.arrays(n)
+        g = self.gear
+        try:
+            result = analyse(time_s, sig["p"], sig["velocity"], sig["mesh_force"],
+                             sig["backlash"], sample_rate_hz=float(g["sample_rate_hz"]),
+                             natural_frequency_hz=float(g["natural_frequency_hz"]),
+                             omega_h=float(g["omega_h"]), fm=float(g["fm"]),
+                             backlash_model=BACKLASH_MODELS[str(g["backlash_model"])],
+                             mesh_phase=float(self.values["mesh_phase"]))
+        except GearSimError as exc:
+            self.window.stats.last_problem = str(exc)
+            self._publish_status(None, resets)
+            return
+        self.last = result
+        spec = result.spectrum
+        self.spectrum_pub.publish(pack_pairs(spec.frequency_hz, spec.amplitude, SPECTRUM_LABELS))
+        m = int(self.values["poincare_points"])
+        sec = result.section
+        self.poincare_pub.publish(pack_pairs(sec.p[-m:], sec.velocity[-m:], POINCARE_LABELS))
+        self._publish_status(result, resets)
+
+    def _publish_status(self, result: Analysis | None, resets: int) -> None:
+        stats = self.window.stats
+        status = DiagnosticStatus(name=f"{self.get_name()}: gearbox",
+                                  hardware_id=self.get_namespace())
+        pairs: dict[str, str] = {}
+        if result is None:
+            status.level = DiagnosticStatus.WARN
+            status.message = (f"filling window: {self.window.available()} of "
+                              f"{self.values['window_samples']} samples")
+        else:
+            d = result.diagnosis
+            status.level = bytes([d.level])
+            status.message = d.message
+            pairs = {k: (f"{v:.6g}" if isinstance(v, float) else str(v))
+                     for k, v in d.as_dict().items() if k not in ("level", "message")}
+            pairs["mesh_frequency_hz"] = (
+                f"{float(self.gear['omega_h']) * float(self.gear['natural_frequency_hz']):.6g}")
+        if not self.gear_known:
+            status.level = max(status.level, bytes([WARN]))
+            status.message += "; gear/parameters not received, assuming defaults"
+        if stats.last_problem and result is not None and status.level == bytes([0]):
+            status.level = bytes([WARN])
+            status.message = f"input problem: {stats.last_problem}"
+        pairs.update({"window_resets": str(stats.resets), "nan_blocks": str(stats.nan_blocks),
+                      "bad_layout_blocks": str(stats.bad_layout_blocks),
+                      "empty_blocks": str(stats.empty_blocks),
+                      "last_input_problem": stats.last_problem or "none",
+                      "level_name": LEVEL_NAMES[status.level[0]]})
+        stats.last_problem = ""
+        status.values = [KeyValue(key=k, value=v) for k, v in pairs.items()]
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self.diag_pub.publish(msg)
+
+
+def main(args: list[str] | None = None) -> int:
+    lifecycle.init(args)
+    node: DiagnosticsNode | None = None
+    try:
+        node = DiagnosticsNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except GearSimError as exc:
+        print(f"diagnostics_node: error: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
