@@ -15,6 +15,7 @@ from numpy.typing import NDArray
 
 PERIOD_TOL = 0.05      # of the signal peak-to-peak: roughness jitter stays below it
 MAX_PERIOD = 16
+PERIOD_DROP = 0.25     # period-n: the return error at n is below this part of all shorter lags
 K_CHAOTIC = 0.5        # 0-1 test: above is chaotic, below quasi-periodic
 MIN_POINTS_01 = 64
 
@@ -34,14 +35,22 @@ class Regime:
 
 def period_of(p: NDArray[np.float64], v: NDArray[np.float64], p_scale: float,
               v_scale: float, tol: float = PERIOD_TOL, max_period: int = MAX_PERIOD) -> int:
-    """Smallest n with every |x[k+n] - x[k]| below tol * scale; 0 if none."""
+    """Smallest n whose return error max |x[k+n] - x[k]| is below tol * scale; 0 if none.
+
+    For n > 1 the error must also be a sharp drop, below a quarter of every shorter
+    lag's: a quasi-periodic section comes back near itself gradually (at the
+    continued-fraction lags of its rotation number), a period-n one at once.
+    """
+    errors: list[float] = []
     for n in range(1, max_period + 1):
         if p.size < 3 * n:
             break
         dp = np.abs(p[n:] - p[:-n]) / max(p_scale, 1e-300)
         dv = np.abs(v[n:] - v[:-n]) / max(v_scale, 1e-300)
-        if np.max(np.maximum(dp, dv)) < tol:
+        err = float(np.max(np.maximum(dp, dv)))
+        if err < tol and (not errors or err < PERIOD_DROP * min(errors)):
             return n
+        errors.append(err)
     return 0
 
 

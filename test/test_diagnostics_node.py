@@ -1,0 +1,192 @@
+"""diagnostics_node beside gear_node (and against a replay), and with bad input."""
+
+from __future__ import annotations
+
+import signal
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float64MultiArray, String
+
+from gear_sim_ros.io.layout import POINCARE_LABELS, SPECTRUM_LABELS, pack_pairs, unpack_pairs
+from gear_sim_ros.nodes.gear_node import telemetry_qos
+
+from conftest import run_cli
+from rosutil import NodeProcess, ParamClient, spin_until
+
+
+@pytest.fixture(scope="module")
+def probe() -> Iterator[Node]:
+    rclpy.init()
+    node = Node("test_diagnostics_probe")
+    yield node
+    node.destroy_node()
+    rclpy.try_shutdown()
+
+
+class Watch:
+    def __init__(self, node: Node, ns: str) -> None:
+        self.node, self.ns = node, ns
+        prefix = ns.rstrip("/")
+        self.status: list[DiagnosticStatus] = []
+        self.spectrum: list[Float64MultiArray] = []
+        self.poincare: list[Float64MultiArray] = []
+        self.subs = [
+            node.create_subscription(DiagnosticArray, "/diagnostics", self._diag, 50),
+            node.create_subscription(Float64MultiArray, f"{prefix}/gear/spectrum",
+                                     self.spectrum.append, 10),
+            node.create_subscription(Float64MultiArray, f"{prefix}/gear/poincare",
+                                     self.poincare.append, 10)]
+
+    def _diag(self, msg: DiagnosticArray) -> None:
+        self.status += [s for s in msg.status if s.hardware_id == self.ns and "gearbox" in s.name]
+
+    def values(self, i: int = -1) -> dict[str, str]:
+        return {kv.key: kv.value for kv in self.status[i].values}
+
+    def wait_analysed(self, timeout: float = 60.0, n: int = 3) -> None:
+        spin_until(self.node, lambda: sum("regime" in {kv.key for kv in s.values}
+                                          for s in self.status) >= n and self.spectrum,
+                   timeout, f"{n} analysed status reports in {self.ns}")
+
+    def close(self) -> None:
+        for s in self.subs:
+            self.node.destroy_subscription(s)
+
+
+def test_defaults_are_period_one_at_the_mesh_frequency_and_follow_live_changes(
+        probe: Node) -> None:
+    ns = "/diag"
+    with NodeProcess("gear_node", "--ros-args", "-r", f"__ns:={ns}") as gear, \
+            NodeProcess("diagnostics_node", "--ros-args", "-r", f"__ns:={ns}") as diag:
+        watch = Watch(probe, ns)
+        try:
+            watch.wait_analysed()
+            v = watch.values()
+            assert watch.status[-1].level == DiagnosticStatus.OK, watch.status[-1].message
+            assert v["regime"] == "period-1" and v["contact_state"] == "no impact"
+            assert float(v["mesh_frequency_hz"]) == pytest.approx(850.0)
+            assert abs(float(v["dominant_frequency_hz"]) - 850.0) <= 20000 / 16384
+            spec = unpack_pairs(watch.spectrum[-1], SPECTRUM_LABELS)
+            assert spec.first.size == 16384 // 2 + 1
+            assert abs(spec.first[np.argmax(spec.second[1:]) + 1] - 850.0) <= 20000 / 16384
+            pts = unpack_pairs(watch.poincare[-1], POINCARE_LABELS)
+            assert pts.first.size == 256 and np.ptp(pts.first) < 0.1 * float(v["peak_to_peak"])
+            # A live change on gear_node reaches the diagnostics through gear/parameters.
+            results = ParamClient(probe, f"{ns}/gear_node").set(omega_h=0.5)
+            assert all(r.successful for r in results)
+            n = len(watch.status)
+            spin_until(probe, lambda: any(
+                {kv.key: kv.value for kv in s.values}.get("mesh_frequency_hz") == "500"
+                for s in watch.status[n:]), 60, "diagnostics to follow omega_h")
+            watch.wait_analysed(n=len([s for s in watch.status if s.values]) + 2)
+            assert abs(float(watch.values()["dominant_frequency_hz"]) - 500.0) <= 2.5
+        finally:
+            watch.close()
+        assert gear.stop(signal.SIGINT)[0] == 0
+        code, _, err = diag.stop(signal.SIGTERM)
+        assert code == 0 and "Traceback" not in err
+
+
+def test_double_sided_impacts_are_reported_as_error(probe: Node) -> None:
+    ns = "/impact"
+    args = ["--ros-args", "-r", f"__ns:={ns}", "-p", "ra1:=1.6", "-p", "ra2:=1.6", "-p", "d1:=1.3",
+            "-p", "d2:=1.7", "-p", "b0:=0.1", "-p", "zeta:=0.05"]
+    with NodeProcess("gear_node", *args), \
+            NodeProcess("diagnostics_node", "--ros-args", "-r", f"__ns:={ns}"):
+        watch = Watch(probe, ns)
+        try:
+            watch.wait_analysed(n=2)
+            # The first window may still hold the start-up transient; the steady state rules.
+            spin_until(probe, lambda: watch.status[-1].level == DiagnosticStatus.ERROR, 30,
+                       "an ERROR status")
+            assert watch.values()["contact_state"] == "double-sided impacts"
+        finally:
+            watch.close()
+
+
+def test_bad_input_is_counted_and_reported_never_a_crash(probe: Node) -> None:
+    ns = "/bad"
+    with NodeProcess("diagnostics_node", "--ros-args", "-r", f"__ns:={ns}", "-p",
+                     "window_samples:=1024") as diag:
+        watch = Watch(probe, ns)
+        qos = telemetry_qos(50.0)
+        pubs = {k: probe.create_publisher(Float64MultiArray, f"{ns}/gear/{k}", qos)
+                for k in ("p", "velocity", "mesh_force", "backlash")}
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        params = probe.create_publisher(String, f"{ns}/gear/parameters", latched)
+        try:
+            params.publish(String(data="sample_rate_hz: 20000.0\nnatural_frequency_hz: 1000.0\n"))
+            spin_until(probe, lambda: all(p.get_subscription_count() for p in pubs.values()),
+                       30, "diagnostics_node to subscribe")
+            time.sleep(1.0)
+
+            def send(start: int, n: int = 400, value: float | None = None) -> None:
+                idx = np.arange(start, start + n)
+                for pub in pubs.values():
+                    x = np.sin(idx * 0.3) if value is None else np.full(n, value)
+                    pub.publish(pack_pairs(idx / 20000.0, x))
+            for k in range(4):
+                send(400 * k)
+            send(400 * 10)                      # a gap
+            send(400 * 3)                       # out of order
+            send(400 * 11, value=float("nan"))  # NaN samples
+            send(0, n=0)                        # empty blocks
+            wrong = pack_pairs(np.arange(4.0), np.arange(4.0))
+            wrong.layout.dim[0].label = "row"
+            pubs["p"].publish(wrong)            # a wrong layout
+            spin_until(probe, lambda: bool(watch.status) and all(
+                int(watch.values().get(k, "0")) >= 1
+                for k in ("window_resets", "nan_blocks", "bad_layout_blocks", "empty_blocks")),
+                30, "every problem counted")
+            assert watch.status[-1].level >= DiagnosticStatus.WARN
+            assert diag.alive()
+        finally:
+            watch.close()
+        code, _, err = diag.stop(signal.SIGINT)
+    assert code == 0 and "Traceback" not in err
+
+
+def test_replay_gives_the_same_diagnosis_as_offline_analysis(probe: Node,
+                                                             tmp_path: Path) -> None:
+    rec = tmp_path / "run"
+    res = run_cli("simulate", "--duration", "40000", "--settle", "100", "-o", str(rec))
+    assert res.returncode == 0, res.stderr
+    with NodeProcess("diagnostics_node") as diag:
+        watch = Watch(probe, "/")
+        try:
+            time.sleep(2.0)
+            replay = NodeProcess("gear_sim", "replay", str(rec), "--wait-for-subscribers",
+                                 "--topics", "/gear/p", "/gear/velocity", "/gear/mesh_force",
+                                 "/gear/backlash", "/gear/parameters")
+            spin_until(probe, lambda: replay.proc.poll() is not None, 120, "the replay to end")
+            assert replay.proc.returncode == 0, replay.proc.communicate()[1]
+            spin_until(probe, lambda: any("regime" in {kv.key for kv in s.values}
+                                          for s in watch.status), 10, "an analysis")
+        finally:
+            watch.close()
+        diag.stop(signal.SIGINT)
+    live = [{kv.key: kv.value for kv in s.values} for s in watch.status if s.values]
+    live = [v for v in live if "regime" in v][-1]
+    from gear_sim_ros.analysis.diagnosis import analyse
+    from gear_sim_ros.io.reader import Recording
+
+    with Recording(rec) as r:
+        sig = {k: r.series(f"/gear/{k}") for k in ("p", "velocity", "mesh_force", "backlash")}
+    t = sig["p"][0][-16384:]
+    off = analyse(t, *(sig[k][1][-16384:] for k in ("p", "velocity", "mesh_force",
+                                                     "backlash")),
+                  sample_rate_hz=20000.0, natural_frequency_hz=1000.0, omega_h=0.85,
+                  fm=0.2).diagnosis
+    assert live["regime"] == off.regime and live["contact_state"] == off.contact_state
+    assert float(live["dominant_frequency_hz"]) == pytest.approx(off.dominant_frequency_hz)
+    assert float(live["rms"]) == pytest.approx(off.rms, rel=1e-3)
+    assert float(live["peak_to_peak"]) == pytest.approx(off.peak_to_peak, rel=1e-2)
