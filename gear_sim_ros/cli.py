@@ -147,6 +147,20 @@ def cmd_recover(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_report(args: argparse.Namespace) -> int:
+    from gear_sim_ros.report import write_report
+
+    if not math.isfinite(args.window) or args.window <= 0:
+        raise GearSimError(f"--window {args.window!r}: expected a finite number > 0 (seconds)")
+    runs = write_report(args.recordings, args.output, args.window, args.namespace or "")
+    for run in runs:
+        d = run.analysis.diagnosis
+        print(f"{run.name}: {d.regime}, {d.contact_state}, dynamic factor "
+              f"{d.dynamic_factor:.3f}, p peak-to-peak {d.peak_to_peak:.4f}")
+    print(f"gear_sim: wrote {args.output}", file=sys.stderr)
+    return 0
+
+
 def cmd_params(args: argparse.Namespace) -> int:
     if args.yaml:
         from gear_sim_ros.io.paramfile import config_yaml
@@ -194,6 +208,13 @@ def build_parser() -> argparse.ArgumentParser:
     rec = sub.add_parser("recover", help="make a killed recording complete again, in place")
     rec.add_argument("recording")
     rec.set_defaults(func=cmd_recover)
+    rpt = sub.add_parser("report", help="the paper's four panels from recordings")
+    rpt.add_argument("recordings", nargs="+", help="one column per recording")
+    rpt.add_argument("-o", "--output", default="report.png", help=".png, .svg or .pdf")
+    rpt.add_argument("--window", type=float, default=1.0,
+                     help="seconds at the end of each recording to analyse (default 1)")
+    rpt.add_argument("--namespace", help="gearbox namespace, when a recording holds several")
+    rpt.set_defaults(func=cmd_report)
     par = sub.add_parser("params", help="print the parameter schema")
     par.add_argument("--yaml", action="store_true", help="as config/gear_sim.yaml")
     par.add_argument("--markdown", action="store_true", help="as a Markdown table (default)")

@@ -1,0 +1,169 @@
+"""`gear_sim report`: the paper's four panels from recordings, one column per recording.
+
+    gear_sim report run1 -o report.png                 # .png, .svg or .pdf
+    gear_sim report a.mcap b.mcap c.mcap -o abc.pdf    # columns (a), (b), (c), as in the paper
+
+Panels: time history of p, phase diagram (p against dp/dtau), Poincaré map, and the
+amplitude spectrum, computed with the same analysis as diagnostics_node over the
+last ``window_s`` seconds of the recording, under the parameters it carries last.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+import yaml
+from matplotlib.figure import Figure
+from numpy.typing import NDArray
+
+from gear_sim_ros.analysis.diagnosis import Analysis, analyse
+from gear_sim_ros.errors import GearSimError, RecordingError
+from gear_sim_ros.io.reader import Recording
+from gear_sim_ros.model.gear_pair import BACKLASH_MODELS
+from gear_sim_ros.model.schema import defaults
+
+KEYS = ("p", "velocity", "mesh_force", "backlash")
+FORMATS = (".png", ".svg", ".pdf")
+HISTORY_MESH_PERIODS = 12
+
+
+@dataclass(frozen=True)
+class RunData:
+    """The last window of one recording, with the parameters it ran under."""
+
+    name: str
+    time_s: NDArray[np.float64]
+    signals: dict[str, NDArray[np.float64]]
+    params: dict[str, Any]
+    analysis: Analysis
+
+    @property
+    def tau(self) -> NDArray[np.float64]:
+        return np.asarray(2 * math.pi * float(self.params["natural_frequency_hz"]) * self.time_s)
+
+
+def _topic_prefix(rec: Recording, namespace: str) -> str:
+    if namespace:
+        return "/" + namespace.strip("/") + "/"
+    topics = [t for t in rec.topics() if t.endswith("/gear/p")]
+    if not topics:
+        raise RecordingError(f"{rec.path}: no gear/p topic in this recording")
+    if len(topics) > 1:
+        raise RecordingError(f"{rec.path}: several gearboxes ({', '.join(sorted(topics))}); "
+                             "choose one with --namespace")
+    return topics[0][: -len("gear/p")]
+
+
+def load_run(path: str | Path, window_s: float = 1.0, namespace: str = "") -> RunData:
+    """Read and analyse the last ``window_s`` seconds of a recording; RecordingError if unusable."""
+    rec = Recording(path)
+    prefix = _topic_prefix(rec, namespace)
+    params: dict[str, Any] = dict(defaults())
+    last_change_s = -math.inf
+    for raw, msg in rec.decoded(prefix + "gear/parameters"):
+        data = yaml.safe_load(msg.data)
+        if isinstance(data, dict):
+            params.update(data)
+            last_change_s = raw.log_time_ns / 1e9
+    series = {k: rec.series(prefix + "gear/" + k) for k in KEYS}
+    t = series["p"][0]
+    n = min(len(series[k][0]) for k in KEYS)
+    if any(not np.array_equal(series[k][0][:n], t[:n]) for k in KEYS):
+        raise RecordingError(f"{rec.file}: the four telemetry topics do not share samples")
+    fs = float(params["sample_rate_hz"])
+    want = max(16, int(window_s * fs))
+    start = max(0, n - want)
+    # Only the samples after the last parameter change describe the final setting.
+    log_first = next(iter(rec.messages([prefix + "gear/p"]))).log_time_ns / 1e9
+    if math.isfinite(last_change_s) and last_change_s > log_first:
+        changed_at = t[0] + (last_change_s - log_first)
+        start = max(start, int(np.searchsorted(t, changed_at)))
+    if n - start < 64:
+        raise RecordingError(f"{rec.file}: only {n - start} samples after the last parameter "
+                             "change; record longer")
+    sig = {k: series[k][1][start:n] for k in KEYS}
+    time_s = t[start:n]
+    analysis = analyse(time_s, sig["p"], sig["velocity"], sig["mesh_force"], sig["backlash"],
+                       sample_rate_hz=fs,
+                       natural_frequency_hz=float(params["natural_frequency_hz"]),
+                       omega_h=float(params["omega_h"]), fm=float(params["fm"]),
+                       backlash_model=BACKLASH_MODELS[str(params["backlash_model"])])
+    return RunData(Path(path).name, time_s, sig, params, analysis)
+
+
+def _header(run: RunData, letter: str) -> str:
+    p, d = run.params, run.analysis.diagnosis
+    return (f"({letter}) {run.name}\n"
+            f"Ra = {p['ra1']:g}/{p['ra2']:g} um, D = {p['d1']:g}/{p['d2']:g}, b0 = {p['b0']:g}\n"
+            f"eps = {p['epsilon']:g}, zeta = {p['zeta']:g}, Omega_h = {p['omega_h']:g}, "
+            f"f_n = {p['natural_frequency_hz']:g} Hz\n"
+            f"{d.regime}, {d.contact_state}, dynamic factor {d.dynamic_factor:.3f}, "
+            f"p pk-pk {d.peak_to_peak:.4f}")
+
+
+def figure(runs: Sequence[RunData]) -> Figure:
+    """Four rows (time history, phase, Poincaré, spectrum) by one column per run."""
+    cols = len(runs)
+    fig, axes = plt.subplots(4, cols, figsize=(4.6 * cols, 13.0), squeeze=False)
+    for c, run in enumerate(runs):
+        letter = "abcdefghijklmnopqrstuvwxyz"[c % 26]
+        tau = run.tau
+        p, v = run.signals["p"], run.signals["velocity"]
+        mesh_period = 2 * math.pi / float(run.params["omega_h"])
+        show = tau >= tau[-1] - HISTORY_MESH_PERIODS * mesh_period
+        ax = axes[0, c]
+        ax.plot(tau[show], p[show], lw=0.9)
+        ax.set_xlabel("nominal time tau [-]")
+        ax.set_ylabel("p' [b_c]")
+        ax.set_title(_header(run, letter), fontsize=8, loc="left")
+        ax = axes[1, c]
+        ax.plot(p, v, lw=0.4)
+        ax.set_xlabel("p' [b_c]")
+        ax.set_ylabel("dp'/dtau [b_c]")
+        ax.set_title("phase diagram", fontsize=9)
+        ax = axes[2, c]
+        sec = run.analysis.section
+        ax.plot(sec.p, sec.velocity, ".", ms=3)
+        ax.set_xlabel("p' [b_c]")
+        ax.set_ylabel("dp'/dtau [b_c]")
+        ax.set_title(f"Poincare map ({len(sec)} mesh periods)", fontsize=9)
+        ax = axes[3, c]
+        spec = run.analysis.spectrum
+        ax.plot(spec.frequency_hz, spec.amplitude, lw=0.8)
+        mesh_hz = float(run.params["omega_h"]) * float(run.params["natural_frequency_hz"])
+        ax.set_xlim(0, min(spec.frequency_hz[-1], 5 * mesh_hz))
+        ax.set_xlabel(f"frequency [Hz]  (mesh frequency {mesh_hz:.0f} Hz)")
+        ax.set_ylabel("amplitude of p' [b_c]")
+        ax.set_title("FFT spectrum (Hann)", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def write_report(paths: Sequence[str | Path], output: str | Path, window_s: float = 1.0,
+                 namespace: str = "") -> list[RunData]:
+    """Read, analyse and plot ``paths`` into ``output``; GearSimError on bad input."""
+    out = Path(output)
+    if out.suffix.lower() not in FORMATS:
+        raise GearSimError(f"{out}: unknown figure format '{out.suffix}'; use .png, .svg or .pdf")
+    if not out.parent.is_dir():
+        raise GearSimError(f"{out}: directory {out.parent} does not exist")
+    if not paths:
+        raise GearSimError("no recording given")
+    runs = [load_run(p, window_s, namespace) for p in paths]
+    fig = figure(runs)
+    try:
+        fig.savefig(out, dpi=110)
+    except OSError as exc:
+        raise GearSimError(f"{out}: cannot write the figure: {exc.strerror}") from None
+    finally:
+        plt.close(fig)
+    return runs
