@@ -161,6 +161,32 @@ def cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from tqdm import tqdm
+
+    from gear_sim_ros.sweep import SweepSpec, plot, run_sweep, write_csv
+
+    out = Path(args.output)
+    if out.suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise GearSimError(f"{out}: unknown figure format '{out.suffix}'; use .png, .svg, .pdf")
+    if not (out.parent if str(out.parent) else Path(".")).is_dir():
+        raise GearSimError(f"{out}: directory {out.parent} does not exist")
+    if args.jobs is not None and args.jobs < 1:
+        raise GearSimError(f"--jobs {args.jobs}: expected 1 or more")
+    sweep = SweepSpec.parse(args.range, _overrides(args), args.duration, args.settle)
+    total = len(sweep.values) * (2 if args.mode == "continuation" else 1)
+    with tqdm(total=total, unit="pt", desc=f"sweep {sweep.name}", file=sys.stderr,
+              disable=args.quiet) as bar:
+        result = run_sweep(sweep, args.mode, args.jobs, args.scheduler, bar.update)
+    csv_path = Path(args.csv) if args.csv else out.with_suffix(".csv")
+    write_csv(result, csv_path)
+    plot(result, out)
+    print(f"gear_sim: wrote {out} and {csv_path}", file=sys.stderr)
+    return 0
+
+
 def cmd_params(args: argparse.Namespace) -> int:
     if args.yaml:
         from gear_sim_ros.io.paramfile import config_yaml
@@ -215,6 +241,21 @@ def build_parser() -> argparse.ArgumentParser:
                      help="seconds at the end of each recording to analyse (default 1)")
     rpt.add_argument("--namespace", help="gearbox namespace, when a recording holds several")
     rpt.set_defaults(func=cmd_report)
+    swp = sub.add_parser("sweep", help="frequency response and bifurcation over a parameter")
+    swp.add_argument("range", metavar="NAME=START:STOP:STEP")
+    swp.add_argument("--set", action="append", metavar="NAME=VALUE",
+                     help="fix a schema parameter (repeatable)")
+    swp.add_argument("--params", metavar="FILE.yaml", help="parameter file (plain or ROS form)")
+    swp.add_argument("--duration", type=float, default=500.0, help="tau per point")
+    swp.add_argument("--settle", type=float, default=300.0, help="tau skipped per point")
+    swp.add_argument("--mode", choices=("continuation", "independent"), default="continuation")
+    swp.add_argument("--jobs", type=int, help="local worker processes (default: all cores)")
+    swp.add_argument("--scheduler", metavar="ADDRESS",
+                     help="run the points on this Dask scheduler (tcp://host:port)")
+    swp.add_argument("-o", "--output", default="sweep.png", help=".png, .svg or .pdf")
+    swp.add_argument("--csv", help="results table (default: beside the figure, same name)")
+    swp.add_argument("--quiet", action="store_true", help="no progress bar")
+    swp.set_defaults(func=cmd_sweep)
     par = sub.add_parser("params", help="print the parameter schema")
     par.add_argument("--yaml", action="store_true", help="as config/gear_sim.yaml")
     par.add_argument("--markdown", action="store_true", help="as a Markdown table (default)")

@@ -1,0 +1,148 @@
+"""Report and sweep: the plotted data are the computed data, labelled with units."""
+
+from __future__ import annotations
+
+import csv
+import json
+import socket
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+import pytest
+
+from gear_sim_ros.report import figure, load_run
+from gear_sim_ros.sweep import SweepSpec, run_sweep
+
+from conftest import run_cli
+
+matplotlib.use("Agg")
+
+
+@pytest.fixture(scope="module")
+def recordings(tmp_path_factory: pytest.TempPathFactory) -> list[Path]:
+    out = []
+    for ra in ("0.8", "12.5"):
+        path = tmp_path_factory.mktemp("rec") / f"ra_{ra.replace('.', '_')}"
+        res = run_cli("simulate", "--set", f"ra1={ra}", "--set", f"ra2={ra}", "--duration",
+                      "12000", "--settle", "100", "-o", str(path))
+        assert res.returncode == 0, res.stderr
+        out.append(path)
+    return out
+
+
+def test_report_panels_plot_the_analysed_data_with_units(recordings: list[Path]) -> None:
+    runs = [load_run(p) for p in recordings]
+    fig = figure(runs)
+    axes = np.array(fig.axes).reshape(4, 2)
+    for c, run in enumerate(runs):
+        hist, phase, poinc, spec = axes[:, c]
+        np.testing.assert_array_equal(phase.lines[0].get_xdata(), run.signals["p"])
+        np.testing.assert_array_equal(phase.lines[0].get_ydata(), run.signals["velocity"])
+        np.testing.assert_array_equal(poinc.lines[0].get_xdata(), run.analysis.section.p)
+        np.testing.assert_array_equal(spec.lines[0].get_ydata(), run.analysis.spectrum.amplitude)
+        shown = hist.lines[0].get_ydata()
+        np.testing.assert_array_equal(shown, run.signals["p"][-len(shown):])
+        for ax in (hist, phase, poinc, spec):
+            assert "[" in ax.get_xlabel() and "[" in ax.get_ylabel()
+        assert run.params["ra1"] == float(recordings[c].name[3:].replace("_", "."))
+        assert run.analysis.diagnosis.regime in hist.get_title(loc="left")
+    assert runs[0].analysis.diagnosis.contact_state == "no impact"
+    assert runs[1].analysis.diagnosis.contact_state == "double-sided impacts"
+
+
+@pytest.mark.parametrize("suffix", [".png", ".svg", ".pdf"])
+def test_report_command_writes_each_format(recordings: list[Path], tmp_path: Path,
+                                           suffix: str) -> None:
+    out = tmp_path / f"report{suffix}"
+    res = run_cli("report", *map(str, recordings), "-o", str(out))
+    assert res.returncode == 0, res.stderr
+    assert out.stat().st_size > 1000
+    assert "period-1" in res.stdout and "double-sided impacts" in res.stdout
+
+
+def test_report_bad_input_is_a_clear_error(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.mcap"
+    bad.write_bytes(b"nope")
+    for args, words in ((["report", str(bad), "-o", str(tmp_path / "r.png")], "not an MCAP"),
+                        (["report", str(tmp_path / "none"), "-o", str(tmp_path / "r.png")],
+                         "no such recording"),
+                        (["report", str(bad), "-o", str(tmp_path / "r.gif")], "unknown figure")):
+        res = run_cli(*args)
+        assert res.returncode == 2 and words in res.stderr and "Traceback" not in res.stderr
+
+
+def test_sweep_csv_matches_single_simulate_runs(tmp_path: Path) -> None:
+    out = tmp_path / "sweep.png"
+    res = run_cli("sweep", "zeta=0.05:0.15:0.05", "--set", "ra1=1.6", "--mode", "independent",
+                  "--duration", "400", "--settle", "200", "--jobs", "2", "-o", str(out))
+    assert res.returncode == 0, res.stderr
+    assert out.exists() and (tmp_path / "sweep_poincare.csv").exists()
+    rows = list(csv.DictReader(open(tmp_path / "sweep.csv")))
+    assert [float(r["zeta"]) for r in rows] == pytest.approx([0.05, 0.10, 0.15])
+    for r in rows:
+        single = run_cli("simulate", "--set", "ra1=1.6", "--set", f"zeta={r['zeta']}",
+                         "--duration", "400", "--settle", "200")
+        summary = json.loads(single.stdout)
+        for key in ("p_peak_to_peak", "p_mean", "p_max", "p_min", "p_rms", "dynamic_factor",
+                    "contact_loss_fraction", "backside_contact_fraction"):
+            assert float(r[key]) == summary[key], key
+
+
+def test_continuation_sweeps_up_and_down_and_starts_from_rest() -> None:
+    sweep = SweepSpec.parse("omega_h=0.8:1.0:0.1", {}, 300.0, 150.0)
+    res = run_sweep(sweep, "continuation", jobs=1)
+    up, down = res.direction("up"), res.direction("down")
+    assert [p.value for p in up] == [p.value for p in down] == list(sweep.values)
+    fresh = run_sweep(SweepSpec.parse("omega_h=0.8:0.8:0.1", {}, 300.0, 150.0),
+                      "independent", jobs=1).points[0]
+    assert up[0].p_peak_to_peak == fresh.p_peak_to_peak       # the first point is from rest
+    top = run_sweep(SweepSpec.parse("omega_h=1.0:1.0:0.1", {}, 300.0, 150.0), "independent",
+                    jobs=1).points[0]
+    assert down[-1].p_peak_to_peak == top.p_peak_to_peak      # the down sweep starts from rest
+    assert up[1].p_peak_to_peak != run_sweep(
+        SweepSpec.parse("omega_h=0.9:0.9:0.1", {}, 300.0, 150.0), "independent",
+        jobs=1).points[0].p_peak_to_peak                        # later ones continue
+
+
+def test_sweep_plot_holds_the_points(tmp_path: Path) -> None:
+    from gear_sim_ros.sweep import plot
+
+    sweep = SweepSpec.parse("ra1=0:4:2", {}, 300.0, 150.0)
+    res = run_sweep(sweep, "continuation", jobs=1)
+    fig = plot(res, tmp_path / "s.svg")
+    rms_ax = fig.axes[0]
+    np.testing.assert_array_equal(rms_ax.lines[0].get_ydata(), [p.p_rms for p in
+                                                                res.direction("up")])
+    assert rms_ax.get_xlabel() == "ra1 [um]"
+    bif = fig.axes[3].lines[0]
+    assert len(bif.get_ydata()) == sum(len(p.poincare_p) for p in res.direction("up"))
+
+
+@pytest.mark.parametrize("bad, words", [
+    ("omega_h=1:0.5:0.1", "gives no points"), ("omega_h=0.2:9:0.1", "out of range"),
+    ("nope=0:1:0.1", "unknown parameter"), ("omega_h=0:1", "NAME=START:STOP:STEP"),
+    ("publish_clock=0:1:1", "cannot be swept"), ("omega_h=0.5:1:0", "non-zero STEP")])
+def test_bad_sweep_is_a_clear_error(bad: str, words: str, tmp_path: Path) -> None:
+    res = run_cli("sweep", bad, "-o", str(tmp_path / "x.png"))
+    assert res.returncode == 2 and words in res.stderr and "Traceback" not in res.stderr
+    assert not (tmp_path / "x.png").exists()
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def test_dask_cluster_gives_the_same_results_as_local() -> None:
+    from dask.distributed import LocalCluster
+
+    sweep = SweepSpec.parse("omega_h=0.7:1.0:0.1", {"ra1": 1.6}, 300.0, 150.0)
+    local = run_sweep(sweep, "independent", jobs=1)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      scheduler_port=_free_port(), dashboard_address=None) as cluster:
+        remote = run_sweep(sweep, "independent", scheduler=cluster.scheduler_address)
+        chained = run_sweep(sweep, "continuation", scheduler=cluster.scheduler_address)
+    assert remote.points == local.points
+    assert chained.points == run_sweep(sweep, "continuation", jobs=1).points
