@@ -116,6 +116,63 @@ def accuracy() -> list[tuple[str, float, float, int]]:
     return rows
 
 
+def figures(fig_dir: Path) -> list[str]:
+    """The paper's figures regenerated: report columns for set 4.1, and Figs. 11-13."""
+    import tempfile
+
+    from gear_sim_ros.io.offline import write_run
+    from gear_sim_ros.report import write_report
+    from gear_sim_ros.sweep import SweepSpec, plot, run_sweep, write_csv
+
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    lines = []
+    with tempfile.TemporaryDirectory() as tmp:
+        paths = []
+        for ra in SETS["4.1"]["values"]:
+            params = set_params("4.1", ra)
+            path = Path(tmp) / f"set4_1_ra_{str(ra).replace('.', '_')}"
+            write_run(path, simulate(params, 12000.0), params, start_ns=0)
+            paths.append(path)
+        write_report(paths, fig_dir / "fig4_roughness.png")
+    lines.append("### Set 4.1 as the paper's Fig. 4 (columns Ra = 0.8, 3.2, 12.5 um)")
+    lines.append("")
+    lines.append("![set 4.1](figures/fig4_roughness.png)")
+    lines.append("")
+    sweeps = (
+        ("fig11_dynamic_factor", "omega_h=0.2:1.3:0.01", {"ra1": 1.6, "ra2": 1.6, "d1": 1.4,
+                                                          "d2": 1.4}, "continuation",
+         "Fig. 11: dynamic factor against Omega_h (Ra = 1.6 um, D = 1.4, other values of set"
+         " 4.1), swept up and down"),
+        ("fig12_roughness", "ra1=0:12.5:0.25", {"d1": 1.1, "d2": 1.1}, "independent",
+         "Fig. 12: dynamic transmission error (peak-to-peak of p) against Ra1 (Ra2 = 0.8 um,"
+         " D = 1.1, set 4.1)"),
+        ("fig13_fractal_dimension", "d1=1.1:1.9:0.02", {"ra1": 1.6, "ra2": 1.6}, "independent",
+         "Fig. 13: dynamic transmission error against D1 (D2 = 1.1, Ra = 1.6 um, set 4.2)"),
+    )
+    for name, rng, fixed, mode, caption in sweeps:
+        sweep = SweepSpec.parse(rng, fixed, DURATION, SETTLE)
+        result = run_sweep(sweep, mode)
+        plot(result, fig_dir / f"{name}.png")
+        write_csv(result, fig_dir / f"{name}.csv")
+        pts = result.direction("up" if mode == "continuation" else "independent")
+        best = max(pts, key=lambda p: p.dynamic_factor)
+        lines.append(f"### {caption}")
+        lines.append("")
+        lines.append(f"![{name}](figures/{name}.png)")
+        lines.append("")
+        if name.startswith("fig11"):
+            lines.append(f"Peak dynamic factor {best.dynamic_factor:.3f} at Omega_h ="
+                         f" {best.value:.2f} (sweep up). The paper prints no numbers for this"
+                         " curve, so it is shown, not scored.")
+        else:
+            first, last = pts[0], pts[-1]
+            lines.append(f"Peak-to-peak of p from {first.p_peak_to_peak:.4f} at {sweep.name} ="
+                         f" {first.value:g} to {last.p_peak_to_peak:.4f} at {last.value:g}"
+                         f" (data: figures/{name}.csv).")
+        lines.append("")
+    return lines
+
+
 def main(out_path: str) -> None:
     w = io.StringIO()
 
@@ -203,6 +260,20 @@ def main(out_path: str) -> None:
     line("Qualitative results (each is also a test in test/test_model.py): b0 shifts only the"
          " mean (set 4.3: peak-to-peak equal, mean up by b0); the amplitude grows with Ra (4.1)"
          " and with epsilon (4.4); damping turns multilateral into unilateral shock (4.5).")
+    d_trend = {k0: [run(set_params("4.2", d, {"wm_first_k": k0})).p_peak_to_peak
+                    for d in SETS["4.2"]["values"]] for k0 in (0, 1)}
+    line()
+    line("**Not reproduced: the effect of D.** The paper reports that the response worsens as"
+         " D grows (set 4.2, Fig. 13). Here the peak-to-peak of p *falls* slightly with D at"
+         " fixed Ra: " + ", ".join(f"{v:.4f}" for v in d_trend[0]) + " for D = 1.1, 1.5, 1.9"
+         " (with the series from k = 1: " + ", ".join(f"{v:.4f}" for v in d_trend[1]) + ")."
+         " This follows from Eq. 7: with Ra held fixed, a larger D moves the same mean"
+         " deviation from the slow W-M terms to the fast ones (amplitudes lambda^((D-2)k)"
+         " decay more slowly), and the gear pair, a resonator at Omega = 1, filters fast"
+         " forcing by 1/omega^2. A response that grows with D needs a roughness whose height"
+         " grows with D, which the Ra calibration of Eq. 7-8 removes. The time histories do"
+         " carry more high-frequency ripple as D grows, which may be what the paper's figures"
+         " show as 'multi-cycle'.")
     r0 = run(set_params("4.1", 0.0))
     line(f"At Ra = 0 set 4.1 gives a peak-to-peak of {r0.p_peak_to_peak:.4f}; a straight line"
          " through the three published values meets Ra = 0 at "
@@ -258,6 +329,13 @@ def main(out_path: str) -> None:
         line(f"| {label} | {step:g} | {err:.2e} | {events} |")
     line()
     line("The default step limit is 0.02 tau: 1e-6 and 1e-5 are the targets.")
+    line()
+    line("## Figures")
+    line()
+    line(f"Each sweep point runs {DURATION:g} tau and is summarised after {SETTLE:g} tau.")
+    line()
+    for text in figures(Path(out_path).parent / "figures"):
+        line(text)
     Path(out_path).write_text(w.getvalue())
 
 
