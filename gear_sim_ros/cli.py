@@ -193,11 +193,15 @@ def cmd_params(args: argparse.Namespace) -> int:
 
         sys.stdout.write(config_yaml())
         return 0
-    rows = ["| name | default | unit | allowed | live | description |",
-            "|---|---|---|---|---|---|"]
+    from gear_sim_ros.model.schema import NODE_SCOPES
+
+    rows = ["| name | node | default | unit | allowed | live | description |",
+            "|---|---|---|---|---|---|---|"]
     for s in SCHEMA:
-        live = "no" if s.read_only else "yes"
-        rows.append(f"| `{s.name}` | {s.default} | {s.unit} | {s.allowed()} | {live} "
+        live = "no (read-only)" if s.read_only else "yes"
+        node = next(n for n, scopes in NODE_SCOPES.items() if s.scope in scopes)
+        default = str(s.default).lower() if isinstance(s.default, bool) else s.default
+        rows.append(f"| `{s.name}` | {node} | {default} | {s.unit} | {s.allowed()} | {live} "
                     f"| {s.description} |")
     sys.stdout.write("\n".join(rows) + "\n")
     return 0

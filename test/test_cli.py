@@ -67,5 +67,12 @@ def test_bad_input_exits_nonzero_and_writes_nothing(tmp_path: Path) -> None:
 def test_params_markdown_lists_every_parameter() -> None:
     res = run_cli("params", "--markdown")
     assert res.returncode == 0
-    assert "| `ra1` | 0.8 | um | a number in [0, 50] um | yes |" in res.stdout
+    assert "| `ra1` | gear_node | 0.8 | um | a number in [0, 50] um | yes |" in res.stdout
     assert "| `sample_rate_hz` |" in res.stdout
+
+
+def test_readme_parameter_table_is_the_generated_one() -> None:
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    table = readme.split("<!-- params:begin -->\n", 1)[1].split("<!-- params:end -->", 1)[0]
+    res = run_cli("params", "--markdown")
+    assert table == res.stdout, "regenerate: gear_sim params --markdown into README.md"
