@@ -65,6 +65,22 @@ def _acc(p: float, v: float, b: float, cph: float, code: int, model: int,
     return fm + fexc * cph - two_zeta * v - (1.0 - eps * cph) * _flank(p, b, code, model)
 
 
+@numba.njit(cache=True, inline="always")
+def _rk4(p: float, v: float, h: float, ba: float, bm: float, bb: float, ca: float, cm: float,
+         cb: float, code: int, model: int, eps: float, two_zeta: float, fm: float,
+         fexc: float) -> tuple[float, float]:
+    """Classic RK4 with the contact state frozen; b and cos(mesh phase) at 0, h/2, h."""
+    k1v = _acc(p, v, ba, ca, code, model, eps, two_zeta, fm, fexc)
+    k2p = v + 0.5 * h * k1v
+    k2v = _acc(p + 0.5 * h * v, k2p, bm, cm, code, model, eps, two_zeta, fm, fexc)
+    k3p = v + 0.5 * h * k2v
+    k3v = _acc(p + 0.5 * h * k2p, k3p, bm, cm, code, model, eps, two_zeta, fm, fexc)
+    k4p = v + h * k3v
+    k4v = _acc(p + h * k3p, k4p, bb, cb, code, model, eps, two_zeta, fm, fexc)
+    return (p + h / 6.0 * (v + 2.0 * k2p + 2.0 * k3p + k4p),
+            v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v))
+
+
 @numba.njit(cache=True)
 def _wm(t: float, freqs: NDArray[np.float64], coef: NDArray[np.float64]) -> float:
     s = 0.0
@@ -82,18 +98,8 @@ def _rk4_direct(p: float, v: float, t: float, ph: float, h: float, code: int,
     ba = b0 - _wm(t, freqs, coef)
     bm = b0 - _wm(t + 0.5 * h, freqs, coef)
     bb = b0 - _wm(t + h, freqs, coef)
-    ca = math.cos(ph)
-    cm = math.cos(ph + 0.5 * h * omega_h)
-    cb = math.cos(ph + h * omega_h)
-    k1v = _acc(p, v, ba, ca, code, model, eps, two_zeta, fm, fexc)
-    k2p = v + 0.5 * h * k1v
-    k2v = _acc(p + 0.5 * h * v, k2p, bm, cm, code, model, eps, two_zeta, fm, fexc)
-    k3p = v + 0.5 * h * k2v
-    k3v = _acc(p + 0.5 * h * k2p, k3p, bm, cm, code, model, eps, two_zeta, fm, fexc)
-    k4p = v + h * k3v
-    k4v = _acc(p + h * k3p, k4p, bb, cb, code, model, eps, two_zeta, fm, fexc)
-    return (p + h / 6.0 * (v + 2.0 * k2p + 2.0 * k3p + k4p),
-            v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v))
+    return _rk4(p, v, h, ba, bm, bb, math.cos(ph), math.cos(ph + 0.5 * h * omega_h),
+                math.cos(ph + h * omega_h), code, model, eps, two_zeta, fm, fexc)
 
 
 @numba.njit(cache=True)
@@ -250,15 +256,8 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, tau_origin: float,
             cb = mc
             signs = _signs(p, ba, model)
             code = _code(signs, model)
-            k1v = _acc(p, v, ba, ca, code, model, eps, two_zeta, fm, fexc)
-            k2p = v + 0.5 * h * k1v
-            k2v = _acc(p + 0.5 * h * v, k2p, bm, cm, code, model, eps, two_zeta, fm, fexc)
-            k3p = v + 0.5 * h * k2v
-            k3v = _acc(p + 0.5 * h * k2p, k3p, bm, cm, code, model, eps, two_zeta, fm, fexc)
-            k4p = v + h * k3v
-            k4v = _acc(p + h * k3p, k4p, bb, cb, code, model, eps, two_zeta, fm, fexc)
-            p1 = p + h / 6.0 * (v + 2.0 * k2p + 2.0 * k3p + k4p)
-            v1 = v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
+            p1, v1 = _rk4(p, v, h, ba, bm, bb, ca, cm, cb, code, model, eps, two_zeta, fm,
+                          fexc)
             if _signs(p1, bb, model) != signs:
                 p1, v1, ev = _split_step(p, v, tj, ph + omega_h * j * h, h, signs, freqs,
                                          coef, b0, model, eps, two_zeta, fm, fexc, omega_h)

@@ -14,11 +14,9 @@ import sys
 from typing import Any
 
 import numpy as np
-import rclpy
 import yaml
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -178,28 +176,11 @@ class DiagnosticsNode(Node):
                       "last_input_problem": stats.last_problem or "none",
                       "level_name": LEVEL_NAMES[status.level[0]]})
         stats.last_problem = ""
-        status.values = [KeyValue(key=k, value=v) for k, v in pairs.items()]
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = self.get_clock().now().to_msg()
-        self.diag_pub.publish(msg)
+        lifecycle.publish_status(self, self.diag_pub, status, pairs)
 
 
 def main(args: list[str] | None = None) -> int:
-    lifecycle.init(args)
-    node: DiagnosticsNode | None = None
-    try:
-        node = DiagnosticsNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except GearSimError as exc:
-        print(f"diagnostics_node: error: {exc}", file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return lifecycle.run(DiagnosticsNode, NODE_NAME, args)
 
 
 if __name__ == "__main__":

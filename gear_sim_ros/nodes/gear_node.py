@@ -14,13 +14,10 @@ import math
 import sys
 import time
 
-import rclpy
 import yaml
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.duration import Duration
-from rclpy.exceptions import InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -200,32 +197,18 @@ class GearNode(Node):
             "non_finite_restarts": str(self.non_finite_restarts),
             "contact_events": str(self.events),
         }
-        status.values = [KeyValue(key=k, value=v) for k, v in pairs.items()]
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = self.get_clock().now().to_msg()
-        self.diag_pub.publish(msg)
+        lifecycle.publish_status(self, self.diag_pub, status, pairs)
 
+
+
+def _on_exit(node: GearNode) -> None:
+    node.drain()
+    print(f"gear_node: published {node.samples_published} samples in "
+          f"{node.pacer.stats.blocks} blocks per topic", file=sys.stderr)
 
 
 def main(args: list[str] | None = None) -> int:
-    lifecycle.init(args)
-    node: GearNode | None = None
-    try:
-        node = GearNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (GearSimError, InvalidParameterValueException) as exc:
-        print(f"gear_node: error: {exc}", file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            node.drain()
-            print(f"gear_node: published {node.samples_published} samples in "
-                  f"{node.pacer.stats.blocks} blocks per topic", file=sys.stderr)
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return lifecycle.run(GearNode, NODE_NAME, args, _on_exit)
 
 
 if __name__ == "__main__":

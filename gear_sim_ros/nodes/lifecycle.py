@@ -10,12 +10,23 @@ topics, a message appended to a recording) the interrupt waits for the end.
 from __future__ import annotations
 
 import signal
-from collections.abc import Iterator
+import sys
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from types import FrameType
+from typing import TypeVar
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.exceptions import InvalidParameterValueException
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.publisher import Publisher
 from rclpy.signals import SignalHandlerOptions
+
+from gear_sim_ros.errors import GearSimError
+
+N = TypeVar("N", bound=Node)
 
 _depth = 0
 _pending = False
@@ -48,3 +59,34 @@ def init(args: list[str] | None = None) -> None:
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGINT, _interrupt)
     signal.signal(signal.SIGTERM, _interrupt)
+
+
+def run(make_node: Callable[[], N], name: str, args: list[str] | None = None,
+        on_exit: Callable[[N], None] | None = None) -> int:
+    """Init, spin until SIGINT/SIGTERM, clean up; 0 on a signal, 2 on a configuration error."""
+    init(args)
+    node: N | None = None
+    try:
+        node = make_node()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (GearSimError, InvalidParameterValueException) as exc:
+        print(f"{name}: error: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            if on_exit is not None:
+                on_exit(node)
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+def publish_status(node: Node, pub: Publisher, status: DiagnosticStatus,
+                   values: dict[str, str]) -> None:
+    """One status with its key/values on /diagnostics, stamped now."""
+    status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
+    msg = DiagnosticArray(status=[status])
+    msg.header.stamp = node.get_clock().now().to_msg()
+    pub.publish(msg)
