@@ -23,7 +23,9 @@ def summary(params: dict[str, float], duration: float = 2500.0, settle: float = 
 
 def test_rad_is_converged_and_cached() -> None:
     value = ra_of_unscaled(1.1, 1.5, 12)
-    assert ra_of_unscaled(1.1, 1.5, 12) is value or ra_of_unscaled(1.1, 1.5, 12) == value
+    hits = ra_of_unscaled.cache_info().hits
+    assert ra_of_unscaled(1.1, 1.5, 12) == value
+    assert ra_of_unscaled.cache_info().hits == hits + 1, "RaD must be computed once, then cached"
     t = np.linspace(0.0, 8000 * np.pi, 2_000_001)
     z = np.sin(np.outer(t, wm_frequencies(1.5, 12))) @ wm_amplitudes(1.1, 1.5, 12)
     assert abs(np.mean(np.abs(z - z.mean())) - value) < 2e-3 * value

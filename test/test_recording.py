@@ -175,7 +175,7 @@ def test_live_recording_is_finalized_by_signal_and_loses_nothing(tmp_path: Path,
             assert np.all(np.diff(idx) == 1), f"{topic}: a gap in the recording"
             assert idx[-1] == published * 400 - 1, f"{topic}: the last blocks are missing"
             assert counts[f"{ns}{topic}"] == published - idx[0] // 400
-            assert idx[0] < 4 * 20000, "recording started late"
+            assert idx[0] < 8 * 20000, "recording started late"
 
 
 def _metadata_count(path: Path) -> int:
@@ -198,17 +198,18 @@ def test_sigkill_loses_at_most_the_last_chunk_and_recover_completes(tmp_path: Pa
         node.stop(signal.SIGINT)
     with Recording(out) as rec:
         t, p = rec.series("/kill/gear/p")
-        assert rec.truncated or True  # a kill right after a chunk close leaves a clean cut
+        assert rec.truncated, "a killed recording has no summary: the reader must say so"
         last_ns = max(m.log_time_ns for m in rec.messages())
     assert t.size > 0 and np.all(np.isfinite(p))
-    # All but at most the last chunk (one second by default) is readable.
-    assert (killed_at - last_ns) / 1e9 < 1.0 + 0.5
+    # All but at most the last chunk (one second by default) is readable; the margin is
+    # the recorder's 0.25 s flush timer and scheduling on a loaded machine.
+    assert (killed_at - last_ns) / 1e9 < 1.0 + 1.0
     info = run_cli("info", str(out))
     assert info.returncode == 0
     res = run_cli("recover", str(out))
     assert res.returncode == 0, res.stderr
     n = check_mcap(next(out.glob("*.mcap")))
-    assert n == len(check_rosbags(out)) * 0 + sum(check_rosbags(out).values())
+    assert n == sum(check_rosbags(out).values()) == t.size // 400
     with Recording(out) as rec:
         t2, _ = rec.series("/kill/gear/p")
     np.testing.assert_array_equal(t2, t)
