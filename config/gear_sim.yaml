@@ -1,6 +1,6 @@
 # Generated from gear_sim_ros/model/schema.py by `gear_sim params --yaml`;
 # edit the schema, not this file. Use: --ros-args --params-file gear_sim.yaml
-gear_node:
+/**/gear_node:
   ros__parameters:
     ra1: 0.8  # arithmetic mean roughness Ra of gear 1's tooth surface [um]; a number in [0, 50] um
     ra2: 0.8  # arithmetic mean roughness Ra of gear 2's tooth surface [um]; a number in [0, 50] um
@@ -23,7 +23,7 @@ gear_node:
     publish_rate_hz: 50.0  # blocks published per second [Hz]; a number in [1, 1000] Hz (read-only)
     real_time_factor: 1.0  # simulated seconds per wall-clock second; 0 runs as fast as possible; a number in [0, 1000]
     publish_clock: true  # publish the simulation time on /clock once per block; true or false (read-only)
-diagnostics_node:
+/**/diagnostics_node:
   ros__parameters:
     window_samples: 16384  # samples in the rolling analysis window (FFT length) [samples]; an integer in [256, 1048576] samples
     update_rate_hz: 10.0  # spectrum, Poincare map and status updates [Hz]; a number in [0.1, 100] Hz (read-only)

@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 import os
 import signal
+import subprocess
+import sys
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -14,6 +16,7 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import ParameterType
 from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
 
@@ -21,6 +24,7 @@ from gear_sim_ros.io.layout import TELEMETRY_TOPICS, unpack_pairs
 from gear_sim_ros.model.integrator import StreamingIntegrator
 from gear_sim_ros.nodes.gear_node import telemetry_qos
 
+from conftest import ros_env
 from rosutil import NodeProcess, ParamClient, spin_until
 
 FS, RATE = 20000.0, 50.0
@@ -224,6 +228,58 @@ def test_signal_ends_cleanly(listener: Node, sig: int) -> None:
     assert "Traceback" not in err
 
 
+def test_params_file_sets_the_values(listener: Node, tmp_path: Path) -> None:
+    good = tmp_path / "good.yaml"
+    text = (Path(__file__).resolve().parents[1] / "config" / "gear_sim.yaml").read_text()
+    good.write_text(text.replace("    ra1: 0.8 ", "    ra1: 3.2 "))
+    with NodeProcess("gear_node", "--ros-args", "-r", "__ns:=/pf", "--params-file",
+                     str(good)) as proc:
+        assert ParamClient(listener, "/pf/gear_node").get("ra1", "zeta") == [3.2, 0.1]
+        assert proc.stop(signal.SIGINT)[0] == 0
+
+
+def test_best_effort_and_stalled_subscribers(listener: Node) -> None:
+    # A subscriber that never takes its messages must not slow the simulation down.
+    stalled = subprocess.Popen([sys.executable, "-c", STALLED], env=ros_env())
+    try:
+        with NodeProcess("gear_node", "--ros-args", "-r", "__ns:=/qos") as proc:
+            got: list[int] = []
+            best = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
+            sub = listener.create_subscription(Float64MultiArray, "/qos/gear/p",
+                                               lambda m: got.append(len(m.data)), best)
+            rec = Recorder(listener, "/qos")
+            try:
+                spin_until(listener, lambda: len(got) >= 5, 60, "best-effort blocks")
+                spin_until(listener, lambda: len([d for d in rec.diags
+                                                  if d.hardware_id == "/qos/gear_node"]) >= 4,
+                           30, "gear_node status reports")
+            finally:
+                listener.destroy_subscription(sub)
+                rec.close()
+            status = [d for d in rec.diags if d.hardware_id == "/qos/gear_node"][-1]
+            values = {kv.key: kv.value for kv in status.values}
+            assert float(values["real_time_factor_achieved"]) == pytest.approx(1.0, abs=0.15)
+            assert values["overruns"] == "0"
+            assert proc.stop(signal.SIGINT)[0] == 0
+    finally:
+        stalled.kill()
+        stalled.wait()
+
+
+STALLED = """
+import time, rclpy
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float64MultiArray
+rclpy.init()
+n = Node("stalled")
+n.create_subscription(Float64MultiArray, "/qos/gear/p", lambda m: None,
+                      QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE))
+time.sleep(120)  # never spins: its queue fills and stays full
+"""
+
+
 def test_bad_params_file_value_exits_with_clear_error(tmp_path: Path) -> None:
     bad = tmp_path / "bad.yaml"
     bad.write_text("gear_node:\n  ros__parameters:\n    zeta: 9.0\n")
@@ -244,3 +300,5 @@ def test_ros2_run_contract() -> None:
     share = Path(get_package_share_directory("gear_sim_ros"))
     assert (share / "config" / "gear_sim.yaml").is_file()
     assert (share / "launch" / "gear_sim.launch.py").is_file()
+    # Built as an ament_python package (catkin_pkg accepted package.xml), not plain Python.
+    assert (share / "hook" / "ament_prefix_path.dsv").is_file()

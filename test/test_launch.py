@@ -43,4 +43,5 @@ def test_launch_parameters_file_is_installed_config() -> None:
     data = yaml.safe_load((ROOT / "config" / "gear_sim.yaml").read_text())
     names = {ast.literal_eval(k.value) for c in _node_calls() for k in c.keywords
              if k.arg == "name"}
-    assert names <= set(data), "each launched node's name has a section in gear_sim.yaml"
+    assert {f"/**/{n}" for n in names} <= set(data), (
+        "each launched node's name has a section in gear_sim.yaml")

@@ -62,9 +62,11 @@ def test_config_yaml_is_generated_from_schema() -> None:
     committed = (ROOT / "config" / "gear_sim.yaml").read_text()
     assert committed == config_yaml(), "regenerate: gear_sim params --yaml > config/gear_sim.yaml"
     data = yaml.safe_load(committed)
-    assert data["gear_node"]["ros__parameters"] == defaults(
+    assert data["/**/gear_node"]["ros__parameters"] == defaults(
         ["model", "numerics", "pacing", "node"])
-    assert data["diagnostics_node"]["ros__parameters"] == defaults(["diagnostics"])
+    assert data["/**/diagnostics_node"]["ros__parameters"] == defaults(["diagnostics"])
+    assert load_params(ROOT / "config" / "gear_sim.yaml") == defaults(
+        ["model", "numerics", "pacing", "node"])
 
 
 def test_load_params_plain_and_ros_forms(tmp_path: Path) -> None:

@@ -13,11 +13,17 @@ from gear_sim_ros.model.schema import NODE_SCOPES, SCHEMA, ParamValue, resolve
 NODE_NAME = "gear_node"
 
 
-def load_params(path: str | Path) -> dict[str, ParamValue]:
+def _applies(key: str, node: str) -> bool:
+    """Whether a params-file section (``gear_node``, ``/ns/gear_node``, ``/**``) is node's."""
+    key = key.strip("/")
+    return key in ("**", node) or key.endswith("/" + node)
+
+
+def load_params(path: str | Path, node: str = NODE_NAME) -> dict[str, ParamValue]:
     """Validated overrides from ``path``.
 
-    Accepts ``{name: value}`` or the ROS form ``{node_or_/**: {ros__parameters: {...}}}``.
-    Raises ParameterError naming the file and what is wrong.
+    Accepts ``{name: value}`` or the ROS form ``{<node>|/**/<node>|/**: {ros__parameters: ...}}``
+    (only the sections that apply to ``node``). Raises ParameterError naming the file.
     """
     path = Path(path)
     try:
@@ -33,7 +39,8 @@ def load_params(path: str | Path) -> dict[str, ParamValue]:
     flat: dict[str, Any] = {}
     for key, value in data.items():
         if isinstance(value, dict) and "ros__parameters" in value:
-            flat.update(value["ros__parameters"] or {})
+            if _applies(str(key), node):
+                flat.update(value["ros__parameters"] or {})
         else:
             flat[key] = value
     try:
@@ -48,7 +55,7 @@ def config_yaml() -> str:
     lines = ["# Generated from gear_sim_ros/model/schema.py by `gear_sim params --yaml`;",
              "# edit the schema, not this file. Use: --ros-args --params-file gear_sim.yaml"]
     for node, scopes in NODE_SCOPES.items():
-        lines += [f"{node}:", "  ros__parameters:"]
+        lines += [f"/**/{node}:", "  ros__parameters:"]  # any namespace
         for s in SCHEMA:
             if s.scope not in scopes:
                 continue
