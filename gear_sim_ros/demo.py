@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -19,12 +20,12 @@ import time
 from datetime import datetime
 from pathlib import Path
 
-LIB = Path(__file__).resolve().parents[2] / "install" / "gear_sim_ros" / "lib" / "gear_sim_ros"
-
-
 def exe(name: str) -> str:
-    path = LIB / name
-    return str(path) if path.exists() else name
+    """An installed executable: on PATH after `. tools/env.sh` (or `. install/setup.bash`)."""
+    found = shutil.which(name)
+    if found is None:
+        raise SystemExit(f"demo: {name} is not on PATH; run tools/demo.sh, which sets it up")
+    return found
 
 
 def main(argv: list[str] | None = None) -> int:
