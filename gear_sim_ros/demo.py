@@ -20,6 +20,7 @@ import time
 from datetime import datetime
 from pathlib import Path
 
+
 def exe(name: str) -> str:
     """An installed executable: on PATH after `. tools/env.sh` (or `. install/setup.bash`)."""
     found = shutil.which(name)
