@@ -152,7 +152,8 @@ def cmd_report(args: argparse.Namespace) -> int:
 
     if not math.isfinite(args.window) or args.window <= 0:
         raise GearSimError(f"--window {args.window!r}: expected a finite number > 0 (seconds)")
-    runs = write_report(args.recordings, args.output, args.window, args.namespace or "")
+    runs = write_report(args.recordings, args.output, args.window, args.namespace or "",
+                        args.segments)
     for run in runs:
         d = run.analysis.diagnosis
         print(f"{run.name}: {d.regime}, {d.contact_state}, dynamic factor "
@@ -244,6 +245,8 @@ def build_parser() -> argparse.ArgumentParser:
     rpt.add_argument("--window", type=float, default=1.0,
                      help="seconds at the end of each recording to analyse (default 1)")
     rpt.add_argument("--namespace", help="gearbox namespace, when a recording holds several")
+    rpt.add_argument("--segments", action="store_true",
+                     help="one column per parameter setting of each recording (live changes)")
     rpt.set_defaults(func=cmd_report)
     swp = sub.add_parser("sweep", help="frequency response and bifurcation over a parameter")
     swp.add_argument("range", metavar="NAME=START:STOP:STEP")

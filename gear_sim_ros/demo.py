@@ -107,7 +107,7 @@ def main(argv: list[str] | None = None) -> int:
             time.sleep(0.5)
     subprocess.run([exe("gear_sim"), "info", str(bag)], check=True)
     report = out / "report.png"
-    res = subprocess.run([exe("gear_sim"), "report", str(bag), "-o", str(report)],
+    res = subprocess.run([exe("gear_sim"), "report", str(bag), "--segments", "-o", str(report)],
                          check=False)
     if res.returncode == 0:
         print(f"[demo] report figure: {report}")

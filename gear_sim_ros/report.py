@@ -63,41 +63,60 @@ def _topic_prefix(rec: Recording, namespace: str) -> str:
     return topics[0][: -len("gear/p")]
 
 
-def load_run(path: str | Path, window_s: float = 1.0, namespace: str = "") -> RunData:
-    """Read and analyse the last ``window_s`` seconds of a recording; RecordingError if unusable."""
+MIN_SEGMENT_SAMPLES = 1024
+
+
+def load_segments(path: str | Path, window_s: float = 1.0,
+                  namespace: str = "") -> list[RunData]:
+    """One analysed window per parameter setting of a recording, in order.
+
+    A setting lasts from one gear/parameters message to the next (mapped onto the
+    sample grid through the log times); each contributes its last ``window_s``
+    seconds. Settings shorter than MIN_SEGMENT_SAMPLES are passed over.
+    """
     rec = Recording(path)
     prefix = _topic_prefix(rec, namespace)
+    settings: list[tuple[float, dict[str, Any]]] = []
     params: dict[str, Any] = dict(defaults())
-    last_change_s = -math.inf
     for raw, msg in rec.decoded(prefix + "gear/parameters"):
         data = yaml.safe_load(msg.data)
         if isinstance(data, dict):
-            params.update(data)
-            last_change_s = raw.log_time_ns / 1e9
+            params = {**params, **data}
+            settings.append((raw.log_time_ns / 1e9, params))
+    if not settings:
+        settings = [(-math.inf, params)]
     series = {k: rec.series(prefix + "gear/" + k) for k in KEYS}
     t = series["p"][0]
     n = min(len(series[k][0]) for k in KEYS)
     if any(not np.array_equal(series[k][0][:n], t[:n]) for k in KEYS):
         raise RecordingError(f"{rec.file}: the four telemetry topics do not share samples")
-    fs = float(params["sample_rate_hz"])
-    want = max(16, int(window_s * fs))
-    start = max(0, n - want)
-    # Only the samples after the last parameter change describe the final setting.
     log_first = next(iter(rec.messages([prefix + "gear/p"]))).log_time_ns / 1e9
-    if math.isfinite(last_change_s) and last_change_s > log_first:
-        changed_at = t[0] + (last_change_s - log_first)
-        start = max(start, int(np.searchsorted(t, changed_at)))
-    if n - start < 64:
-        raise RecordingError(f"{rec.file}: only {n - start} samples after the last parameter "
-                             "change; record longer")
-    sig = {k: series[k][1][start:n] for k in KEYS}
-    time_s = t[start:n]
-    analysis = analyse(time_s, sig["p"], sig["velocity"], sig["mesh_force"], sig["backlash"],
-                       sample_rate_hz=fs,
-                       natural_frequency_hz=float(params["natural_frequency_hz"]),
-                       omega_h=float(params["omega_h"]), fm=float(params["fm"]),
-                       backlash_model=BACKLASH_MODELS[str(params["backlash_model"])])
-    return RunData(Path(path).name, time_s, sig, params, analysis)
+    bounds = [0 if not math.isfinite(s) or s <= log_first
+              else int(np.searchsorted(t[:n], t[0] + (s - log_first))) for s, _ in settings]
+    runs = []
+    for k, (_, prm) in enumerate(settings):
+        lo, hi = bounds[k], (bounds[k + 1] if k + 1 < len(bounds) else n)
+        if hi - lo < MIN_SEGMENT_SAMPLES:
+            continue
+        lo = max(lo, hi - max(16, int(window_s * float(prm["sample_rate_hz"]))))
+        sig = {key: series[key][1][lo:hi] for key in KEYS}
+        analysis = analyse(t[lo:hi], sig["p"], sig["velocity"], sig["mesh_force"],
+                           sig["backlash"], sample_rate_hz=float(prm["sample_rate_hz"]),
+                           natural_frequency_hz=float(prm["natural_frequency_hz"]),
+                           omega_h=float(prm["omega_h"]), fm=float(prm["fm"]),
+                           backlash_model=BACKLASH_MODELS[str(prm["backlash_model"])])
+        name = Path(path).name + (f" [{t[lo]:.1f}-{t[hi - 1]:.1f} s]" if len(settings) > 1
+                                  else "")
+        runs.append(RunData(name, t[lo:hi], sig, prm, analysis))
+    if not runs:
+        raise RecordingError(f"{rec.file}: no parameter setting lasts {MIN_SEGMENT_SAMPLES} "
+                             "samples; record longer")
+    return runs
+
+
+def load_run(path: str | Path, window_s: float = 1.0, namespace: str = "") -> RunData:
+    """The last setting's last ``window_s`` seconds of a recording, analysed."""
+    return load_segments(path, window_s, namespace)[-1]
 
 
 def _header(run: RunData, letter: str) -> str:
@@ -149,7 +168,7 @@ def figure(runs: Sequence[RunData]) -> Figure:
 
 
 def write_report(paths: Sequence[str | Path], output: str | Path, window_s: float = 1.0,
-                 namespace: str = "") -> list[RunData]:
+                 namespace: str = "", segments: bool = False) -> list[RunData]:
     """Read, analyse and plot ``paths`` into ``output``; GearSimError on bad input."""
     out = Path(output)
     if out.suffix.lower() not in FORMATS:
@@ -158,7 +177,10 @@ def write_report(paths: Sequence[str | Path], output: str | Path, window_s: floa
         raise GearSimError(f"{out}: directory {out.parent} does not exist")
     if not paths:
         raise GearSimError("no recording given")
-    runs = [load_run(p, window_s, namespace) for p in paths]
+    if segments:
+        runs = [r for p in paths for r in load_segments(p, window_s, namespace)]
+    else:
+        runs = [load_run(p, window_s, namespace) for p in paths]
     fig = figure(runs)
     try:
         fig.savefig(out, dpi=110)

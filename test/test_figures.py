@@ -146,3 +146,47 @@ def test_dask_cluster_gives_the_same_results_as_local() -> None:
         chained = run_sweep(sweep, "continuation", scheduler=cluster.scheduler_address)
     assert remote.points == local.points
     assert chained.points == run_sweep(sweep, "continuation", jobs=1).points
+
+
+def test_report_segments_follow_live_parameter_changes(tmp_path: Path) -> None:
+    from gear_sim_ros.analysis.diagnosis import analyse
+    from gear_sim_ros.io.bag_writer import BagWriter
+    from gear_sim_ros.io.offline import (
+        CLOCK,
+        FLOAT64_MULTI_ARRAY,
+        STRING,
+        block_cdr,
+        parameters_cdr,
+    )
+    from gear_sim_ros.model.integrator import Block, StreamingIntegrator
+    from gear_sim_ros.report import load_segments
+
+    integ = StreamingIntegrator()
+    first_params = dict(integ.params)
+    blocks = [integ.step(400) for _ in range(100)]          # 2 s at the defaults
+    integ.set_params({"ra1": 12.5, "ra2": 12.5})
+    blocks += [integ.step(400) for _ in range(100)]         # 2 s rougher, same state
+    path = tmp_path / "live_change"
+    with BagWriter(path) as bag:
+        for key in ("p", "velocity", "mesh_force", "backlash"):
+            bag.add_topic(f"/gear/{key}", FLOAT64_MULTI_ARRAY)
+        bag.add_topic("/gear/parameters", STRING)
+        bag.add_topic("/clock", CLOCK)
+        bag.write("/gear/parameters", parameters_cdr(first_params), 0)
+        for i, blk in enumerate(blocks):
+            if i == 100:
+                bag.write("/gear/parameters", parameters_cdr(integ.params), 2_000_000_000)
+            for key in ("p", "velocity", "mesh_force", "backlash"):
+                bag.write(f"/gear/{key}", block_cdr(blk.time_s, getattr(blk, key)),
+                          round(float(blk.time_s[0]) * 1e9))
+    runs = load_segments(path, window_s=1.0)
+    assert [r.params["ra1"] for r in runs] == [0.8, 12.5]
+    whole = Block.concatenate(blocks)
+    for run, (lo, hi) in zip(runs, ((20000, 40000), (60000, 80000)), strict=True):
+        np.testing.assert_array_equal(run.time_s, whole.time_s[lo:hi])
+        ref = analyse(whole.time_s[lo:hi], whole.p[lo:hi], whole.velocity[lo:hi],
+                      whole.mesh_force[lo:hi], whole.backlash[lo:hi], sample_rate_hz=20000.0,
+                      natural_frequency_hz=1000.0, omega_h=0.85, fm=0.2)
+        assert run.analysis.diagnosis == ref.diagnosis
+    assert runs[0].analysis.diagnosis.contact_state == "no impact"
+    assert runs[1].analysis.diagnosis.contact_state == "double-sided impacts"
