@@ -125,14 +125,14 @@ def _header(run: RunData, letter: str) -> str:
             f"Ra = {p['ra1']:g}/{p['ra2']:g} um, D = {p['d1']:g}/{p['d2']:g}, b0 = {p['b0']:g}\n"
             f"eps = {p['epsilon']:g}, zeta = {p['zeta']:g}, Omega_h = {p['omega_h']:g}, "
             f"f_n = {p['natural_frequency_hz']:g} Hz\n"
-            f"{d.regime}, {d.contact_state}, dynamic factor {d.dynamic_factor:.3f}, "
-            f"p pk-pk {d.peak_to_peak:.4f}")
+            f"{d.regime}, {d.contact_state}\n"
+            f"dynamic factor {d.dynamic_factor:.3f}, p pk-pk {d.peak_to_peak:.4f}")
 
 
 def figure(runs: Sequence[RunData]) -> Figure:
     """Four rows (time history, phase, Poincaré, spectrum) by one column per run."""
     cols = len(runs)
-    fig, axes = plt.subplots(4, cols, figsize=(4.6 * cols, 13.0), squeeze=False)
+    fig, axes = plt.subplots(4, cols, figsize=(4.8 * cols, 13.5), squeeze=False)
     for c, run in enumerate(runs):
         letter = "abcdefghijklmnopqrstuvwxyz"[c % 26]
         tau = run.tau
