@@ -11,7 +11,6 @@ at 20 kHz input with 10 Hz updates.
 from __future__ import annotations
 
 import argparse
-import os
 import signal
 import statistics
 import subprocess
@@ -19,10 +18,11 @@ import time
 from pathlib import Path
 
 import numpy as np
-import psutil
 
 from gear_sim_ros.analysis.diagnosis import analyse
 from gear_sim_ros.model.integrator import simulate
+
+from benchutil import cpu_seconds, private_domain
 
 LIB = Path(__file__).resolve().parents[1] / "install" / "gear_sim_ros" / "lib" / "gear_sim_ros"
 N = 16384
@@ -49,10 +49,9 @@ def live_cpu(seconds: float) -> float:
     gear = subprocess.Popen([str(LIB / "gear_node")], stderr=subprocess.DEVNULL)
     diag = subprocess.Popen([str(LIB / "diagnostics_node")], stderr=subprocess.DEVNULL)
     time.sleep(6.0)
-    ps = psutil.Process(diag.pid)
-    c0, w0 = sum(ps.cpu_times()[:2]), time.monotonic()
+    c0, w0 = cpu_seconds(diag.pid), time.monotonic()
     time.sleep(seconds)
-    c1, w1 = sum(ps.cpu_times()[:2]), time.monotonic()
+    c1, w1 = cpu_seconds(diag.pid), time.monotonic()
     for p in (diag, gear):
         p.send_signal(signal.SIGINT)
         p.wait(timeout=30)
@@ -64,8 +63,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=30)
     ap.add_argument("--live", type=float, default=20.0)
     args = ap.parse_args()
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    os.environ.setdefault("ROS_DOMAIN_ID", str(60 + os.getpid() % 40))
+    private_domain(40)
     cases = {"defaults (period-1)": {},
              "Ra = 12.5 um (0-1 test runs)": {"ra1": 12.5, "ra2": 12.5}}
     print(f"analysis of {N}-sample windows, median of {args.repeats}:")

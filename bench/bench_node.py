@@ -12,7 +12,6 @@ second, next to the bare kernel's in this same run (the ceiling the node can rea
 from __future__ import annotations
 
 import argparse
-import os
 import signal
 import subprocess
 import sys
@@ -21,7 +20,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import psutil
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
@@ -30,6 +28,8 @@ from std_msgs.msg import Float64MultiArray
 from gear_sim_ros.io.layout import TELEMETRY_TOPICS, unpack_pairs
 from gear_sim_ros.model.integrator import StreamingIntegrator
 from gear_sim_ros.nodes.gear_node import telemetry_qos
+
+from benchutil import cpu_seconds, private_domain
 
 ROOT = Path(__file__).resolve().parents[1]
 EXE = ROOT / "install" / "gear_sim_ros" / "lib" / "gear_sim_ros" / "gear_node"
@@ -40,17 +40,6 @@ def start(*params: str) -> subprocess.Popen[bytes]:
     for p in params:
         args += ["-p", p]
     return subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-
-
-def cpu_seconds(proc: psutil.Process) -> float:
-    total = 0.0
-    for p in [proc, *proc.children(recursive=True)]:
-        try:
-            t = p.cpu_times()
-            total += t.user + t.system
-        except psutil.NoSuchProcess:
-            pass
-    return total
 
 
 class Probe:
@@ -88,14 +77,13 @@ def real_time_run(duration: float, fn: float, fs: float, rate: float) -> dict[st
                  f"publish_rate_hz:={rate}")
     node = Node("bench_probe")
     probe = Probe(node, rate)
-    ps = psutil.Process(proc.pid)
     spin_for(node, 5.0)  # discovery and the numba cache load
     for v in probe.samples.values():
         v.clear()
     probe.latency_ms.clear()
-    c0, w0 = cpu_seconds(ps), time.monotonic()
+    c0, w0 = cpu_seconds(proc.pid), time.monotonic()
     spin_for(node, duration)
-    c1, w1 = cpu_seconds(ps), time.monotonic()
+    c1, w1 = cpu_seconds(proc.pid), time.monotonic()
     proc.send_signal(signal.SIGINT)
     code = proc.wait(timeout=20)
     spin_for(node, 0.5)
@@ -141,8 +129,7 @@ def main() -> None:
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--free-seconds", type=float, default=12.0)
     args = ap.parse_args()
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    os.environ.setdefault("ROS_DOMAIN_ID", str(102 - os.getpid() % 50))
+    private_domain(60)
     rclpy.init()
     fs, rate = 20000.0, 50.0
     rt = real_time_run(args.duration, 6500.0, fs, rate)

@@ -12,7 +12,6 @@ default topics of gear_node at its defaults (20 kHz, 50 blocks/s).
 from __future__ import annotations
 
 import argparse
-import os
 import re
 import signal
 import statistics
@@ -21,12 +20,12 @@ import tempfile
 import time
 from pathlib import Path
 
-import psutil
-
 from gear_sim_ros.io.bag_writer import BagWriter
 from gear_sim_ros.io.offline import block_cdr
 from gear_sim_ros.io.reader import Recording
 from gear_sim_ros.model.integrator import StreamingIntegrator
+
+from benchutil import cpu_seconds, private_domain
 
 ROOT = Path(__file__).resolve().parents[1]
 LIB = ROOT / "install" / "gear_sim_ros" / "lib" / "gear_sim_ros"
@@ -62,11 +61,6 @@ def offline(tmp: Path, data: list[bytes], repeats: int) -> tuple[float, float, f
     return mb, msgs, statistics.median(raw_rates) / 1e6
 
 
-def cpu(proc: psutil.Process) -> float:
-    t = proc.cpu_times()
-    return t.user + t.system
-
-
 def live(tmp: Path, seconds: float) -> dict[str, float]:
     out = tmp / "live"
     rec = subprocess.Popen([str(LIB / "recorder_node"), "-o", str(out)],
@@ -75,10 +69,9 @@ def live(tmp: Path, seconds: float) -> dict[str, float]:
     node = subprocess.Popen([str(LIB / "gear_node")], stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True)
     time.sleep(5.0)
-    ps = psutil.Process(rec.pid)
-    c0, w0 = cpu(ps), time.monotonic()
+    c0, w0 = cpu_seconds(rec.pid), time.monotonic()
     time.sleep(seconds)
-    c1, w1 = cpu(ps), time.monotonic()
+    c1, w1 = cpu_seconds(rec.pid), time.monotonic()
     node.send_signal(signal.SIGINT)
     _, node_err = node.communicate(timeout=30)
     time.sleep(1.0)
@@ -99,8 +92,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--live", type=float, default=60.0, help="seconds of live recording")
     args = ap.parse_args()
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    os.environ.setdefault("ROS_DOMAIN_ID", str(30 + os.getpid() % 50))
+    private_domain(20)
     data = payloads(args.blocks)
     with tempfile.TemporaryDirectory() as tmpdir:
         tmp = Path(tmpdir)

@@ -167,13 +167,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     from tqdm import tqdm
 
+    from gear_sim_ros.report import check_figure_path
     from gear_sim_ros.sweep import SweepSpec, plot, run_sweep, write_csv
 
-    out = Path(args.output)
-    if out.suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise GearSimError(f"{out}: unknown figure format '{out.suffix}'; use .png, .svg, .pdf")
-    if not (out.parent if str(out.parent) else Path(".")).is_dir():
-        raise GearSimError(f"{out}: directory {out.parent} does not exist")
+    out = check_figure_path(args.output)
     if args.jobs is not None and args.jobs < 1:
         raise GearSimError(f"--jobs {args.jobs}: expected 1 or more")
     sweep = SweepSpec.parse(args.range, _overrides(args), args.duration, args.settle)

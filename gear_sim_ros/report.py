@@ -85,7 +85,8 @@ def load_segments(path: str | Path, window_s: float = 1.0,
             settings.append((raw.log_time_ns / 1e9, params))
     if not settings:
         settings = [(-math.inf, params)]
-    series = {k: rec.series(prefix + "gear/" + k) for k in KEYS}
+    joined = rec.series_of(prefix + "gear/" + k for k in KEYS)  # one pass for all four
+    series = {k: joined[prefix + "gear/" + k] for k in KEYS}
     t = series["p"][0]
     n = min(len(series[k][0]) for k in KEYS)
     if any(not np.array_equal(series[k][0][:n], t[:n]) for k in KEYS):
@@ -167,14 +168,20 @@ def figure(runs: Sequence[RunData]) -> Figure:
     return fig
 
 
-def write_report(paths: Sequence[str | Path], output: str | Path, window_s: float = 1.0,
-                 namespace: str = "", segments: bool = False) -> list[RunData]:
-    """Read, analyse and plot ``paths`` into ``output``; GearSimError on bad input."""
+def check_figure_path(output: str | Path) -> Path:
+    """``output`` if a figure can be written there; GearSimError naming what is wrong."""
     out = Path(output)
     if out.suffix.lower() not in FORMATS:
         raise GearSimError(f"{out}: unknown figure format '{out.suffix}'; use .png, .svg or .pdf")
     if not out.parent.is_dir():
         raise GearSimError(f"{out}: directory {out.parent} does not exist")
+    return out
+
+
+def write_report(paths: Sequence[str | Path], output: str | Path, window_s: float = 1.0,
+                 namespace: str = "", segments: bool = False) -> list[RunData]:
+    """Read, analyse and plot ``paths`` into ``output``; GearSimError on bad input."""
+    out = check_figure_path(output)
     if not paths:
         raise GearSimError("no recording given")
     if segments:

@@ -5,7 +5,6 @@ from __future__ import annotations
 import os
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -55,4 +54,4 @@ def _domain_env() -> None:
     os.environ["ROS_DOMAIN_ID"] = os.environ["GEAR_SIM_TEST_DOMAIN_ID"]
 
 
-__all__ = ["ROOT", "domain_id", "executable", "ros_env", "run_cli", "sys"]
+__all__ = ["ROOT", "domain_id", "executable", "ros_env", "run_cli"]

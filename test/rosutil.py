@@ -5,7 +5,7 @@ from __future__ import annotations
 import signal
 import subprocess
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import rclpy
@@ -16,6 +16,15 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from conftest import executable, ros_env
+
+
+def ros_node(name: str) -> Iterator[Node]:
+    """A node in this test process for a module's tests (rclpy init and shutdown around it)."""
+    rclpy.init()
+    node = Node(name)
+    yield node
+    node.destroy_node()
+    rclpy.try_shutdown()
 
 
 class NodeProcess:

@@ -9,7 +9,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -19,16 +18,12 @@ from gear_sim_ros.io.layout import POINCARE_LABELS, SPECTRUM_LABELS, pack_pairs,
 from gear_sim_ros.nodes.gear_node import telemetry_qos
 
 from conftest import run_cli
-from rosutil import NodeProcess, ParamClient, spin_until
+from rosutil import NodeProcess, ParamClient, ros_node, spin_until
 
 
 @pytest.fixture(scope="module")
 def probe() -> Iterator[Node]:
-    rclpy.init()
-    node = Node("test_diagnostics_probe")
-    yield node
-    node.destroy_node()
-    rclpy.try_shutdown()
+    yield from ros_node("test_diagnostics_probe")
 
 
 class Watch:

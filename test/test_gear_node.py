@@ -12,7 +12,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import ParameterType
 from rclpy.node import Node
@@ -25,7 +24,7 @@ from gear_sim_ros.model.integrator import StreamingIntegrator
 from gear_sim_ros.nodes.gear_node import telemetry_qos
 
 from conftest import ros_env
-from rosutil import NodeProcess, ParamClient, spin_until
+from rosutil import NodeProcess, ParamClient, ros_node, spin_until
 
 FS, RATE = 20000.0, 50.0
 BLOCK = int(FS / RATE)
@@ -33,11 +32,7 @@ BLOCK = int(FS / RATE)
 
 @pytest.fixture(scope="module")
 def listener() -> Iterator[Node]:
-    rclpy.init()
-    node = Node("test_listener")
-    yield node
-    node.destroy_node()
-    rclpy.try_shutdown()
+    yield from ros_node("test_listener")
 
 
 class Recorder:

@@ -12,7 +12,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import rclpy
 import yaml
 from mcap.reader import make_reader
 from rclpy.node import Node
@@ -25,7 +24,7 @@ from gear_sim_ros.io.reader import Recording
 from gear_sim_ros.model.integrator import simulate
 
 from conftest import run_cli
-from rosutil import NodeProcess
+from rosutil import NodeProcess, ros_node
 
 JAZZY = get_typestore(Stores.ROS2_JAZZY)
 TOPICS = ("/gear/p", "/gear/velocity", "/gear/mesh_force", "/gear/backlash")
@@ -129,11 +128,7 @@ def wait_for(pred, timeout: float, what: str) -> None:  # type: ignore[no-untype
 
 @pytest.fixture(scope="module")
 def graph() -> Iterator[Node]:
-    rclpy.init()
-    node = Node("test_recording_graph")
-    yield node
-    node.destroy_node()
-    rclpy.try_shutdown()
+    yield from ros_node("test_recording_graph")
 
 
 def recorder_ready(proc: NodeProcess, graph: Node, topics: Sequence[str]) -> None:

@@ -5,6 +5,7 @@ Run: bash tools/reproduce.sh   (writes docs/reproduction.md; every number in it 
 
 from __future__ import annotations
 
+import functools
 import io
 import math
 import sys
@@ -44,7 +45,13 @@ SETS: dict[str, dict[str, Any]] = {
 
 
 def run(params: Mapping[str, Any]) -> SteadyState:
-    values = resolve(params)
+    """Steady state of one parameter set; the tables ask for some sets more than once."""
+    return _run(tuple(sorted(resolve(params).items())))
+
+
+@functools.cache
+def _run(items: tuple[tuple[str, Any], ...]) -> SteadyState:
+    values = dict(items)
     r = simulate(values, DURATION)
     return steady_state(r.tau, r.p, r.mesh_force, r.backlash, float(values["fm"]), SETTLE,
                         BACKLASH_MODELS[str(values["backlash_model"])])

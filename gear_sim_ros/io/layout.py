@@ -9,6 +9,7 @@ data = t0, x0, t1, x1, ... (t in seconds of simulation time).
 from __future__ import annotations
 
 import array
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,13 +34,25 @@ class LayoutError(GearSimError):
     """A message whose layout is not the one its topic carries."""
 
 
+def interleave(first: NDArray[np.float64], second: NDArray[np.float64]) -> NDArray[np.float64]:
+    """first0, second0, first1, second1, ...: the data of a two-column block."""
+    inter = np.empty(2 * int(first.shape[0]), dtype=np.float64)
+    inter[0::2] = first
+    inter[1::2] = second
+    return inter
+
+
+def split_seconds(seconds: float) -> tuple[int, int]:
+    """(sec, nanosec) of a builtin_interfaces/Time for ``seconds`` >= 0."""
+    sec = math.floor(seconds)
+    return int(sec), int(min(999_999_999, round((seconds - sec) * 1e9)))
+
+
 def pack_pairs(first: NDArray[np.float64], second: NDArray[np.float64],
                labels: tuple[str, str] = BLOCK_LABELS) -> Float64MultiArray:
     """Interleave two equal-length columns into a two-column Float64MultiArray."""
     n = int(first.shape[0])
-    inter = np.empty(2 * n, dtype=np.float64)
-    inter[0::2] = first
-    inter[1::2] = second
+    inter = interleave(first, second)
     msg = Float64MultiArray()
     msg.layout = MultiArrayLayout(dim=[
         MultiArrayDimension(label=labels[0], size=n, stride=2 * n),

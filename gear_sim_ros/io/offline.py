@@ -16,7 +16,13 @@ import numpy as np
 import yaml
 
 from gear_sim_ros.io.bag_writer import STORE, BagWriter, qos_profile
-from gear_sim_ros.io.layout import BLOCK_LABELS, PARAMETERS_TOPIC, TELEMETRY_TOPICS
+from gear_sim_ros.io.layout import (
+    BLOCK_LABELS,
+    PARAMETERS_TOPIC,
+    TELEMETRY_TOPICS,
+    interleave,
+    split_seconds,
+)
 from gear_sim_ros.model.integrator import Block
 from gear_sim_ros.model.schema import ParamValue, resolve
 
@@ -29,21 +35,18 @@ STRING = "std_msgs/msg/String"
 def block_cdr(time_s: np.ndarray, values: np.ndarray) -> bytes:
     """CDR bytes of one telemetry block, identical in layout to gear_node's."""
     n = int(time_s.shape[0])
-    inter = np.empty(2 * n, dtype=np.float64)
-    inter[0::2], inter[1::2] = time_s, values
     dim = _T["std_msgs/msg/MultiArrayDimension"]
     msg = _T[FLOAT64_MULTI_ARRAY](
         layout=_T["std_msgs/msg/MultiArrayLayout"](
             dim=[dim(label=BLOCK_LABELS[0], size=n, stride=2 * n),
                  dim(label=BLOCK_LABELS[1], size=2, stride=2)], data_offset=0),
-        data=inter)
+        data=interleave(time_s, values))
     return bytes(STORE.serialize_cdr(msg, FLOAT64_MULTI_ARRAY))
 
 
 def clock_cdr(seconds: float) -> bytes:
-    sec = math.floor(seconds)
-    nsec = min(999_999_999, round((seconds - sec) * 1e9))
-    msg = _T[CLOCK](clock=_T["builtin_interfaces/msg/Time"](sec=int(sec), nanosec=int(nsec)))
+    sec, nsec = split_seconds(seconds)
+    msg = _T[CLOCK](clock=_T["builtin_interfaces/msg/Time"](sec=sec, nanosec=nsec))
     return bytes(STORE.serialize_cdr(msg, CLOCK))
 
 

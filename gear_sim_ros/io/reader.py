@@ -14,7 +14,7 @@ import struct
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
 import numpy as np
 import yaml
@@ -65,7 +65,6 @@ class Recording:
         self.truncated = False
         self.error = ""
         self.channel_metadata: dict[str, dict[str, str]] = {}
-        self._fh: IO[bytes] | None = None
         with open(self.file, "rb") as fh:
             if fh.read(8) != b"\x89MCAP0\r\n":
                 raise RecordingError(f"{self.file}: not an MCAP file (bad magic bytes)")
@@ -77,9 +76,7 @@ class Recording:
         self.close()
 
     def close(self) -> None:
-        if self._fh is not None:
-            self._fh.close()
-            self._fh = None
+        """Nothing stays open between reads (each pass opens the file); kept for ``with``."""
 
     def messages(self, topics: Iterable[str] | None = None) -> Iterator[RawMessage]:
         """Every readable message in file order (optionally of ``topics`` only)."""
@@ -131,29 +128,48 @@ class Recording:
             found.setdefault(m.topic, m.msgtype)
         return found
 
-    def decoded(self, topic: str) -> Iterator[tuple[RawMessage, Any]]:
-        """(raw, message object) pairs of ``topic``, decoded with the Jazzy type store."""
-        for m in self.messages([topic]):
+    def decoded(self, topic: str | Iterable[str]) -> Iterator[tuple[RawMessage, Any]]:
+        """(raw, message object) pairs of ``topic`` (or topics, in one pass), decoded."""
+        for m in self.messages([topic] if isinstance(topic, str) else topic):
             try:
                 yield m, STORE.deserialize_cdr(m.data, m.msgtype)
             except Exception as exc:  # corrupt payload: name it, never a traceback
-                raise RecordingError(f"{self.file}: message on {topic} at {m.log_time_ns} ns "
+                raise RecordingError(f"{self.file}: message on {m.topic} at {m.log_time_ns} ns "
                                      f"cannot be decoded as {m.msgtype}: {exc}") from None
+
+    def _columns(self, topic: str, msg: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        dims = msg.layout.dim
+        if len(dims) != 2 or dims[1].size != 2:
+            raise RecordingError(f"{self.file}: {topic} is not a two-column block layout")
+        n = int(dims[0].size)
+        off = int(msg.layout.data_offset)
+        body = np.asarray(msg.data, dtype=np.float64)[off:off + 2 * n]
+        return body[0::2].copy(), body[1::2].copy()
 
     def pairs(self, topic: str) -> Iterator[tuple[NDArray[np.float64], NDArray[np.float64]]]:
         """Blocks of a two-column Float64MultiArray topic as (first, second) arrays."""
-        for _, msg in self.decoded(topic):
-            dims = msg.layout.dim
-            if len(dims) != 2 or dims[1].size != 2:
-                raise RecordingError(f"{self.file}: {topic} is not a two-column block layout")
-            n = int(dims[0].size)
-            off = int(msg.layout.data_offset)
-            body = np.asarray(msg.data, dtype=np.float64)[off:off + 2 * n]
-            yield body[0::2].copy(), body[1::2].copy()
+        for m, msg in self.decoded(topic):
+            yield self._columns(m.topic, msg)
+
+    def series_of(self, topics: Iterable[str]) -> dict[
+            str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
+        """All blocks of each topic joined, (time_s, value), read in one pass over the file.
+
+        RecordingError if a topic has no messages.
+        """
+        wanted = list(topics)
+        blocks: dict[str, list[tuple[NDArray[np.float64], NDArray[np.float64]]]] = {
+            t: [] for t in wanted}
+        for m, msg in self.decoded(wanted):
+            blocks[m.topic].append(self._columns(m.topic, msg))
+        out = {}
+        for topic, parts in blocks.items():
+            if not parts:
+                raise RecordingError(f"{self.file}: no messages on {topic}")
+            out[topic] = (np.concatenate([b[0] for b in parts]),
+                          np.concatenate([b[1] for b in parts]))
+        return out
 
     def series(self, topic: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """All blocks of ``topic`` joined: (time_s, value). RecordingError if there are none."""
-        blocks = list(self.pairs(topic))
-        if not blocks:
-            raise RecordingError(f"{self.file}: no messages on {topic}")
-        return (np.concatenate([b[0] for b in blocks]), np.concatenate([b[1] for b in blocks]))
+        return self.series_of([topic])[topic]

@@ -29,7 +29,7 @@ def _beff(b: float, model: int) -> float:
 
 
 @numba.njit(cache=True, inline="always")
-def _signs(p: float, b: float, model: int) -> int:
+def flank_signs(p: float, b: float, model: int) -> int:
     """Bit 0: p > b (drive flank closed); bit 1: p < -b (back flank closed)."""
     be = _beff(b, model)
     s = 0
@@ -41,7 +41,7 @@ def _signs(p: float, b: float, model: int) -> int:
 
 
 @numba.njit(cache=True, inline="always")
-def _code(signs: int, model: int) -> int:
+def contact_of(signs: int, model: int) -> int:
     """Flanks in contact from the sign bits; branch_order lets the drive branch win."""
     if model == 2 and signs == 3:
         return 1
@@ -155,10 +155,10 @@ def _split_step(p: float, v: float, t: float, ph: float, h: float, signs: int,
     rem = h
     events = 0
     for _ in range(MAX_EVENTS_PER_STEP):
-        code = _code(signs, model)
+        code = contact_of(signs, model)
         p1, v1 = _rk4_direct(p, v, t, ph, rem, code, freqs, coef, b0, model, eps,
                              two_zeta, fm, fexc, omega_h)
-        end = _signs(p1, b0 - _wm(t + rem, freqs, coef), model)
+        end = flank_signs(p1, b0 - _wm(t + rem, freqs, coef), model)
         changed = end ^ signs
         if changed == 0:
             return p1, v1, events
@@ -182,7 +182,7 @@ def _split_step(p: float, v: float, t: float, ph: float, h: float, signs: int,
         events += 1
         if rem <= 0.0:
             return p, v, events
-    p, v = _rk4_direct(p, v, t, ph, rem, _code(signs, model), freqs, coef, b0, model, eps,
+    p, v = _rk4_direct(p, v, t, ph, rem, contact_of(signs, model), freqs, coef, b0, model, eps,
                        two_zeta, fm, fexc, omega_h)
     return p, v, events
 
@@ -229,8 +229,8 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, tau_origin: float,
         out_p[i] = p
         out_v[i] = v
         out_b[i] = ba
-        out_force[i] = (1.0 - eps * mc) * _flank(p, ba, _code(_signs(p, ba, model), model),
-                                                 model) + two_zeta * v
+        code0 = contact_of(flank_signs(p, ba, model), model)
+        out_force[i] = (1.0 - eps * mc) * _flank(p, ba, code0, model) + two_zeta * v
         for j in range(n_sub):
             tj = t + j * h
             bm = b0
@@ -254,11 +254,11 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, tau_origin: float,
             mc = mc * mrc - ms * mrs
             ms = x
             cb = mc
-            signs = _signs(p, ba, model)
-            code = _code(signs, model)
+            signs = flank_signs(p, ba, model)
+            code = contact_of(signs, model)
             p1, v1 = _rk4(p, v, h, ba, bm, bb, ca, cm, cb, code, model, eps, two_zeta, fm,
                           fexc)
-            if _signs(p1, bb, model) != signs:
+            if flank_signs(p1, bb, model) != signs:
                 p1, v1, ev = _split_step(p, v, tj, ph + omega_h * j * h, h, signs, freqs,
                                          coef, b0, model, eps, two_zeta, fm, fexc, omega_h)
                 events += ev

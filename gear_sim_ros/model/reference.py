@@ -16,19 +16,9 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from gear_sim_ros.model.gear_pair import GearPair
+from gear_sim_ros.model.kernel import contact_of, flank_signs
 
 Event = Callable[[float, NDArray[np.float64]], float]
-
-
-def _signs(pair: GearPair, tau: float, p: float) -> int:
-    b = float(pair.backlash(tau))
-    if pair.backlash_model == 1:
-        b = max(b, 0.0)
-    return int(p > b) | (int(p < -b) << 1)
-
-
-def _code(signs: int, model: int) -> int:
-    return 1 if model == 2 and signs == 3 else signs
 
 
 def reference_solution(params: Mapping[str, Any] | None, tau_out: NDArray[np.float64],
@@ -78,12 +68,13 @@ def reference_solution(params: Mapping[str, Any] | None, tau_out: NDArray[np.flo
     out = np.empty((2, tau_out.size))
     t, y = float(tau_out[0]), np.array(y0, dtype=float)
     out[:, 0] = y
-    signs = _signs(pair, t, y[0])
+    # The contact logic is the kernel's own (compiled functions are callable from Python).
+    signs = int(flank_signs(float(y[0]), float(pair.backlash(t)), model))
     done = 1
     t_end = float(tau_out[-1])
     max_step = 0.25 * 2.0 * np.pi / float(freqs[-1])
     while t < t_end and done < tau_out.size:
-        sol = solve_ivp(rhs_for(_code(signs, model)), (t, t_end), y, method=method,
+        sol = solve_ivp(rhs_for(int(contact_of(signs, model))), (t, t_end), y, method=method,
                         rtol=rtol, atol=atol, events=events_for(signs), dense_output=True,
                         max_step=max_step)
         t_stop = float(sol.t[-1])

@@ -25,7 +25,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, String
 
 from gear_sim_ros.errors import GearSimError
-from gear_sim_ros.io.layout import PARAMETERS_TOPIC, TELEMETRY_TOPICS, pack_pairs
+from gear_sim_ros.io.layout import PARAMETERS_TOPIC, TELEMETRY_TOPICS, pack_pairs, split_seconds
 from gear_sim_ros.model.gear_pair import GearPair
 from gear_sim_ros.model.integrator import Block, StreamingIntegrator
 from gear_sim_ros.model.schema import NODE_SCOPES, SCHEMA, ParamValue, Scope
@@ -46,9 +46,7 @@ def telemetry_qos(publish_rate_hz: float) -> QoSProfile:
 
 def sim_time_msg(seconds: float) -> Clock:
     msg = Clock()
-    sec = math.floor(seconds)
-    msg.clock.sec = int(sec)
-    msg.clock.nanosec = min(999_999_999, round((seconds - sec) * 1e9))
+    msg.clock.sec, msg.clock.nanosec = split_seconds(seconds)
     return msg
 
 
@@ -83,13 +81,16 @@ class GearNode(Node):
         self.last_error = ""
         self.events = 0
         self._diag_wall, self._diag_samples = now, 0
-        self._free_run = self.pacer.real_time_factor <= 0.0
         self.timer = self.create_timer(self._timer_period(), self._on_timer)
         self.diag_timer = self.create_timer(1.0, self._publish_diagnostics)
         self.get_logger().info(
             f"streaming {fs:g} Hz in blocks of {self.block_samples} at f_n = "
             f"{self.values['natural_frequency_hz']:g} Hz, real_time_factor = "
             f"{self.values['real_time_factor']:g}")
+
+    @property
+    def _free_run(self) -> bool:
+        return self.pacer.real_time_factor <= 0.0
 
     def _timer_period(self) -> float:
         return 0.001 if self._free_run else 0.5 * self.pacer.block_period_s / max(
@@ -114,12 +115,10 @@ class GearNode(Node):
             self.integ.set_params(model)
         if "real_time_factor" in values:
             self.pacer.set_real_time_factor(float(values["real_time_factor"]), time.monotonic())
-            free = self.pacer.real_time_factor <= 0.0
-            if free != self._free_run or not free:
-                self._free_run = free
-                self.timer.cancel()
-                self.destroy_timer(self.timer)
-                self.timer = self.create_timer(self._timer_period(), self._on_timer)
+            # The timer period follows the pace (and free-running polls every millisecond).
+            self.timer.cancel()
+            self.destroy_timer(self.timer)
+            self.timer = self.create_timer(self._timer_period(), self._on_timer)
         self._publish_parameters()
         self.get_logger().info("parameters set: " + ", ".join(f"{k}={v}" for k, v in
                                                               values.items()))
