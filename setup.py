@@ -25,9 +25,9 @@ setup(
     entry_points={
         "console_scripts": [
             "gear_sim = gear_sim_ros.cli:main",
-            "gear_node = gear_sim_ros.nodes.gear_node:main",
-            "recorder_node = gear_sim_ros.nodes.recorder_node:main",
-            "diagnostics_node = gear_sim_ros.nodes.diagnostics_node:main",
+            "gear_node = gear_sim_ros.nodes.entry:gear_node",
+            "recorder_node = gear_sim_ros.nodes.entry:recorder_node",
+            "diagnostics_node = gear_sim_ros.nodes.entry:diagnostics_node",
         ],
     },
 )

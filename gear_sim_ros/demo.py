@@ -86,14 +86,14 @@ def main(argv: list[str] | None = None) -> int:
                 changed = True
             if now >= next_print:
                 next_print += 1.0
-                sim = latest.get("gear_node: simulation", {})
-                gb = latest.get("diagnostics_node: gearbox", {})
+                sim = latest.get("/gear_node: simulation", {})
+                gb = latest.get("/diagnostics_node: gearbox", {})
                 print(f"[demo] t={now - start:4.1f}s sim={sim.get('sim_time_s', '-'):>10}s "
                       f"rtf={sim.get('real_time_factor_achieved', '-'):>6} "
                       f"p_pp={gb.get('peak_to_peak', '-'):>8} regime={gb.get('regime', '-')}"
                       f" contact={gb.get('contact_state', '-')} "
                       f"f_dom={gb.get('dominant_frequency_hz', '-')} Hz | "
-                      f"{levels.get('diagnostics_node: gearbox', 'waiting')}", flush=True)
+                      f"{levels.get('/diagnostics_node: gearbox', 'waiting')}", flush=True)
     finally:
         node.destroy_node()
         rclpy.try_shutdown()

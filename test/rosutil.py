@@ -30,15 +30,20 @@ def ros_node(name: str) -> Iterator[Node]:
 class NodeProcess:
     """A node executable run as its own process; stop() returns (exit code, stdout, stderr)."""
 
-    def __init__(self, name: str, *args: str, cwd: str | None = None) -> None:
+    def __init__(self, name: str, *args: str, cwd: str | None = None,
+                 process_group: int | None = None) -> None:
+        """``process_group``: 0 starts a new group led by this process, N joins group N."""
         self.proc = subprocess.Popen([executable(name), *args], env=ros_env(), cwd=cwd,
-                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                     process_group=process_group)
 
     def alive(self) -> bool:
         return self.proc.poll() is None
 
-    def stop(self, sig: int = signal.SIGINT, timeout: float = 20.0) -> tuple[int, str, str]:
-        if self.proc.poll() is None:
+    def stop(self, sig: int | None = signal.SIGINT,
+             timeout: float = 20.0) -> tuple[int, str, str]:
+        """Send ``sig`` (None: none, it was sent already) and wait for the exit."""
+        if sig is not None and self.proc.poll() is None:
             self.proc.send_signal(sig)
         try:
             out, err = self.proc.communicate(timeout=timeout)

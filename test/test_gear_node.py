@@ -183,6 +183,17 @@ def test_live_change_applies_from_next_sample_without_reset(listener: Node) -> N
     np.testing.assert_allclose(p, np.concatenate([head.p, tail.p])[idx], rtol=1e-12, atol=1e-14)
 
 
+def test_undeclared_parameter_is_refused_naming_it(listener: Node,
+                                                   gear_node: NodeProcess) -> None:
+    params = ParamClient(listener, "/gear_node")
+    (result,) = params.set(no_such_parameter=1.0)
+    assert not result.successful
+    assert "no_such_parameter" in result.reason and "ra1" in result.reason
+    assert gear_node.alive()
+    (result,) = params.set(use_sim_time=False)  # rclpy's own parameters still work
+    assert result.successful, result.reason
+
+
 def test_int_is_accepted_for_a_double_parameter(listener: Node, gear_node: NodeProcess) -> None:
     params = ParamClient(listener, "/gear_node")
     (result,) = params.set(fah=0)

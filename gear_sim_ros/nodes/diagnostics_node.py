@@ -52,7 +52,7 @@ class DiagnosticsNode(Node):
     """Analyses the latest window of a namespace's telemetry at a fixed rate."""
 
     def __init__(self) -> None:
-        super().__init__(NODE_NAME)
+        super().__init__(NODE_NAME, allow_undeclared_parameters=True)  # refused by _validate
         self.values: dict[str, ParamValue] = declare_schema(
             self, [s for s in SCHEMA if s.scope in SCOPES])
         self.add_pre_set_parameters_callback(coerce_integers)
@@ -72,18 +72,23 @@ class DiagnosticsNode(Node):
         self.spectrum_pub = self.create_publisher(Float64MultiArray, SPECTRUM_TOPIC, 10)
         self.poincare_pub = self.create_publisher(Float64MultiArray, POINCARE_TOPIC, 10)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        # Updates follow ROS time: with use_sim_time they pace with /clock (a replay at
+        # --rate 2 is analysed twice as often) and pause when /clock stops.
         self.create_timer(1.0 / float(self.values["update_rate_hz"]), self._update)
         self.points = np.empty((0, 2))
+        self.clock_watch = lifecycle.SimClockWatch(
+            self, "spectrum, Poincare map and status updates pause until it does")
+        lifecycle.wall_timer(self, 1.0, self._report_clock_wait)
 
     def _new_window(self) -> RollingWindow:
         return RollingWindow(tuple(TELEMETRY_TOPICS), int(self.values["window_samples"]),
                              float(self.gear["sample_rate_hz"]))
 
     def _validate(self, params: list[Parameter]) -> SetParametersResult:
-        return validate_update(params, SCOPES)[0]
+        return validate_update(self, params, SCOPES)[0]
 
     def _apply(self, params: list[Parameter]) -> None:
-        _, values = validate_update(params, SCOPES)
+        _, values = validate_update(self, params, SCOPES)
         self.values.update(values)
         if "window_samples" in values:
             self.window.capacity = int(values["window_samples"])
@@ -147,10 +152,22 @@ class DiagnosticsNode(Node):
         self.poincare_pub.publish(pack_pairs(sec.p[-m:], sec.velocity[-m:], POINCARE_LABELS))
         self._publish_status(result, resets)
 
+    def _status(self) -> DiagnosticStatus:
+        return DiagnosticStatus(name=f"{self.get_fully_qualified_name()}: gearbox",
+                                hardware_id=self.get_namespace())
+
+    def _report_clock_wait(self) -> None:
+        """While /clock stands still the update timer is paused: say why on /diagnostics."""
+        if not self.clock_watch.waiting:
+            return
+        status = self._status()
+        status.level, status.message = DiagnosticStatus.WARN, self.clock_watch.message
+        lifecycle.publish_status(self, self.diag_pub, status, {
+            "waiting_for_clock": "true", "level_name": LEVEL_NAMES[WARN]})
+
     def _publish_status(self, result: Analysis | None, resets: int) -> None:
         stats = self.window.stats
-        status = DiagnosticStatus(name=f"{self.get_name()}: gearbox",
-                                  hardware_id=self.get_namespace())
+        status = self._status()
         pairs: dict[str, str] = {}
         if result is None:
             status.level = DiagnosticStatus.WARN

@@ -17,7 +17,6 @@ import time
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -54,7 +53,9 @@ class GearNode(Node):
     """Integrates the model paced to the wall clock and publishes gap-free blocks."""
 
     def __init__(self) -> None:
-        super().__init__(NODE_NAME)
+        # Undeclared names reach the on-set callback, which rejects them naming the
+        # parameter (rclpy's own refusal text names none).
+        super().__init__(NODE_NAME, allow_undeclared_parameters=True)
         self.values: dict[str, ParamValue] = declare_schema(
             self, [s for s in SCHEMA if s.scope in SCOPES])
         self.integ = StreamingIntegrator({k: v for k, v in self.values.items()})
@@ -81,8 +82,15 @@ class GearNode(Node):
         self.last_error = ""
         self.events = 0
         self._diag_wall, self._diag_samples = now, 0
-        self.timer = self.create_timer(self._timer_period(), self._on_timer)
-        self.diag_timer = self.create_timer(1.0, self._publish_diagnostics)
+        # gear_node is a clock source: its timers run on the wall clock, so it streams the
+        # same with use_sim_time:=true (where ROS-time timers would wait for a /clock).
+        self.timer = lifecycle.wall_timer(self, self._timer_period(), self._on_timer)
+        self.diag_timer = lifecycle.wall_timer(self, 1.0, self._publish_diagnostics)
+        if self.get_parameter("use_sim_time").value:
+            self.get_logger().warning(
+                "use_sim_time is true, but gear_node is itself the source of simulation time: "
+                "it keeps pacing by the wall clock (real_time_factor) and publishes /clock "
+                "(publish_clock); only the stamps of its /diagnostics follow /clock")
         self.get_logger().info(
             f"streaming {fs:g} Hz in blocks of {self.block_samples} at f_n = "
             f"{self.values['natural_frequency_hz']:g} Hz, real_time_factor = "
@@ -98,7 +106,7 @@ class GearNode(Node):
 
     # Parameters: validate without side effects, apply after they are set.
     def _validate(self, params: list[Parameter]) -> SetParametersResult:
-        result, values = validate_update(params, SCOPES)
+        result, values = validate_update(self, params, SCOPES)
         if not result.successful:
             return result
         try:
@@ -108,7 +116,9 @@ class GearNode(Node):
         return result
 
     def _apply(self, params: list[Parameter]) -> None:
-        _, values = validate_update(params, SCOPES)
+        _, values = validate_update(self, params, SCOPES)
+        if not values:
+            return  # only parameters rclpy owns (use_sim_time, ...)
         self.values.update(values)
         model = {k: v for k, v in values.items() if k in self.integ.params}
         if model:
@@ -118,7 +128,7 @@ class GearNode(Node):
             # The timer period follows the pace (and free-running polls every millisecond).
             self.timer.cancel()
             self.destroy_timer(self.timer)
-            self.timer = self.create_timer(self._timer_period(), self._on_timer)
+            self.timer = lifecycle.wall_timer(self, self._timer_period(), self._on_timer)
         self._publish_parameters()
         self.get_logger().info("parameters set: " + ", ".join(f"{k}={v}" for k, v in
                                                               values.items()))
@@ -154,19 +164,18 @@ class GearNode(Node):
         block = self._next_block()
         msgs = [(pub, pack_pairs(block.time_s, getattr(block, key)))
                 for key, pub in self.pubs.items()]
-        with lifecycle.atomic():  # all four topics carry every block, even at shutdown
-            for pub, msg in msgs:
-                pub.publish(msg)
-            self.samples_published += len(block)
-            self.events += block.events
-            self.pacer.produced()
-            if self.clock_pub is not None:
-                self.clock_pub.publish(sim_time_msg(float(block.time_s[-1])))
+        # Signals never interrupt this (they only set a flag): all four topics carry every block.
+        for pub, msg in msgs:
+            pub.publish(msg)
+        self.samples_published += len(block)
+        self.events += block.events
+        self.pacer.produced()
+        if self.clock_pub is not None:
+            self.clock_pub.publish(sim_time_msg(float(block.time_s[-1])))
 
-    def drain(self, timeout_s: float = 2.0) -> None:
+    def drain(self) -> None:
         """At shutdown: give reliable subscribers the chance to acknowledge the last blocks."""
-        for pub in self.pubs.values():
-            pub.wait_for_all_acked(Duration(seconds=timeout_s))
+        lifecycle.wait_for_acks(self.pubs.values())
 
     def _publish_diagnostics(self) -> None:
         now = time.monotonic()
@@ -174,7 +183,7 @@ class GearNode(Node):
         rtf = (self.samples_published - self._diag_samples) / fs / max(now - self._diag_wall,
                                                                          1e-9)
         self._diag_wall, self._diag_samples = now, self.samples_published
-        status = DiagnosticStatus(name=f"{self.get_name()}: simulation",
+        status = DiagnosticStatus(name=f"{self.get_fully_qualified_name()}: simulation",
                                   hardware_id=self.get_fully_qualified_name())
         stats = self.pacer.stats
         if self.last_error:

@@ -1,64 +1,78 @@
-"""Clean start and stop for the package's nodes: SIGINT and SIGTERM end them with status 0.
+"""Clean start and stop for the package's nodes, whatever the signals and the clock do.
 
-rclpy's own SIGINT handler shuts the context down at once, so a callback that is
-publishing at that moment fails with a traceback. The handlers here instead raise
-KeyboardInterrupt in the main thread, spin returns, and the node is destroyed
-before the context is shut down. Inside ``atomic()`` (a block published on all
-topics, a message appended to a recording) the interrupt waits for the end.
+- SIGINT and SIGTERM set flags (gear_sim_ros/nodes/stop.py) instead of raising,
+  so a callback in progress always completes, and the exit path (acknowledgement
+  waits, finalizing a recording) runs to its end however many signals follow.
+- The spin loop waits at most ``POLL_S`` at a time on a wall-clock timeout, so it
+  sees a stop request even when no timer can fire: with ``use_sim_time:=true``
+  and no advancing /clock, ROS-time timers never fire and an unbounded wait
+  would never return.
+- ``SimClockWatch`` says, in the log and to the node, when ``use_sim_time`` is
+  true and /clock is not advancing.
 """
 
 from __future__ import annotations
 
-import signal
 import sys
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
-from types import FrameType
+import time
+from collections.abc import Callable, Iterable
 from typing import TypeVar
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 from rclpy.exceptions import InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.signals import SignalHandlerOptions
+from rclpy.timer import Timer
 
 from gear_sim_ros.errors import GearSimError
+from gear_sim_ros.nodes import stop
 
 N = TypeVar("N", bound=Node)
 
-_depth = 0
-_pending = False
-
-
-def _interrupt(signum: int, frame: FrameType | None) -> None:
-    global _pending
-    if _depth > 0:
-        _pending = True
-        return
-    raise KeyboardInterrupt
-
-
-@contextmanager
-def atomic() -> Iterator[None]:
-    """Defer SIGINT/SIGTERM until the block is done, then raise KeyboardInterrupt."""
-    global _depth, _pending
-    _depth += 1
-    try:
-        yield
-    finally:
-        _depth -= 1
-        if _depth == 0 and _pending:
-            _pending = False
-            raise KeyboardInterrupt
+POLL_S = 0.05          # longest wait in the spin loop before the stop flag is looked at
+ACK_TIMEOUT_S = 2.0    # how long the exit path waits for reliable subscribers
+_STEADY = Clock(clock_type=ClockType.STEADY_TIME)
 
 
 def init(args: list[str] | None = None) -> None:
-    """rclpy.init without rclpy's signal handlers, and ours for SIGINT and SIGTERM."""
+    """rclpy.init without rclpy's signal handlers; ours turn SIGINT/SIGTERM into a stop flag."""
+    stop.install()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    signal.signal(signal.SIGINT, _interrupt)
-    signal.signal(signal.SIGTERM, _interrupt)
+
+
+def wall_timer(node: Node, period_s: float, callback: Callable[[], None]) -> Timer:
+    """A timer on the steady clock: it fires whatever /clock does (use_sim_time or not)."""
+    return node.create_timer(period_s, callback, clock=_STEADY)
+
+
+def spin_until_stopped(node: Node) -> None:
+    """Run the node's callbacks until a stop is requested (or the context shuts down)."""
+    executor = SingleThreadedExecutor(context=node.context)
+    executor.add_node(node)
+    try:
+        while not stop.requested() and rclpy.ok(context=node.context):
+            executor.spin_once(timeout_sec=POLL_S)
+    finally:
+        executor.remove_node(node)
+        executor.shutdown(timeout_sec=0.0)
+
+
+def wait_for_acks(publishers: Iterable[Publisher], timeout_s: float = ACK_TIMEOUT_S) -> bool:
+    """Give reliable subscribers up to ``timeout_s`` to acknowledge what was published.
+
+    A later signal (stop.hurry) ends the wait early. True if everything was acknowledged.
+    """
+    deadline = time.monotonic() + timeout_s
+    for pub in publishers:
+        while not pub.wait_for_all_acked(Duration(seconds=POLL_S)):
+            if stop.hurry() or time.monotonic() > deadline:
+                return False
+    return True
 
 
 def run(make_node: Callable[[], N], name: str, args: list[str] | None = None,
@@ -68,8 +82,8 @@ def run(make_node: Callable[[], N], name: str, args: list[str] | None = None,
     node: N | None = None
     try:
         node = make_node()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
+        spin_until_stopped(node)
+    except ExternalShutdownException:
         pass
     except (GearSimError, InvalidParameterValueException) as exc:
         print(f"{name}: error: {exc}", file=sys.stderr)
@@ -81,6 +95,43 @@ def run(make_node: Callable[[], N], name: str, args: list[str] | None = None,
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+class SimClockWatch:
+    """Notices when use_sim_time is true and /clock does not advance, and when it resumes.
+
+    Checked once a second on the steady clock. ``waiting`` is True while the
+    node's ROS time has stood still for ``stall_s``; the log says so once per stall.
+    """
+
+    def __init__(self, node: Node, consequence: str, stall_s: float = 2.0) -> None:
+        self.node = node
+        self.consequence = consequence
+        self.stall_s = stall_s
+        self.waiting = False
+        self._last = node.get_clock().now().nanoseconds
+        self._since = time.monotonic()
+        self.timer = wall_timer(node, 1.0, self.check)
+
+    def use_sim_time(self) -> bool:
+        return bool(self.node.get_parameter("use_sim_time").value)
+
+    def check(self) -> None:
+        now_ns = self.node.get_clock().now().nanoseconds
+        if now_ns != self._last or not self.use_sim_time():
+            if self.waiting:
+                self.node.get_logger().info("/clock is advancing again")
+            self._last, self._since, self.waiting = now_ns, time.monotonic(), False
+            return
+        if not self.waiting and time.monotonic() - self._since >= self.stall_s:
+            self.waiting = True
+            self.node.get_logger().warning(
+                f"waiting for /clock: use_sim_time is true and simulation time has not "
+                f"advanced for {self.stall_s:g} s; {self.consequence}")
+
+    @property
+    def message(self) -> str:
+        return "waiting for /clock (use_sim_time is true and /clock is not advancing)"
 
 
 def publish_status(node: Node, pub: Publisher, status: DiagnosticStatus,

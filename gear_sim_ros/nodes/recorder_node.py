@@ -33,7 +33,7 @@ from gear_sim_ros.io.layout import (
     SPECTRUM_TOPIC,
     TELEMETRY_TOPICS,
 )
-from gear_sim_ros.nodes import lifecycle
+from gear_sim_ros.nodes import lifecycle, stop
 
 DEFAULT_TOPICS = (*TELEMETRY_TOPICS.values(), PARAMETERS_TOPIC, SPECTRUM_TOPIC, POINCARE_TOPIC,
                   "/clock", "/diagnostics", "/parameter_events")
@@ -79,8 +79,12 @@ class RecorderNode(Node):
         self.record_all = record_all
         self.subs: dict[str, Any] = {}
         self.failed: RecordingError | None = None
-        self.create_timer(0.5, self._discover)
-        self.create_timer(0.25, self._tick)
+        # Housekeeping on the wall clock: discovery and chunk closing never wait for /clock.
+        lifecycle.wall_timer(self, 0.5, self._discover)
+        lifecycle.wall_timer(self, 0.25, self._tick)
+        if self.get_parameter("use_sim_time").value:
+            self.get_logger().info("use_sim_time is true: recording does not wait for /clock; "
+                                   "log times are receive times, as with ros2 bag record")
         for topic in sorted(self.wanted):
             msgtype = known_type(topic)
             if msgtype is not None:
@@ -133,10 +137,8 @@ class RecorderNode(Node):
         def cb(data: bytes, info: dict[str, int]) -> None:
             if self.failed is not None:
                 return
-            try:
-                with lifecycle.atomic():  # never interrupt an append half-way
-                    self.bag.write(topic, data, info["received_timestamp"],
-                                   info["source_timestamp"])
+            try:  # signals only set a flag, so an append is never interrupted half-way
+                self.bag.write(topic, data, info["received_timestamp"], info["source_timestamp"])
             except RecordingError as exc:
                 self._fail(exc)
         return cb
@@ -144,15 +146,14 @@ class RecorderNode(Node):
     def _tick(self) -> None:
         if self.failed is None:
             try:
-                with lifecycle.atomic():
-                    self.bag.tick()
+                self.bag.tick()
             except RecordingError as exc:
                 self._fail(exc)
 
     def _fail(self, exc: RecordingError) -> None:
         self.failed = exc
         self.get_logger().error(str(exc))
-        raise KeyboardInterrupt  # leaves spin; main() finalizes and exits non-zero
+        stop.request()  # leaves the spin loop; main() finalizes and exits non-zero
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
@@ -185,8 +186,8 @@ def main(args: list[str] | None = None) -> int:
     code = 0
     try:
         node = RecorderNode(bag, topics, opts.regex, opts.all)
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
+        lifecycle.spin_until_stopped(node)
+    except ExternalShutdownException:
         pass
     finally:
         if node is not None and node.failed is not None:
@@ -197,8 +198,9 @@ def main(args: list[str] | None = None) -> int:
             print(f"recorder_node: error: {exc}", file=sys.stderr)
             code = 1
         count = sum(t.count for t in bag.topics.values())
-        print(f"recorder_node: {count} messages on {len(bag.topics)} topics in {bag.path}",
-              file=sys.stderr)
+        received = sum(1 for t in bag.topics.values() if t.count)
+        print(f"recorder_node: {count} messages on {received} topics ({len(bag.topics)} "
+              f"subscribed) in {bag.path}", file=sys.stderr)
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()

@@ -13,19 +13,18 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import rclpy
-from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from gear_sim_ros.errors import RecordingError
 from gear_sim_ros.io.reader import Recording
-from gear_sim_ros.nodes import lifecycle
+from gear_sim_ros.nodes import lifecycle, stop
 from gear_sim_ros.nodes.recorder_node import message_class
 
 
@@ -34,6 +33,7 @@ class ReplayStats:
     messages: int = 0
     loops: int = 0
     truncated: bool = False
+    problems: list[str] = field(default_factory=list)   # damaged regions skipped
 
 
 def _qos(profiles: list[dict[str, Any]]) -> QoSProfile:
@@ -84,6 +84,8 @@ class Player(Node):
         if wait_for_subscribers:
             end = time.monotonic() + timeout_s
             while any(p.get_subscription_count() == 0 for p in self.pubs.values()):
+                if stop.requested():
+                    return
                 if time.monotonic() > end:
                     missing = [t for t, p in self.pubs.items() if p.get_subscription_count() == 0]
                     raise RecordingError(f"no subscriber matched {missing} within {timeout_s} s")
@@ -95,16 +97,19 @@ class Player(Node):
         start_wall = None
         first_log = 0
         for m in self.recording.messages(self.topics):
+            if stop.requested():
+                break
             pub = self._publisher(m.topic, m.msgtype)
             if start_wall is None:
                 start_wall, first_log = time.monotonic(), m.log_time_ns
             if self.rate > 0:
                 due = start_wall + (m.log_time_ns - first_log) / 1e9 / self.rate
-                while (delay := due - time.monotonic()) > 0:
+                while (delay := due - time.monotonic()) > 0 and not stop.requested():
                     rclpy.spin_once(self, timeout_sec=min(delay, 0.05))
             pub.publish(m.data)
             self.stats.messages += 1
         self.stats.truncated = self.stats.truncated or self.recording.truncated
+        self.stats.problems = self.recording.problems()
         self.stats.loops += 1
 
     def drain(self, linger_s: float, timeout_s: float = 10.0) -> None:
@@ -113,14 +118,14 @@ class Player(Node):
         DDS repairs a lost sample only at its next heartbeat, so an exit right after
         the last publish can lose what is still being repaired.
         """
-        for pub in self.pubs.values():
-            pub.wait_for_all_acked(Duration(seconds=timeout_s))
-        self._settle(linger_s)
+        lifecycle.wait_for_acks(self.pubs.values(), timeout_s)
+        self._settle(linger_s, leaving=True)
 
-    def _settle(self, seconds: float = 1.0) -> None:
-        """Give subscribers time to discover the new publishers before the first message."""
+    def _settle(self, seconds: float = 1.0, leaving: bool = False) -> None:
+        """Spin for ``seconds``: for discovery before the first message, or (``leaving``)
+        for repairs after the last. A signal ends the first; only a second ends the other."""
         end = time.monotonic() + seconds
-        while time.monotonic() < end:
+        while time.monotonic() < end and not (stop.hurry() if leaving else stop.requested()):
             rclpy.spin_once(self, timeout_sec=0.05)
 
 
@@ -138,15 +143,15 @@ def replay(path: str | Path, rate: float = 1.0, topics: Sequence[str] | None = N
     try:
         player = Player(path, rate, topics)
         player.open_publishers(delay_s, wait_for_subscribers)
-        while True:
+        while not stop.requested():
             player.play_once()
-            if player.stats.messages == 0:
+            if player.stats.messages == 0 and not stop.requested():
                 raise RecordingError(f"{path}: no messages to replay"
                                      + (f" on {list(topics)}" if topics else ""))
             if not loop:
                 break
         player.drain(linger_s)
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except ExternalShutdownException:
         pass
     finally:
         stats = player.stats if player is not None else ReplayStats()

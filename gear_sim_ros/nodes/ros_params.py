@@ -15,7 +15,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from gear_sim_ros.errors import ParameterError
-from gear_sim_ros.model.schema import ParamSpec, ParamValue, Scope, spec
+from gear_sim_ros.model.schema import SPECS, ParamSpec, ParamValue, Scope, spec
 
 _TYPES = {"float": ParameterType.PARAMETER_DOUBLE, "int": ParameterType.PARAMETER_INTEGER,
           "str": ParameterType.PARAMETER_STRING, "bool": ParameterType.PARAMETER_BOOL}
@@ -66,16 +66,32 @@ def coerce_integers(params: list[Parameter]) -> list[Parameter]:
     return out
 
 
-def validate_update(params: list[Parameter], scopes: set[Scope]) -> tuple[
+def validate_update(node: Node, params: list[Parameter], scopes: set[Scope]) -> tuple[
         SetParametersResult, dict[str, ParamValue]]:
-    """Check an update against the schema; no side effects (a later callback may reject)."""
+    """Check an update against the schema; no side effects (a later callback may reject).
+
+    Names the schema does not know are refused, naming the parameter, unless
+    rclpy itself declared them on ``node`` (use_sim_time, ...): those pass
+    through and are left out of the returned values.
+    """
     values: dict[str, ParamValue] = {}
     for p in params:
         try:
-            s = spec(p.name)
+            s = SPECS.get(p.name)
+            if s is None:
+                if node.has_parameter(p.name):
+                    continue
+                raise ParameterError(
+                    f"parameter '{p.name}' is not declared by {node.get_fully_qualified_name()}; "
+                    f"its parameters are: {', '.join(_own_names(scopes))}")
             if s.scope not in scopes:
-                raise ParameterError(f"parameter '{p.name}' is not a parameter of this node")
+                raise ParameterError(f"parameter '{p.name}' is not a parameter of "
+                                     f"{node.get_fully_qualified_name()}")
             values[p.name] = s.validate(p.value)
         except ParameterError as exc:
             return SetParametersResult(successful=False, reason=str(exc)), {}
     return SetParametersResult(successful=True), values
+
+
+def _own_names(scopes: set[Scope]) -> list[str]:
+    return [s.name for s in SPECS.values() if s.scope in scopes]
