@@ -108,7 +108,9 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
     stats = replay(args.recording, rate=args.rate, topics=args.topics, loop=args.loop,
                    delay_s=args.delay, wait_for_subscribers=args.wait_for_subscribers)
-    note = " (recording was cut short; replayed what is readable)" if stats.truncated else ""
+    for line in stats.problems:
+        print(f"gear_sim: replay skipped {line}", file=sys.stderr)
+    note = " (the recording is damaged; replayed every intact message)" if stats.problems else ""
     print(f"gear_sim: replayed {stats.messages} messages in {stats.loops} pass(es){note}",
           file=sys.stderr)
     return 0
@@ -130,8 +132,14 @@ def cmd_info(args: argparse.Namespace) -> int:
     print(f"file:      {rec.file}")
     print(f"duration:  {duration:.3f} s")
     print(f"messages:  {total}")
-    print("complete:  " + ("no, cut short (" + rec.error + "); run `gear_sim recover`"
-                           if rec.truncated else "yes"))
+    if not rec.damage:
+        print("complete:  yes")
+    else:
+        kinds = sorted({d.kind for d in rec.damage})
+        print(f"complete:  no, {' and '.join(kinds)}; every intact message is listed below; "
+              "`gear_sim recover` writes them to a complete recording beside this one")
+        for line in rec.problems():
+            print(f"  {line}")
     for topic, (msgtype, n) in sorted(counts.items()):
         print(f"  {topic:32s} {msgtype:36s} {n:8d}")
     return 0
@@ -140,10 +148,16 @@ def cmd_info(args: argparse.Namespace) -> int:
 def cmd_recover(args: argparse.Namespace) -> int:
     from gear_sim_ros.io.recover import recover
 
-    res = recover(args.recording)
-    state = "was cut short" if res.was_truncated else "was complete"
-    print(f"gear_sim: {args.recording} {state}; rewrote {res.messages} messages with summary, "
-          "index and metadata", file=sys.stderr)
+    res = recover(args.recording, args.output)
+    if res.output is None:
+        print(f"gear_sim: {args.recording} is complete and undamaged; nothing to recover "
+              f"({res.messages} messages)", file=sys.stderr)
+        return 0
+    print(f"gear_sim: wrote {res.messages} messages to {res.output} (complete, with summary, "
+          f"index and metadata); {args.recording} is left as it was", file=sys.stderr)
+    print("gear_sim: could not keep:", file=sys.stderr)
+    for line in res.problems:
+        print(f"  {line}", file=sys.stderr)
     return 0
 
 
@@ -154,6 +168,8 @@ def cmd_report(args: argparse.Namespace) -> int:
         raise GearSimError(f"--window {args.window!r}: expected a finite number > 0 (seconds)")
     runs = write_report(args.recordings, args.output, args.window, args.namespace or "",
                         args.segments)
+    for problem in dict.fromkeys(p for run in runs for p in run.skipped):
+        print(f"gear_sim: report skipped {problem}", file=sys.stderr)
     for run in runs:
         d = run.analysis.diagnosis
         print(f"{run.name}: {d.regime}, {d.contact_state}, dynamic factor "
@@ -233,8 +249,11 @@ def build_parser() -> argparse.ArgumentParser:
     inf = sub.add_parser("info", help="summarise a recording (like ros2 bag info)")
     inf.add_argument("recording")
     inf.set_defaults(func=cmd_info)
-    rec = sub.add_parser("recover", help="make a killed recording complete again, in place")
+    rec = sub.add_parser("recover", help="copy every intact message of a damaged or killed "
+                         "recording into a complete one beside it (the original is kept)")
     rec.add_argument("recording")
+    rec.add_argument("-o", "--output", help="where to write (default: beside it, "
+                     "NAME_recovered or NAME_recovered.mcap)")
     rec.set_defaults(func=cmd_recover)
     rpt = sub.add_parser("report", help="the paper's four panels from recordings")
     rpt.add_argument("recordings", nargs="+", help="one column per recording")

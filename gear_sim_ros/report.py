@@ -45,6 +45,7 @@ class RunData:
     signals: dict[str, NDArray[np.float64]]
     params: dict[str, Any]
     analysis: Analysis
+    skipped: tuple[str, ...] = ()   # damaged regions of the recording that were not read
 
     @property
     def tau(self) -> NDArray[np.float64]:
@@ -87,11 +88,16 @@ def load_segments(path: str | Path, window_s: float = 1.0,
         settings = [(-math.inf, params)]
     joined = rec.series_of(prefix + "gear/" + k for k in KEYS)  # one pass for all four
     series = {k: joined[prefix + "gear/" + k] for k in KEYS}
+    skipped = tuple(rec.problems())
+    if skipped:  # a damaged chunk may have held one topic's block but not another's
+        series = _common_samples(series)
     t = series["p"][0]
     n = min(len(series[k][0]) for k in KEYS)
     if any(not np.array_equal(series[k][0][:n], t[:n]) for k in KEYS):
         raise RecordingError(f"{rec.file}: the four telemetry topics do not share samples")
     log_first = next(iter(rec.messages([prefix + "gear/p"]))).log_time_ns / 1e9
+    # Samples lost to damage leave holes in the grid: a window never spans one.
+    holes = np.flatnonzero(np.diff(t[:n]) > 1.5 / float(params["sample_rate_hz"])) + 1
     bounds = [0 if not math.isfinite(s) or s <= log_first
               else int(np.searchsorted(t[:n], t[0] + (s - log_first))) for s, _ in settings]
     runs = []
@@ -100,6 +106,11 @@ def load_segments(path: str | Path, window_s: float = 1.0,
         if hi - lo < MIN_SEGMENT_SAMPLES:
             continue
         lo = max(lo, hi - max(16, int(window_s * float(prm["sample_rate_hz"]))))
+        inside = holes[(holes > lo) & (holes < hi)]
+        if inside.size:
+            lo = int(inside[-1])
+        if hi - lo < 16:
+            continue
         sig = {key: series[key][1][lo:hi] for key in KEYS}
         analysis = analyse(t[lo:hi], sig["p"], sig["velocity"], sig["mesh_force"],
                            sig["backlash"], sample_rate_hz=float(prm["sample_rate_hz"]),
@@ -108,11 +119,20 @@ def load_segments(path: str | Path, window_s: float = 1.0,
                            backlash_model=BACKLASH_MODELS[str(prm["backlash_model"])])
         name = Path(path).name + (f" [{t[lo]:.1f}-{t[hi - 1]:.1f} s]" if len(settings) > 1
                                   else "")
-        runs.append(RunData(name, t[lo:hi], sig, prm, analysis))
+        runs.append(RunData(name, t[lo:hi], sig, prm, analysis, skipped))
     if not runs:
         raise RecordingError(f"{rec.file}: no parameter setting lasts {MIN_SEGMENT_SAMPLES} "
                              "samples; record longer")
     return runs
+
+
+def _common_samples(series: dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]
+                    ) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
+    """Each topic restricted to the sample times that every topic has."""
+    common = series[KEYS[0]][0]
+    for k in KEYS[1:]:
+        common = np.intersect1d(common, series[k][0])
+    return {k: (common, v[np.searchsorted(t, common)]) for k, (t, v) in series.items()}
 
 
 def load_run(path: str | Path, window_s: float = 1.0, namespace: str = "") -> RunData:

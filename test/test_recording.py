@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import re
+import shutil
 import signal
 import subprocess
 import time
@@ -160,6 +161,11 @@ def test_live_recording_is_finalized_by_signal_and_loses_nothing(tmp_path: Path,
     counts = check_rosbags(out)
     check_metadata(out, counts)
     assert n == sum(counts.values())
+    # The exit summary counts what `gear_sim info` shows and, apart, what was subscribed.
+    summary = re.search(r"(\d+) messages on (\d+) topics \((\d+) subscribed\)", rec_err)
+    assert summary, rec_err
+    assert (int(summary[1]), int(summary[2]), int(summary[3])) == (n, len(counts),
+                                                                  len(rec_args) - 2)
     with Recording(out) as rec:
         for topic in TOPICS:
             t, _ = rec.series(f"{ns}{topic}")
@@ -200,12 +206,15 @@ def test_sigkill_loses_at_most_the_last_chunk_and_recover_completes(tmp_path: Pa
     # the recorder's 0.25 s flush timer and scheduling on a loaded machine.
     assert (killed_at - last_ns) / 1e9 < 1.0 + 1.0
     info = run_cli("info", str(out))
-    assert info.returncode == 0
+    assert info.returncode == 0 and "cut short" in info.stdout
+    before = _digest(out)
     res = run_cli("recover", str(out))
     assert res.returncode == 0, res.stderr
-    n = check_mcap(next(out.glob("*.mcap")))
-    assert n == sum(check_rosbags(out).values()) == t.size // 400
-    with Recording(out) as rec:
+    assert _digest(out) == before, "recover must leave the original as it was"
+    fixed = out.with_name(out.name + "_recovered")
+    n = check_mcap(next(fixed.glob("*.mcap")))
+    assert n == sum(check_rosbags(fixed).values()) == t.size // 400
+    with Recording(fixed) as rec:
         t2, _ = rec.series("/kill/gear/p")
     np.testing.assert_array_equal(t2, t)
 
@@ -319,3 +328,129 @@ def test_replay_keeps_the_original_timing(offline: Path, tmp_path: Path, graph: 
     assert len(dst) == len(src)
     ratio = (dst[-1] - dst[0]) / (src[-1] - src[0])
     assert 0.35 < ratio < 0.75, f"played at rate 2: span ratio {ratio:.2f}, expected ~0.5"
+
+
+def _digest(path: Path) -> dict[str, str]:
+    import hashlib
+
+    files = sorted(path.iterdir()) if path.is_dir() else [path]
+    return {f.name: hashlib.sha256(f.read_bytes()).hexdigest() for f in files}
+
+
+def _chunks(path: Path) -> list[tuple[int, int, int]]:
+    """(offset, length, messages) of every chunk of a complete MCAP file."""
+    from mcap.stream_reader import breakup_chunk
+
+    with open(path, "rb") as fh:
+        reader = make_reader(fh)
+        summary = reader.get_summary()
+        assert summary is not None
+        out = []
+        for ci in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset):
+            from mcap.data_stream import ReadDataStream
+            from mcap.records import Chunk
+
+            fh.seek(ci.chunk_start_offset + 9)
+            chunk = Chunk.read(ReadDataStream(fh))
+            n = sum(1 for r in breakup_chunk(chunk) if type(r).__name__ == "Message")
+            out.append((ci.chunk_start_offset, ci.chunk_length, n))
+    return out
+
+
+@pytest.fixture()
+def damaged(offline: Path, tmp_path: Path) -> tuple[Path, int, int, int]:
+    """A copy of the offline run with bytes flipped inside one chunk in the middle.
+
+    Returns (recording, offset of the damaged chunk, messages in it, messages in all).
+    """
+    copy = tmp_path / "damaged"
+    shutil.copytree(offline, copy)
+    mcap = next(copy.glob("*.mcap"))
+    chunks = _chunks(mcap)
+    assert len(chunks) >= 3, "the fixture needs a chunk with others on both sides"
+    offset, length, lost = chunks[len(chunks) // 2]
+    data = bytearray(mcap.read_bytes())
+    mid = offset + length // 2
+    data[mid:mid + 64] = bytes(b ^ 0xFF for b in data[mid:mid + 64])
+    mcap.write_bytes(bytes(data))
+    return copy, offset, lost, sum(c[2] for c in chunks)
+
+
+def test_corrupt_chunk_costs_only_its_own_messages_and_info_names_it(
+        damaged: tuple[Path, int, int, int]) -> None:
+    path, offset, lost, total = damaged
+    with Recording(path) as rec:
+        assert sum(1 for _ in rec.messages()) == total - lost
+        assert [d.kind for d in rec.damage] == ["corrupt chunk"]
+        assert rec.damage[0].offset == offset and rec.damage[0].messages == lost
+        assert not rec.truncated
+    info = run_cli("info", str(path))
+    assert info.returncode == 0, info.stderr
+    assert f"corrupt chunk at offset {offset}" in info.stdout
+    assert f"{lost} messages lost" in info.stdout and "cut short" not in info.stdout
+
+
+def test_recover_keeps_every_intact_chunk_and_the_original(
+        damaged: tuple[Path, int, int, int]) -> None:
+    path, offset, lost, total = damaged
+    before = _digest(path)
+    res = run_cli("recover", str(path))
+    assert res.returncode == 0, res.stderr
+    assert _digest(path) == before, "recover must never modify the original"
+    assert f"corrupt chunk at offset {offset}" in res.stderr
+    assert f"{lost} messages lost" in res.stderr
+    fixed = path.with_name(path.name + "_recovered")
+    assert check_mcap(next(fixed.glob("*.mcap"))) == total - lost
+    # Messages after the damaged chunk are there, unchanged.
+    with Recording(path) as a, Recording(fixed) as b:
+        assert [m.data for m in a.messages()] == [m.data for m in b.messages()]
+        assert not b.damage
+    again = run_cli("recover", str(path))
+    assert again.returncode == 2 and "exists already" in again.stderr
+
+
+def test_unreadable_chunk_header_resumes_at_the_next_chunk(offline: Path,
+                                                          tmp_path: Path) -> None:
+    copy = tmp_path / "framing"
+    shutil.copytree(offline, copy)
+    mcap = next(copy.glob("*.mcap"))
+    chunks = _chunks(mcap)
+    offset, _, lost = chunks[2]
+    data = bytearray(mcap.read_bytes())
+    data[offset:offset + 9] = b"\xee" * 9        # opcode and length destroyed
+    mcap.write_bytes(bytes(data))
+    with Recording(copy) as rec:
+        n = sum(1 for _ in rec.messages())
+        kinds = [d.kind for d in rec.damage]
+    assert kinds == ["unreadable bytes"]
+    assert n == sum(c[2] for c in chunks) - lost
+    info = run_cli("info", str(copy))
+    assert f"unreadable bytes at offset {offset}" in info.stdout
+
+
+def test_recover_of_an_unreadable_file_keeps_it_and_writes_nothing(offline: Path,
+                                                                   tmp_path: Path) -> None:
+    short = tmp_path / "short.mcap"
+    res = run_cli("simulate", "--duration", "50", "--settle", "10", "-o", str(short))
+    assert res.returncode == 0, res.stderr
+    assert len(_chunks(short)) == 1
+    data = short.read_bytes()
+    short.write_bytes(data[: len(data) // 2])
+    before = _digest(short)
+    res = run_cli("recover", str(short))
+    assert res.returncode == 2 and "no message could be recovered" in res.stderr
+    assert "cut short at offset" in res.stderr
+    assert _digest(short) == before
+    assert not (tmp_path / "short_recovered.mcap").exists()
+
+
+def test_report_and_replay_say_what_they_skipped(damaged: tuple[Path, int, int, int],
+                                                 tmp_path: Path) -> None:
+    path, offset, _, _ = damaged
+    rep = run_cli("report", str(path), "-o", str(tmp_path / "r.png"))
+    assert rep.returncode == 0, rep.stderr
+    assert f"report skipped corrupt chunk at offset {offset}" in rep.stderr
+    play = run_cli("replay", str(path), "--rate", "0", "--delay", "0", "--topics", "/clock",
+                   timeout=120)
+    assert play.returncode == 0, play.stderr
+    assert f"replay skipped corrupt chunk at offset {offset}" in play.stderr

@@ -4,8 +4,10 @@
     with Recording("rosbag2_2026_12_14-10_00_00") as rec:
         t, p = rec.series("/gear/p")          # numpy arrays, gap-checked by the caller
 
-Reading is sequential (the MCAP summary is not needed), so a file whose writer
-was killed reads up to its last complete chunk; ``truncated`` then says so.
+Reading is sequential (the MCAP summary is not needed) and goes past damage
+(gear_sim_ros/io/scan.py): a file whose writer was killed reads up to its last
+complete chunk (``truncated``), and a corrupt chunk in the middle costs only its
+own messages (``damage`` lists what was skipped).
 """
 
 from __future__ import annotations
@@ -19,11 +21,12 @@ from typing import Any
 import numpy as np
 import yaml
 from mcap.exceptions import McapError
-from mcap.reader import NonSeekingReader, make_reader
+from mcap.reader import make_reader
 from numpy.typing import NDArray
 
 from gear_sim_ros.errors import RecordingError
 from gear_sim_ros.io.bag_writer import STORE
+from gear_sim_ros.io.scan import Damage, McapScan
 
 _READ_ERRORS = (McapError, EOFError, struct.error, ValueError, KeyError, IndexError,
                 MemoryError, OSError)
@@ -64,6 +67,8 @@ class Recording:
         self.file = mcap_file(self.path)
         self.truncated = False
         self.error = ""
+        self.damage: list[Damage] = []
+        self.first_log_ns: int | None = None
         self.channel_metadata: dict[str, dict[str, str]] = {}
         with open(self.file, "rb") as fh:
             if fh.read(8) != b"\x89MCAP0\r\n":
@@ -79,26 +84,32 @@ class Recording:
         """Nothing stays open between reads (each pass opens the file); kept for ``with``."""
 
     def messages(self, topics: Iterable[str] | None = None) -> Iterator[RawMessage]:
-        """Every readable message in file order (optionally of ``topics`` only)."""
+        """Every intact message in file order (optionally of ``topics`` only).
+
+        Damaged regions are skipped, never guessed at: after the pass, ``damage``
+        lists them, ``truncated`` says whether the file was cut short and
+        ``error`` describes everything skipped in one line per region.
+        """
         wanted = set(topics) if topics is not None else None
-        self.truncated, self.error = False, ""
+        self.truncated, self.error, self.damage = False, "", []
         with open(self.file, "rb") as fh:
-            reader = NonSeekingReader(fh, validate_crcs=True, record_size_limit=1 << 30)
-            it = reader.iter_messages(log_time_order=False)  # streams; sorting would load all
-            while True:
-                try:
-                    schema, channel, message = next(it)
-                except StopIteration:
-                    return
-                except _READ_ERRORS as exc:
-                    self.truncated = True
-                    self.error = f"{type(exc).__name__}: {exc}"
-                    return
-                self.channel_metadata.setdefault(channel.topic, dict(channel.metadata))
-                if wanted is not None and channel.topic not in wanted:
-                    continue
-                yield RawMessage(channel.topic, schema.name if schema else "", message.log_time,
-                                 message.publish_time, bytes(message.data))
+            scan = McapScan(fh)
+            try:
+                for schema, channel, message in scan.messages():
+                    self.channel_metadata.setdefault(channel.topic, dict(channel.metadata))
+                    if wanted is not None and channel.topic not in wanted:
+                        continue
+                    yield RawMessage(channel.topic, schema.name if schema else "",
+                                     message.log_time, message.publish_time, bytes(message.data))
+            finally:
+                self.damage = list(scan.damage)
+                self.first_log_ns = scan.first_log_ns
+                self.truncated = any(d.kind == "cut short" for d in self.damage)
+                self.error = "; ".join(d.describe(scan.first_log_ns) for d in self.damage)
+
+    def problems(self) -> list[str]:
+        """What the last pass skipped, one line per damaged region (empty when intact)."""
+        return [d.describe(self.first_log_ns) for d in self.damage]
 
     def offered_qos(self, topic: str) -> list[dict[str, Any]]:
         """The recorded offered QoS profiles of ``topic`` (after it has been read)."""
