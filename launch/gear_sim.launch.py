@@ -1,6 +1,11 @@
-"""Start the virtual gearbox: gear_node and diagnostics_node with config/gear_sim.yaml.
+"""Start virtual gearboxes: gear_node and diagnostics_node per box, with config/gear_sim.yaml.
 
+    ros2 launch gear_sim_ros gear_sim.launch.py                       # one box, root namespace
     ros2 launch gear_sim_ros gear_sim.launch.py namespace:=box1
+    ros2 launch gear_sim_ros gear_sim.launch.py gearboxes:=box1,box2   # /box1 and /box2
+    ros2 launch gear_sim_ros gear_sim.launch.py count:=3               # /box1 .. /box3
+
+With several boxes only the first publishes /clock (gear_sim_ros/nodes/fleet.py).
 """
 
 from __future__ import annotations
@@ -8,23 +13,40 @@ from __future__ import annotations
 import os
 
 from ament_index_python.packages import get_package_share_directory
-from launch.actions import DeclareLaunchArgument
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from launch import LaunchDescription
+from gear_sim_ros.nodes.fleet import plan
+from launch import LaunchContext, LaunchDescription
 
 PACKAGE = "gear_sim_ros"
 
 
-def generate_launch_description() -> LaunchDescription:
+def _gearboxes(context: LaunchContext) -> list[Node]:
     params = os.path.join(get_package_share_directory(PACKAGE), "config", "gear_sim.yaml")
-    namespace = LaunchConfiguration("namespace")
+    boxes = plan(*(LaunchConfiguration(a).perform(context)
+                   for a in ("namespace", "gearboxes", "count")))
+    nodes = []
+    for box in boxes:
+        nodes.append(Node(package=PACKAGE, executable="gear_node", name="gear_node",
+                          namespace=box.namespace,
+                          parameters=[params, {"publish_clock": box.publish_clock}],
+                          output="screen", emulate_tty=True))
+        nodes.append(Node(package=PACKAGE, executable="diagnostics_node",
+                          name="diagnostics_node", namespace=box.namespace,
+                          parameters=[params], output="screen", emulate_tty=True))
+    return nodes
+
+
+def generate_launch_description() -> LaunchDescription:
     return LaunchDescription([
         DeclareLaunchArgument("namespace", default_value="",
-                              description="namespace of this gearbox's topics"),
-        Node(package=PACKAGE, executable="gear_node", name="gear_node", namespace=namespace,
-             parameters=[params], output="screen", emulate_tty=True),
-        Node(package=PACKAGE, executable="diagnostics_node", name="diagnostics_node",
-             namespace=namespace, parameters=[params], output="screen", emulate_tty=True),
+                              description="namespace of a single gearbox's topics"),
+        DeclareLaunchArgument("gearboxes", default_value="",
+                              description="comma-separated namespaces of several gearboxes; "
+                                          "the first publishes /clock"),
+        DeclareLaunchArgument("count", default_value="",
+                              description="N gearboxes in /box1 .. /boxN; /box1 publishes /clock"),
+        OpaqueFunction(function=_gearboxes),
     ])
