@@ -14,7 +14,8 @@
     omega_h: 0.85  # mesh frequency over natural frequency w_h/w_n; a number in [0.05, 5]
     lambda_wm: 1.5  # W-M characteristic scale coefficient lambda; a number in [1.05, 3]
     wm_terms: 12  # number of W-M terms, k = wm_first_k .. wm_first_k+wm_terms-1; an integer in [1, 30]
-    wm_first_k: 0  # first index k of the W-M sum (Eq. 5 starts at 0); an integer in [0, 10]
+    wm_first_k: 1  # first index k of the W-M sum: 1 is the reading the paper's published values support (docs/reproduction.md), 0 is Eq. 5 as printed; an integer in [0, 10]
+    wm_scaling: ra_over_rad  # height of each W-M series: ra_over_rad (Eq. 7, xi = Ra/RaD(D): Ra fixes the mean deviation) or ra (xi = Ra, not divided by RaD(D): the height grows with D); one of 'ra_over_rad', 'ra'
     bc_um: 1000.0  # characteristic length b_c in micrometres: Ra enters Eq. 9 as Ra/bc_um [um]; a number in [0.1, 1e+06] um
     backlash_model: double_flank  # how f'_h treats b'_h < 0: double_flank (each flank a unilateral spring), clamp (b'_h floored at 0) or branch_order (the if/else order of Eq. 4); one of 'double_flank', 'clamp', 'branch_order'
     max_step_tau: 0.02  # largest internal RK4 step in nominal time [tau]; a number in [0.0001, 0.2] tau

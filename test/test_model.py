@@ -145,3 +145,41 @@ def test_damping_turns_multilateral_into_unilateral_shock() -> None:
     heavy = summary({**base, "zeta": 0.10})
     assert light.backside_contact_fraction > 0.0 and light.p_min < -0.1
     assert heavy.backside_contact_fraction == 0.0 and heavy.p_min > 0.0
+
+
+# The six values MODEL.md prints: set 4.1 (Ra1 = Ra2) and set 4.5 (zeta), peak-to-peak of p.
+PUBLISHED = {("4.1", 0.8): 0.3532, ("4.1", 3.2): 0.3683, ("4.1", 12.5): 0.4272,
+             ("4.5", 0.01): 1.4625, ("4.5", 0.05): 1.1587, ("4.5", 0.10): 0.3622}
+SET_FIXED = {"4.1": {"b0": 0.0, "epsilon": 0.1, "zeta": 0.1, "d1": 1.1, "d2": 1.1},
+             "4.5": {"b0": 0.1, "epsilon": 0.1, "ra1": 1.6, "ra2": 1.6, "d1": 1.3, "d2": 1.7}}
+
+
+def _published_error(extra: dict[str, object]) -> float:
+    errs = []
+    for (key, value), pub in PUBLISHED.items():
+        params = dict(SET_FIXED[key], **extra)
+        params.update({"ra1": value, "ra2": value} if key == "4.1" else {"zeta": value})
+        r = simulate(params, 3000.0)
+        s = steady_state(r.tau, r.p, r.mesh_force, r.backlash, 0.2, 1000.0, 0)
+        errs.append(abs(s.p_peak_to_peak - pub) / pub)
+    return float(np.mean(errs))
+
+
+def test_default_reading_of_the_wm_sum_is_the_one_the_published_values_support() -> None:
+    from gear_sim_ros.model.schema import defaults
+
+    assert defaults()["wm_first_k"] == 1
+    assert _published_error({}) < 0.05
+    assert _published_error({"wm_first_k": 0}) > 0.10   # Eq. 5 as printed, still selectable
+
+
+def test_unnormalised_series_height_makes_amplitude_rise_with_d() -> None:
+    def p2p(d: float, scaling: str) -> float:
+        r = simulate({"b0": 0.0, "ra1": 1.6, "ra2": 1.6, "d1": d, "d2": d,
+                      "wm_scaling": scaling}, 3000.0)
+        return steady_state(r.tau, r.p, r.mesh_force, r.backlash, 0.2, 1000.0, 0).p_peak_to_peak
+
+    raw = [p2p(d, "ra") for d in (1.1, 1.5, 1.9)]
+    assert raw[0] < raw[1] < raw[2]
+    calibrated = [p2p(d, "ra_over_rad") for d in (1.1, 1.9)]
+    assert calibrated[1] <= calibrated[0] * 1.01  # Eq. 7 holds Ra: no rise with D

@@ -63,7 +63,8 @@ class Roughness:
     """The combined roughness term of Eq. 9: b'_h(tau) = b0 - sum_k c_k sin(w_k tau).
 
     Both tooth series share the argument tau, so their terms add coefficient by
-    coefficient: c_k = xi1 a1_k + xi2 a2_k, with xi = (Ra/bc_um)/RaD(D) (Eq. 7).
+    coefficient: c_k = xi1 a1_k + xi2 a2_k, with xi = (Ra/bc_um)/RaD(D) (Eq. 7), or
+    xi = Ra/bc_um in the reading that leaves RaD out.
     """
 
     frequencies: NDArray[np.float64]
@@ -73,10 +74,17 @@ class Roughness:
 
     @classmethod
     def from_params(cls, ra1: float, d1: float, ra2: float, d2: float,
-                    lambda_wm: float, terms: int, bc_um: float, first_k: int = 0) -> Roughness:
+                    lambda_wm: float, terms: int, bc_um: float, first_k: int = 0,
+                    scaling: str = "ra_over_rad") -> Roughness:
+        """``scaling`` "ra_over_rad" is Eq. 7 (xi = Ra/RaD(D)); "ra" leaves out RaD(D)."""
         freqs = wm_frequencies(lambda_wm, terms, first_k)
-        xi1 = (ra1 / bc_um) / ra_of_unscaled(d1, lambda_wm, terms, first_k)
-        xi2 = (ra2 / bc_um) / ra_of_unscaled(d2, lambda_wm, terms, first_k)
+        if scaling == "ra":
+            rad1 = rad2 = 1.0
+        else:
+            rad1 = ra_of_unscaled(d1, lambda_wm, terms, first_k)
+            rad2 = ra_of_unscaled(d2, lambda_wm, terms, first_k)
+        xi1 = (ra1 / bc_um) / rad1
+        xi2 = (ra2 / bc_um) / rad2
         coef = (xi1 * wm_amplitudes(d1, lambda_wm, terms, first_k)
                 + xi2 * wm_amplitudes(d2, lambda_wm, terms, first_k))
         return cls(freqs, coef, xi1, xi2)

@@ -66,7 +66,8 @@ class GearPair:
         v = resolve(params)
         rough = Roughness.from_params(
             float(v["ra1"]), float(v["d1"]), float(v["ra2"]), float(v["d2"]),
-            float(v["lambda_wm"]), int(v["wm_terms"]), float(v["bc_um"]), int(v["wm_first_k"]))
+            float(v["lambda_wm"]), int(v["wm_terms"]), float(v["bc_um"]), int(v["wm_first_k"]),
+            str(v["wm_scaling"]))
         return cls(float(v["zeta"]), float(v["epsilon"]), float(v["fm"]), float(v["fah"]),
                    float(v["omega_h"]), float(v["b0"]), rough,
                    BACKLASH_MODELS[str(v["backlash_model"])])

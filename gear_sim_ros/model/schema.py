@@ -119,8 +119,13 @@ SCHEMA: tuple[ParamSpec, ...] = (
        scope="numerics"),
     ParamSpec("wm_terms", "int", 12, "number of W-M terms, k = wm_first_k .. wm_first_k+wm_terms-1",
               "", 1, 30, scope="numerics"),
-    ParamSpec("wm_first_k", "int", 0, "first index k of the W-M sum (Eq. 5 starts at 0)", "",
-              0, 10, scope="numerics"),
+    ParamSpec("wm_first_k", "int", 1, "first index k of the W-M sum: 1 is the reading the "
+              "paper's published values support (docs/reproduction.md), 0 is Eq. 5 as printed",
+              "", 0, 10, scope="numerics"),
+    ParamSpec("wm_scaling", "str", "ra_over_rad",
+              "height of each W-M series: ra_over_rad (Eq. 7, xi = Ra/RaD(D): Ra fixes the "
+              "mean deviation) or ra (xi = Ra, not divided by RaD(D): the height grows with D)",
+              choices=("ra_over_rad", "ra"), scope="numerics"),
     _f("bc_um", 1000.0, 0.1, 1.0e6, "um",
        "characteristic length b_c in micrometres: Ra enters Eq. 9 as Ra/bc_um", scope="numerics"),
     ParamSpec("backlash_model", "str", "double_flank",
