@@ -9,16 +9,44 @@
     b0: 0.0  # initial half-backlash b0, in units of the characteristic length b_c [b_c]; a number in [0, 5] b_c
     epsilon: 0.1  # mesh stiffness variation k_har/k_hm; a number in [0, 0.9]
     zeta: 0.1  # damping ratio c_h/(2 m_e w_n); a number in [0, 2]
-    fm: 0.2  # mean dimensionless load f_m/(m_e b_c w_n^2); a number in [0, 5]
-    fah: 0.05  # dimensionless static transmission error amplitude e_r/b_c; a number in [0, 2]
-    omega_h: 0.85  # mesh frequency over natural frequency w_h/w_n; a number in [0.05, 5]
+    fm: 0.2  # mean dimensionless load f_m/(m_e b_c w_n^2); sets input_torque_nm; a number in [0, 5]
+    fah: 0.05  # dimensionless static transmission error amplitude e_r/b_c; sets ste_amplitude_um; a number in [0, 2]
+    omega_h: 0.85  # mesh frequency over natural frequency w_h/w_n; sets input_speed_rpm; a number in [0.05, 5]
+    ramp_s: 0.0  # a live change of speed (omega_h, input_speed_rpm) or load (fm, input_torque_nm) ramps linearly over this much simulated time; 0 steps it [s]; a number in [0, 36000] s
+    configure_by: dimensionless  # which member of each coupled pair holds when the gearbox changes, and where f_n comes from: dimensionless (omega_h, fm, fah and natural_frequency_hz as given) or physical (input_speed_rpm, input_torque_nm, ste_amplitude_um; f_n from mesh_stiffness_n_per_m and the inertias); one of 'dimensionless', 'physical' (read-only)
+    teeth1: 16  # tooth count z1 of gear 1 (input, driving); an integer in [6, 1000] (read-only)
+    teeth2: 16  # tooth count z2 of gear 2 (output); an integer in [6, 1000] (read-only)
+    base_radius1_m: 0.05  # base circle radius r_b1 of gear 1 [m]; a number in [0.001, 2] m (read-only)
+    base_radius2_m: 0.05  # base circle radius r_b2 of gear 2 (r_b1/r_b2 = z1/z2) [m]; a number in [0.001, 2] m (read-only)
+    inertia1_kgm2: 0.00115  # polar moment of inertia I1 of gear 1 (configure_by physical) [kg m^2]; a number in [1e-08, 10000] kg m^2 (read-only)
+    inertia2_kgm2: 0.00115  # polar moment of inertia I2 of gear 2 (configure_by physical) [kg m^2]; a number in [1e-08, 10000] kg m^2 (read-only)
+    mesh_stiffness_n_per_m: 380000000.0  # mean mesh stiffness k_hm (its variation is epsilon) [N/m]; a number in [100000, 1e+11] N/m (read-only)
+    # derived when configure_by = dimensionless: input_speed_rpm: 3187.4999999999995  # speed n1 of the input shaft (gear 1); sets omega_h = z1 (2 pi n1/60)/w_n [rpm]; a number in [0, 1e+07] rpm
+    # derived when configure_by = dimensionless: input_torque_nm: 3800.0  # input torque T1; sets fm = (T1/r_b1)/(k_hm b_c) [N m]; a number in [0, 1e+13] N m
+    # derived when configure_by = dimensionless: ste_amplitude_um: 50.0  # static transmission error amplitude e_r; sets fah = e_r/b_c [um]; a number in [0, 1e+07] um
     lambda_wm: 1.5  # W-M characteristic scale coefficient lambda; a number in [1.05, 3]
     wm_terms: 12  # number of W-M terms, k = wm_first_k .. wm_first_k+wm_terms-1; an integer in [1, 30]
     wm_first_k: 1  # first index k of the W-M sum: 1 is the reading the paper's published values support (docs/reproduction.md), 0 is Eq. 5 as printed; an integer in [0, 10]
     wm_scaling: ra_over_rad  # height of each W-M series: ra_over_rad (Eq. 7, xi = Ra/RaD(D): Ra fixes the mean deviation) or ra (xi = Ra, not divided by RaD(D): the height grows with D); one of 'ra_over_rad', 'ra'
     bc_um: 1000.0  # characteristic length b_c in micrometres: Ra enters Eq. 9 as Ra/bc_um [um]; a number in [0.1, 1e+06] um
     backlash_model: double_flank  # how f'_h treats b'_h < 0: double_flank (each flank a unilateral spring), clamp (b'_h floored at 0) or branch_order (the if/else order of Eq. 4); one of 'double_flank', 'clamp', 'branch_order'
+    wm_argument: position  # what the W-M series runs along: position (each gear's rotation angle, so the surface passes faster at higher speed and repeats once per revolution) or time (the paper's reading: nominal time tau, whatever the speed); one of 'position', 'time'
+    wm_reference_omega_h: 0.85  # omega_h at which the position reading passes the surface as fast as the time reading (the paper's sets run at 0.85); a number in [0.05, 5]
     max_step_tau: 0.02  # largest internal RK4 step in nominal time [tau]; a number in [0.0001, 0.2] tau
+    accel_rate_hz: 51200.0  # sample rate of the casing accelerometer (gear/acceleration) [Hz]; a number in [1000, 1e+06] Hz (read-only)
+    casing_frequency_hz: 2500.0  # natural frequency of the casing mode between the mesh and the accelerometer [Hz]; a number in [10, 100000] Hz (read-only)
+    casing_damping: 0.05  # damping ratio of the casing mode; a number in [0.001, 1] (read-only)
+    casing_gain_m_s2_per_n: 0.05  # casing accelerance above its mode, 1/(modal mass): acceleration per newton of mesh force [m/s^2/N]; a number in [0, 1000] m/s^2/N
+    accel_mount_frequency_hz: 30000.0  # mounted resonance of the accelerometer [Hz]; a number in [100, 1e+06] Hz (read-only)
+    accel_mount_damping: 0.03  # damping ratio of the mounted resonance; a number in [0.001, 1] (read-only)
+    accel_lowpass_hz: 20000.0  # anti-alias low-pass cut-off (4th-order Butterworth), below accel_rate_hz/2 [Hz]; a number in [10, 500000] Hz (read-only)
+    accel_noise_density: 0.001  # white noise density of the sensor and its electronics (1e-3 is about 100 ug/sqrt(Hz)) [m/s^2/sqrt(Hz)]; a number in [0, 100] m/s^2/sqrt(Hz)
+    accel_sensitivity_mv_per_g: 100.0  # accelerometer sensitivity (sets the ADC's view of the signal) [mV/g]; a number in [0.01, 100000] mV/g
+    accel_adc_bits: 0  # ADC resolution over +-accel_adc_range_v; 0: no quantisation or clipping [bits]; an integer in [0, 32] bits
+    accel_adc_range_v: 5.0  # ADC full scale, +- this many volts [V]; a number in [0.01, 100] V
+    noise_seed: 1  # seed of the sensor noise (the same seed gives the same noise, live and offline, however the run is cut into blocks); an integer in [0, 2147483647] (read-only)
+    tacho_ppr: 1  # tachometer pulses per revolution [pulses/rev]; an integer in [1, 10000] pulses/rev (read-only)
+    tacho_shaft: 1  # shaft the tachometer reads: 1 (input) or 2 (output); an integer in [1, 2] (read-only)
     natural_frequency_hz: 1000.0  # natural frequency f_n = w_n/(2 pi); tau = 2 pi f_n t [Hz]; a number in [1, 100000] Hz (read-only)
     sample_rate_hz: 20000.0  # output sample rate [Hz]; a number in [10, 1e+06] Hz (read-only)
     publish_rate_hz: 50.0  # blocks published per second [Hz]; a number in [1, 1000] Hz (read-only)

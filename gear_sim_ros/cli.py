@@ -31,35 +31,50 @@ def _overrides(args: argparse.Namespace) -> dict[str, ParamValue]:
     return values
 
 
-def _positive(name: str, value: float, allow_zero: bool = False) -> float:
+def _positive(name: str, value: float, allow_zero: bool = False, unit: str = "tau") -> float:
     ok = math.isfinite(value) and (value >= 0 if allow_zero else value > 0)
     if not ok:
         bound = ">= 0" if allow_zero else "> 0"
-        raise GearSimError(f"{name} = {value!r}: expected a finite number {bound} (tau)")
+        raise GearSimError(f"{name} = {value!r}: expected a finite number {bound} ({unit})")
     return value
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
-    from gear_sim_ros.analysis.summary import steady_state
-    from gear_sim_ros.model.integrator import simulate
+    from gear_sim_ros.analysis.summary import physical_summary, steady_state
+    from gear_sim_ros.model.integrator import Block, StreamingIntegrator
 
     overrides = _overrides(args)
-    duration = _positive("--duration", args.duration)
+    params = resolve(overrides)
+    integ = StreamingIntegrator(overrides)
+    if args.duration_s is not None:
+        seconds = _positive("--duration-s", args.duration_s, unit="s")
+        duration = seconds * 2 * math.pi * float(params["natural_frequency_hz"])
+    else:
+        duration = _positive("--duration", args.duration)
     settle = _positive("--settle", args.settle, allow_zero=True)
     if settle >= duration:
-        raise GearSimError(f"--settle {settle} must be shorter than --duration {duration}")
+        raise GearSimError(f"--settle {settle} tau must be shorter than the run "
+                           f"({duration:g} tau)")
     if args.output:
         _check_output(args.output)
-    run = simulate(overrides, duration)
-    if not run.finite:
-        raise GearSimError("the state became non-finite; check the parameters")
-    params = resolve(overrides)
+    block = max(1, round(float(params["sample_rate_hz"]) / float(params["publish_rate_hz"])))
+    total = max(1, math.floor(duration / integ.sample_step_tau + 1e-9) + 1)
+    blocks = []
+    while total > 0:  # the node's blocks, so that a recording is cut as a live one is
+        blocks.append(integ.step(min(block, total)))
+        total -= len(blocks[-1])
+        if not blocks[-1].finite:
+            raise GearSimError("the state became non-finite; check the parameters")
+    run = Block.concatenate(blocks)
     summary = steady_state(run.tau, run.p, run.mesh_force, run.backlash, float(params["fm"]),
                            settle, _backlash_model(params))
     if args.output:
-        _write(run, args.output, params)
+        _write(run, blocks, args.output, params)
     out: dict[str, Any] = {"parameters": params, "duration_tau": duration, "settle_tau": settle,
-                           "events": run.events, **summary.as_dict()}
+                           "duration_s": duration / (2 * math.pi *
+                                                     float(params["natural_frequency_hz"])),
+                           "events": run.events, **summary.as_dict(),
+                           "physical": physical_summary(params, run, settle)}
     json.dump(out, sys.stdout, indent=2)
     sys.stdout.write("\n")
     return 0
@@ -90,7 +105,7 @@ def _check_output(path: str) -> None:
         raise GearSimError(f"{path}: directory {p.parent} does not exist")
 
 
-def _write(run: Any, path: str, params: dict[str, ParamValue]) -> None:
+def _write(run: Any, blocks: list[Any], path: str, params: dict[str, ParamValue]) -> None:
     from pathlib import Path
 
     if Path(path).suffix.lower() in (".npz", ".csv"):
@@ -98,9 +113,9 @@ def _write(run: Any, path: str, params: dict[str, ParamValue]) -> None:
 
         write_block(run, path)
         return
-    from gear_sim_ros.io.offline import write_run
+    from gear_sim_ros.io.offline import write_blocks
 
-    write_run(path, run, params)
+    write_blocks(path, blocks, params)
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
@@ -209,14 +224,16 @@ def cmd_params(args: argparse.Namespace) -> int:
         return 0
     from gear_sim_ros.model.schema import NODE_SCOPES
 
-    rows = ["| name | node | default | unit | allowed | live | description |",
-            "|---|---|---|---|---|---|---|"]
+    rows = ["| name | node | default | unit | allowed | live | derived | description |",
+            "|---|---|---|---|---|---|---|---|"]
     for s in SCHEMA:
         live = "no (read-only)" if s.read_only else "yes"
         node = next(n for n, scopes in NODE_SCOPES.items() if s.scope in scopes)
-        default = str(s.default).lower() if isinstance(s.default, bool) else s.default
+        default = str(s.default).lower() if isinstance(s.default, bool) else (
+            f"{s.default:.6g}" if isinstance(s.default, float) else s.default)
+        derived = f"when configure_by = {s.derived_in}" if s.derived_in else ""
         rows.append(f"| `{s.name}` | {node} | {default} | {s.unit} | {s.allowed()} | {live} "
-                    f"| {s.description} |")
+                    f"| {derived} | {s.description} |")
     sys.stdout.write("\n".join(rows) + "\n")
     return 0
 
@@ -229,6 +246,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="set a schema parameter (repeatable)")
     sim.add_argument("--params", metavar="FILE.yaml", help="parameter file (plain or ROS form)")
     sim.add_argument("--duration", type=float, default=3000.0, help="run length in tau")
+    sim.add_argument("--duration-s", type=float, help="run length in seconds of simulated "
+                     "time (instead of --duration)")
     sim.add_argument("--settle", type=float, default=1000.0,
                      help="transient skipped by the summary, in tau")
     sim.add_argument("--output", "-o", metavar="PATH",

@@ -34,8 +34,23 @@ def test_rad_is_converged_and_cached() -> None:
 def test_scaled_roughness_has_the_requested_ra() -> None:
     rough = Roughness.from_params(3.2, 1.5, 0.0, 1.5, 1.5, 12, 1000.0)
     t = np.linspace(0.0, 4000 * np.pi, 1_000_001)
-    z = rough.height(t)
+    z = rough.height(t, 0.85)
     assert np.mean(np.abs(z - z.mean())) == pytest.approx(3.2e-3, rel=5e-3)
+
+
+def test_position_reading_has_the_requested_ra_and_repeats_every_revolution() -> None:
+    rough = Roughness.from_params(3.2, 1.5, 1.6, 1.3, 1.5, 12, 1000.0, 1,
+                                  argument="position", teeth=(17, 38))
+    for gear, (z, ra) in enumerate(((17, 3.2), (38, 1.6))):
+        own = rough.channels == gear            # unequal tooth counts: a set of terms each
+        theta = np.linspace(0.0, 2 * np.pi * z, 400_001)[:-1]   # one revolution of the gear
+        series = np.sin(np.outer(theta, rough.scales[own])) @ rough.coefficients[own]
+        again = np.sin(np.outer(theta + 2 * np.pi * z, rough.scales[own])) @ rough.coefficients[own]
+        np.testing.assert_allclose(again, series, atol=1e-9)
+        assert np.mean(np.abs(series - series.mean())) == pytest.approx(ra * 1e-3, rel=5e-3)
+    merged = Roughness.from_params(3.2, 1.5, 1.6, 1.3, 1.5, 12, 1000.0, 1,
+                                   argument="position", teeth=(16, 16))
+    assert merged.scales.shape == (12,) and not merged.channels.any()
 
 
 def test_equal_dimensions_add_coherently() -> None:
@@ -112,9 +127,11 @@ def test_agrees_with_dop853_in_drive_side_contact() -> None:
     assert np.max(np.abs(ref[0] - run.p)) < 1e-6
 
 
-def test_agrees_with_dop853_with_tooth_separation_and_back_contact() -> None:
-    run = simulate(SEPARATION, 500.0)
-    ref = reference_solution(SEPARATION, run.tau, (run.p[0], run.velocity[0]))
+@pytest.mark.parametrize("params", [dict(SEPARATION, wm_argument="time"),
+                                    dict(SEPARATION, zeta=0.01, wm_argument="position")])
+def test_agrees_with_dop853_with_tooth_separation_and_back_contact(params: dict) -> None:
+    run = simulate(params, 500.0)
+    ref = reference_solution(params, run.tau, (run.p[0], run.velocity[0]))
     code = contact_code(run.p, run.backlash)
     assert np.any(code == NO_CONTACT) and np.any(code == BACK)
     assert np.max(np.abs(ref[0] - run.p)) < 1e-5

@@ -10,7 +10,15 @@ import yaml
 
 from gear_sim_ros.errors import ParameterError
 from gear_sim_ros.io.paramfile import config_yaml, load_params
-from gear_sim_ros.model.schema import SCHEMA, defaults, parse_assignment, resolve, spec
+from gear_sim_ros.model.schema import (
+    NODE_SCOPES,
+    SCHEMA,
+    SPECS,
+    defaults,
+    parse_assignment,
+    resolve,
+    spec,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -62,11 +70,13 @@ def test_config_yaml_is_generated_from_schema() -> None:
     committed = (ROOT / "config" / "gear_sim.yaml").read_text()
     assert committed == config_yaml(), "regenerate: gear_sim params --yaml > config/gear_sim.yaml"
     data = yaml.safe_load(committed)
-    assert data["/**/gear_node"]["ros__parameters"] == defaults(
-        ["model", "numerics", "pacing", "node"])
+    # Every input of the default configuration; the derived members are comments.
+    inputs = {k: v for k, v in defaults(NODE_SCOPES["gear_node"]).items()
+              if SPECS[k].derived_in != SPECS["configure_by"].default}
+    assert data["/**/gear_node"]["ros__parameters"] == inputs
     assert data["/**/diagnostics_node"]["ros__parameters"] == defaults(["diagnostics"])
-    assert load_params(ROOT / "config" / "gear_sim.yaml") == defaults(
-        ["model", "numerics", "pacing", "node"])
+    assert load_params(ROOT / "config" / "gear_sim.yaml") == inputs
+    assert "# derived when configure_by = dimensionless: input_speed_rpm:" in committed
 
 
 def test_load_params_plain_and_ros_forms(tmp_path: Path) -> None:

@@ -8,7 +8,7 @@ from typing import Any
 import yaml
 
 from gear_sim_ros.errors import ParameterError
-from gear_sim_ros.model.schema import NODE_SCOPES, SCHEMA, ParamValue, resolve
+from gear_sim_ros.model.schema import NODE_SCOPES, SCHEMA, SPECS, ParamValue, resolve
 
 NODE_NAME = "gear_node"
 
@@ -63,5 +63,10 @@ def config_yaml() -> str:
             value = value.removesuffix("...").strip()
             unit = f" [{s.unit}]" if s.unit else ""
             ro = " (read-only)" if s.read_only else ""
-            lines.append(f"    {s.name}: {value}  # {s.description}{unit}; {s.allowed()}{ro}")
+            # A derived member stays a comment: giving both members of a pair in one file
+            # would make every edit of one a contradiction of the other.
+            mark = f"# derived when configure_by = {s.derived_in}: " if s.derived_in == str(
+                SPECS["configure_by"].default) else ""
+            lines.append(f"    {mark}{s.name}: {value}  # {s.description}{unit}; "
+                         f"{s.allowed()}{ro}")
     return "\n".join(lines) + "\n"

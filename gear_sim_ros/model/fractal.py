@@ -58,41 +58,92 @@ def ra_of_unscaled(d: float, lambda_wm: float, terms: int, first_k: int = 0) -> 
     return float(np.mean(np.abs(z - z.mean())))
 
 
+def wm_orders(lambda_wm: float, terms: int, first_k: int, teeth: int,
+              reference_omega_h: float) -> NDArray[np.float64]:
+    """Shaft orders m_k of the position reading: lambda^k z / Omega_ref rounded (>= 1).
+
+    Term k runs at m_k cycles per revolution of its gear, so at Omega_h = Omega_ref it
+    passes as fast as the time reading's lambda^k (up to the rounding) and the
+    surface repeats exactly once per revolution.
+    """
+    raw = wm_frequencies(lambda_wm, terms, first_k) * teeth / reference_omega_h
+    return np.asarray(np.maximum(1.0, np.rint(raw)), dtype=np.float64)
+
+
+@lru_cache(maxsize=256)
+def ra_of_unscaled_orders(d: float, lambda_wm: float, terms: int, first_k: int,
+                          orders: tuple[float, ...]) -> float:
+    """RaD(D) of the position reading: the series is periodic over one revolution, so its
+    mean absolute deviation is taken over exactly one (16 points per fastest cycle)."""
+    freqs = np.asarray(orders, dtype=np.float64)
+    n = max(4096, int(16 * freqs.max()))
+    phi = np.arange(n, dtype=np.float64) * (2.0 * np.pi / n)
+    z = wm_series(phi, wm_amplitudes(d, lambda_wm, terms, first_k), freqs)
+    return float(np.mean(np.abs(z - z.mean())))
+
+
 @dataclass(frozen=True)
 class Roughness:
-    """The combined roughness term of Eq. 9: b'_h(tau) = b0 - sum_k c_k sin(w_k tau).
+    """The combined roughness term of Eq. 9: b'_h = b0 - sum_k c_k sin(phase_k).
 
-    Both tooth series share the argument tau, so their terms add coefficient by
-    coefficient: c_k = xi1 a1_k + xi2 a2_k, with xi = (Ra/bc_um)/RaD(D) (Eq. 7), or
-    xi = Ra/bc_um in the reading that leaves RaD out.
+    Time reading (the paper's): phase_k = lambda^k tau for both gears, so their terms
+    add coefficient by coefficient: c_k = xi1 a1_k + xi2 a2_k, with xi = (Ra/bc_um)/RaD(D)
+    (Eq. 7), or xi = Ra/bc_um in the reading that leaves RaD out.
+
+    Position reading: phase_k = m_k phi_g, phi_g the rotation angle of the term's gear
+    (theta_h / z_g, theta_h the mesh phase), m_k integer shaft orders (:func:`wm_orders`).
+    ``scales`` are then per radian of mesh phase (m_k / z_g) and ``channels`` says which
+    gear's angle a term runs on (0 or 1); equal tooth counts merge into one set.
+    In the time reading ``scales`` are per unit of tau and every channel is 0.
     """
 
-    frequencies: NDArray[np.float64]
+    scales: NDArray[np.float64]
     coefficients: NDArray[np.float64]
+    channels: NDArray[np.int64]
+    position: bool
     xi1: float
     xi2: float
 
     @classmethod
     def from_params(cls, ra1: float, d1: float, ra2: float, d2: float,
                     lambda_wm: float, terms: int, bc_um: float, first_k: int = 0,
-                    scaling: str = "ra_over_rad") -> Roughness:
-        """``scaling`` "ra_over_rad" is Eq. 7 (xi = Ra/RaD(D)); "ra" leaves out RaD(D)."""
-        freqs = wm_frequencies(lambda_wm, terms, first_k)
-        if scaling == "ra":
-            rad1 = rad2 = 1.0
+                    scaling: str = "ra_over_rad", argument: str = "time",
+                    teeth: tuple[int, int] = (16, 16),
+                    reference_omega_h: float = 0.85) -> Roughness:
+        """``scaling`` "ra_over_rad" is Eq. 7 (xi = Ra/RaD(D)); "ra" leaves out RaD(D).
+        ``argument`` "time" or "position" (see the class)."""
+        amps = (wm_amplitudes(d1, lambda_wm, terms, first_k),
+                wm_amplitudes(d2, lambda_wm, terms, first_k))
+        if argument == "time":
+            freqs = wm_frequencies(lambda_wm, terms, first_k)
+            rads = (ra_of_unscaled(d1, lambda_wm, terms, first_k),
+                    ra_of_unscaled(d2, lambda_wm, terms, first_k))
+            per_gear = [freqs, freqs]
         else:
-            rad1 = ra_of_unscaled(d1, lambda_wm, terms, first_k)
-            rad2 = ra_of_unscaled(d2, lambda_wm, terms, first_k)
-        xi1 = (ra1 / bc_um) / rad1
-        xi2 = (ra2 / bc_um) / rad2
-        coef = (xi1 * wm_amplitudes(d1, lambda_wm, terms, first_k)
-                + xi2 * wm_amplitudes(d2, lambda_wm, terms, first_k))
-        return cls(freqs, coef, xi1, xi2)
+            orders = [wm_orders(lambda_wm, terms, first_k, z, reference_omega_h) for z in teeth]
+            rads = (ra_of_unscaled_orders(d1, lambda_wm, terms, first_k, tuple(orders[0])),
+                    ra_of_unscaled_orders(d2, lambda_wm, terms, first_k, tuple(orders[1])))
+            per_gear = [o / z for o, z in zip(orders, teeth, strict=True)]
+        if scaling == "ra":
+            rads = (1.0, 1.0)
+        xi1 = (ra1 / bc_um) / rads[0]
+        xi2 = (ra2 / bc_um) / rads[1]
+        position = argument == "position"
+        if not position or teeth[0] == teeth[1]:
+            return cls(per_gear[0], xi1 * amps[0] + xi2 * amps[1],
+                       np.zeros(terms, dtype=np.int64), position, xi1, xi2)
+        return cls(np.concatenate(per_gear), np.concatenate([xi1 * amps[0], xi2 * amps[1]]),
+                   np.repeat(np.arange(2, dtype=np.int64), terms), position, xi1, xi2)
 
-    def height(self, tau: NDArray[np.float64]) -> NDArray[np.float64]:
-        """z'_1 + z'_2 at each tau, in units of b_c."""
-        return wm_series(tau, self.coefficients, self.frequencies)
+    def tau_frequencies(self, omega_h: float) -> NDArray[np.float64]:
+        """Each term's angular frequency in tau at a constant omega_h from mesh phase 0."""
+        return np.asarray(self.scales * omega_h if self.position else self.scales)
 
-    def backlash(self, tau: NDArray[np.float64], b0: float) -> NDArray[np.float64]:
+    def height(self, tau: NDArray[np.float64], omega_h: float) -> NDArray[np.float64]:
+        """z'_1 + z'_2 at each tau (constant speed, mesh phase 0 at tau 0), in units of b_c."""
+        return wm_series(tau, self.coefficients, self.tau_frequencies(omega_h))
+
+    def backlash(self, tau: NDArray[np.float64], b0: float,
+                 omega_h: float) -> NDArray[np.float64]:
         """b'_h(tau) of Eq. 9, in units of b_c."""
-        return b0 - self.height(tau)
+        return b0 - self.height(tau, omega_h)

@@ -67,14 +67,16 @@ class GearPair:
         rough = Roughness.from_params(
             float(v["ra1"]), float(v["d1"]), float(v["ra2"]), float(v["d2"]),
             float(v["lambda_wm"]), int(v["wm_terms"]), float(v["bc_um"]), int(v["wm_first_k"]),
-            str(v["wm_scaling"]))
+            str(v["wm_scaling"]), str(v["wm_argument"]), (int(v["teeth1"]), int(v["teeth2"])),
+            float(v["wm_reference_omega_h"]))
         return cls(float(v["zeta"]), float(v["epsilon"]), float(v["fm"]), float(v["fah"]),
                    float(v["omega_h"]), float(v["b0"]), rough,
                    BACKLASH_MODELS[str(v["backlash_model"])])
 
     def backlash(self, tau: ArrayLike) -> NDArray[np.float64]:
         """b'_h(tau) of Eq. 9."""
-        return self.roughness.backlash(np.asarray(tau, dtype=np.float64), self.b0)
+        return self.roughness.backlash(np.asarray(tau, dtype=np.float64), self.b0,
+                                       self.omega_h)
 
     def stiffness(self, mesh_phase: ArrayLike) -> NDArray[np.float64]:
         """Normalised mesh stiffness 1 - eps cos(phase) (phi_h = pi)."""

@@ -1,16 +1,21 @@
-"""The streaming integrator: advance the gear pair block by block at a fixed output step.
+"""The streaming integrator: advance the gearbox block by block at a fixed output step.
 
     integ = StreamingIntegrator({"ra1": 3.2})
     first = integ.step(1000)      # samples 0 .. 999
     integ.set_params({"zeta": 0.05})
     second = integ.step(1000)     # samples 1000 .. 1999, new damping from sample 1000 on
+    integ.set_params({"input_speed_rpm": 6000}, ramp_s=2.0)   # a run-up over 2 s
+
+Speed and load are ramped, never jumped, when ``ramp_s`` > 0: Omega_h and F_m
+go linearly from the value in force at the next sample to the new one, and the
+mesh phase, the shaft angles and the tachometer stay continuous through it.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
@@ -19,20 +24,43 @@ from numpy.typing import NDArray
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.model import kernel
 from gear_sim_ros.model.gear_pair import GearPair
+from gear_sim_ros.model.gearbox import Scale
 from gear_sim_ros.model.schema import resolve
+from gear_sim_ros.model.sensor import Accelerometer, tacho
+
+FINE_OVERSAMPLING = 3   # the sensor chain's grid is at least this many times accel_rate_hz
+
+Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
 class Block:
-    """Consecutive output samples: nominal time, physical time and the four signals."""
+    """Consecutive output samples: time, the dimensionless state, and the gearbox's signals.
+
+    Every array but ``accel_*`` has one value per sample of the output grid.
+    ``accel_time_s``/``acceleration`` are the casing accelerometer's own samples
+    that became available with this block (empty when sensors are off).
+    """
 
     sample0: int
-    tau: NDArray[np.float64]
-    time_s: NDArray[np.float64]
-    p: NDArray[np.float64]
-    velocity: NDArray[np.float64]
-    mesh_force: NDArray[np.float64]
-    backlash: NDArray[np.float64]
+    tau: Array
+    time_s: Array
+    p: Array
+    velocity: Array
+    mesh_force: Array
+    backlash: Array
+    mesh_phase: Array          # theta_h mod 2 pi
+    mesh_cycles: Array         # completed mesh cycles
+    omega_h: Array             # instantaneous mesh frequency ratio
+    dte_um: Array
+    mesh_force_n: Array
+    shaft1_angle_rad: Array
+    shaft2_angle_rad: Array
+    shaft1_speed_rpm: Array
+    shaft2_speed_rpm: Array
+    tacho_v: Array
+    accel_time_s: Array
+    acceleration: Array
     events: int = 0
     finite: bool = True
 
@@ -44,39 +72,83 @@ class Block:
         """Join consecutive blocks into one."""
         if not blocks:
             raise GearSimError("no blocks to concatenate")
-        cat = np.concatenate
-        return Block(blocks[0].sample0, cat([b.tau for b in blocks]),
-                     cat([b.time_s for b in blocks]), cat([b.p for b in blocks]),
-                     cat([b.velocity for b in blocks]), cat([b.mesh_force for b in blocks]),
-                     cat([b.backlash for b in blocks]), sum(b.events for b in blocks),
-                     all(b.finite for b in blocks))
+        arrays = {f.name: np.concatenate([getattr(b, f.name) for b in blocks])
+                  for f in fields(Block) if f.name not in ("sample0", "events", "finite")}
+        return Block(sample0=blocks[0].sample0, events=sum(b.events for b in blocks),
+                     finite=all(b.finite for b in blocks), **arrays)
+
+
+@dataclass
+class _Ramp:
+    """A quantity linear in tau: value0 at sample k0, rate per tau, until sample k_end."""
+
+    value0: float
+    rate: float = 0.0
+    k0: int = 0
+    k_end: int | None = None
+    target: float = 0.0
+
+    def at(self, k: int, dts: float) -> float:
+        if self.k_end is not None and k >= self.k_end:
+            return self.target
+        return self.value0 + self.rate * (k - self.k0) * dts
+
+    def to(self, target: float, k: int, samples: int, dts: float) -> None:
+        """Go from the value at sample k to ``target`` over ``samples`` samples (0: a step)."""
+        now = self.at(k, dts)
+        if samples <= 0 or target == now:
+            self.value0, self.rate, self.k0, self.k_end, self.target = target, 0.0, k, None, target
+            return
+        self.value0, self.k0, self.k_end, self.target = now, k, k + samples, target
+        self.rate = (target - now) / (samples * dts)
+
+    def settle(self, k: int) -> None:
+        """Past the end of the ramp: hold the target."""
+        if self.k_end is not None and k >= self.k_end:
+            self.value0, self.rate, self.k0, self.k_end = self.target, 0.0, self.k_end, None
 
 
 def _rest_state(pair: GearPair) -> NDArray[np.float64]:
     """Static equilibrium under the mean load, at rest, mesh phase 0."""
-    return np.array([pair.b0 + pair.fm, 0.0, 0.0])
+    return np.array([pair.b0 + pair.fm, 0.0, 0.0, 0.0])
+
+
+def _fine_every(n_sub: int, fs: float, fa: float) -> int:
+    """The largest divisor of n_sub that keeps the fine grid >= FINE_OVERSAMPLING x fa."""
+    best = 1
+    for d in range(1, n_sub + 1):
+        if n_sub % d == 0 and fs * n_sub / d >= FINE_OVERSAMPLING * fa:
+            best = d
+    return best
 
 
 class StreamingIntegrator:
-    """Eq. 11 integrated by the compiled RK4 kernel, keeping its state between calls.
+    """Eq. 11 integrated by the compiled RK4 kernel, with the gearbox's signals around it.
 
     The output step is 2 pi natural_frequency_hz / sample_rate_hz in tau, fixed for
-    the integrator's life. Model parameters may change between calls.
+    the integrator's life. Model parameters may change between calls. With
+    ``sensors`` the casing accelerometer runs too (it needs the fine mesh force).
     """
 
     def __init__(self, params: Mapping[str, Any] | None = None,
-                 state: NDArray[np.float64] | None = None) -> None:
+                 state: NDArray[np.float64] | None = None, sensors: bool = True) -> None:
         self.params = resolve(params)
         self.pair = GearPair.from_params(self.params)
-        self.sample_step_tau = (2.0 * math.pi * float(self.params["natural_frequency_hz"])
-                                / float(self.params["sample_rate_hz"]))
+        self.scale = Scale.from_values(self.params)
+        self.fs = float(self.params["sample_rate_hz"])
+        self.sample_step_tau = 2.0 * math.pi * float(self.params["natural_frequency_hz"]) / self.fs
         self.sample_index = 0
         self.state = _rest_state(self.pair) if state is None else np.array(state, dtype=float)
-        self._fix_substeps()
-
-    def _fix_substeps(self) -> None:
+        if self.state.shape[0] == 3:  # a state from before the cycle count was kept
+            self.state = np.append(self.state, 0.0)
+        self.omega = _Ramp(self.pair.omega_h, target=self.pair.omega_h)
+        self.load = _Ramp(self.pair.fm, target=self.pair.fm)
+        fa = float(self.params["accel_rate_hz"])
         self.substeps = max(1, math.ceil(self.sample_step_tau / float(self.params["max_step_tau"])
-                                         - 1e-9))
+                                         - 1e-9), math.ceil(FINE_OVERSAMPLING * fa / self.fs))
+        self.fine_every = _fine_every(self.substeps, self.fs, fa)
+        self.accel = (Accelerometer(self.params, self.fs * self.substeps / self.fine_every)
+                      if sensors else None)
 
     @property
     def step_tau(self) -> float:
@@ -88,49 +160,98 @@ class StreamingIntegrator:
         """Nominal time of the next sample to be emitted."""
         return self.sample_index * self.sample_step_tau
 
-    def set_params(self, overrides: Mapping[str, Any]) -> None:
+    def set_params(self, overrides: Mapping[str, Any], ramp_s: float | None = None) -> None:
         """Change parameters from the next sample on; the state is kept.
 
         All of ``overrides`` is validated before any takes effect (ParameterError).
-        The output step (natural_frequency_hz, sample_rate_hz) cannot change.
+        A change of speed or load ramps over ``ramp_s`` simulated seconds (default:
+        the ``ramp_s`` parameter). What fixes the output step, the substeps or the
+        sensor chain's design (read-only parameters) cannot change.
         """
         values = resolve(overrides, base=self.params)
-        for name in ("natural_frequency_hz", "sample_rate_hz"):
+        for name in ("natural_frequency_hz", "sample_rate_hz", "accel_rate_hz",
+                     "max_step_tau", "teeth1", "teeth2"):
             if values[name] != self.params[name]:
-                raise GearSimError(f"'{name}' fixes the output step and cannot change "
-                                   "on a running integrator; start a new one")
+                raise GearSimError(f"'{name}' fixes the time grid or the gearbox and cannot "
+                                   "change on a running integrator; start a new one")
         pair = GearPair.from_params(values)
+        ramp = float(values["ramp_s"]) if ramp_s is None else ramp_s
+        samples = round(ramp * self.fs)
+        k, dts = self.sample_index, self.sample_step_tau
+        self.omega.to(pair.omega_h, k, samples, dts)
+        self.load.to(pair.fm, k, samples, dts)
         self.params, self.pair = values, pair
-        self._fix_substeps()
+        if self.accel is not None:
+            self.accel.set_params(values)
 
     def reset(self) -> None:
-        """Back to rest at the static deflection, keeping the time grid."""
+        """Back to rest at the static deflection, keeping the time grid and mesh phase."""
+        phase = self.state[2:4].copy()
         self.state = _rest_state(self.pair)
+        self.state[2:4] = phase
 
     def step(self, n: int) -> Block:
         """Emit the next n samples and advance past them."""
         if n < 0:
             raise GearSimError(f"sample count must be >= 0, got {n}")
-        out = np.empty((4, n))
-        pair = self.pair
-        written, events, finite = kernel.advance(
-            self.state, self.sample_index, n, 0.0, self.sample_step_tau, self.substeps,
-            pair.roughness.frequencies, pair.roughness.coefficients, pair.b0, pair.epsilon,
-            pair.zeta, pair.fm, pair.fah, pair.omega_h, pair.backlash_model,
-            out[0], out[1], out[2], out[3])
-        idx = self.sample_index + np.arange(written)
-        tau = np.asarray(idx * self.sample_step_tau, dtype=np.float64)
-        time_s = np.asarray(idx / float(self.params["sample_rate_hz"]), dtype=np.float64)
-        block = Block(self.sample_index, tau, time_s, out[0, :written], out[1, :written],
-                      out[2, :written], out[3, :written], int(events), bool(finite))
-        self.sample_index += written
+        out = np.empty((7, n))
+        fine = np.empty(n * self.substeps // self.fine_every)
+        written, events, finite = 0, 0, True
+        while written < n and finite:
+            k = self.sample_index + written
+            self.omega.settle(k)
+            self.load.settle(k)
+            ends = [e for e in (self.omega.k_end, self.load.k_end) if e is not None]
+            count = min([n - written] + [e - k for e in ends])
+            w, ev, finite = self._call(k, count, out[:, written:written + count],
+                                       fine[written * self.substeps // self.fine_every:])
+            written += w
+            events += ev
+        return self._block(out[:, :written], fine[:written * self.substeps // self.fine_every],
+                           int(events), bool(finite))
+
+    def _call(self, k: int, count: int, out: Array, fine: Array) -> tuple[int, int, bool]:
+        pair, rough = self.pair, self.pair.roughness
+        return kernel.advance(
+            self.state, k, count, self.sample_step_tau, self.substeps, rough.scales,
+            rough.coefficients, rough.channels, rough.position, self.scale.teeth1,
+            self.scale.teeth2, pair.b0, pair.epsilon, pair.zeta, pair.fah,
+            self.omega.value0, self.omega.rate, self.omega.k0,
+            self.load.value0, self.load.rate, self.load.k0, pair.backlash_model,
+            self.fine_every, out[0], out[1], out[2], out[3], out[4], out[5], out[6], fine)
+
+    def _block(self, out: Array, fine: Array, events: int, finite: bool) -> Block:
+        n = out.shape[1]
+        k0 = self.sample_index
+        idx = k0 + np.arange(n)
+        dts = self.sample_step_tau
+        sc = self.scale
+        p, vel, force, back, ph, cyc, omega = out
+        turns1 = (np.mod(cyc, sc.teeth1) + ph / (2 * math.pi)) / sc.teeth1
+        turns2 = (np.mod(cyc, sc.teeth2) + ph / (2 * math.pi)) / sc.teeth2
+        rpm_per_omega = sc.omega_n * 60.0 / (2 * math.pi)
+        shaft = 1 if int(self.params["tacho_shaft"]) == 1 else 2
+        accel_t, accel = np.empty(0), np.empty(0)
+        if self.accel is not None and fine.shape[0]:
+            first_fine = k0 * self.substeps // self.fine_every + 1
+            first, accel = self.accel.process(fine * sc.force_n, first_fine)
+            accel_t = (first + np.arange(accel.shape[0])) / self.accel.rate_hz
+        block = Block(
+            k0, np.asarray(idx * dts, dtype=np.float64), np.asarray(idx / self.fs), p.copy(),
+            vel.copy(), force.copy(), back.copy(), ph.copy(), cyc.copy(), omega.copy(),
+            float(self.params["bc_um"]) * (p + self.pair.fah * np.cos(ph)), force * sc.force_n,
+            2 * math.pi * turns1, 2 * math.pi * turns2, omega * rpm_per_omega / sc.teeth1,
+            omega * rpm_per_omega / sc.teeth2,
+            tacho(turns1 if shaft == 1 else turns2, int(self.params["tacho_ppr"])),
+            accel_t, accel, events, finite)
+        self.sample_index += n
         return block
 
 
 def simulate(params: Mapping[str, Any] | None, duration_tau: float,
-             block_samples: int = 65536) -> Block:
+             block_samples: int = 65536, sensors: bool = False) -> Block:
     """One run from rest over ``duration_tau`` (at least one sample)."""
-    integ = StreamingIntegrator(params)
+    integ = StreamingIntegrator(params, sensors=sensors)
     total = max(1, math.floor(duration_tau / integ.sample_step_tau + 1e-9) + 1)
     blocks = []
     while total > 0:

@@ -3,10 +3,21 @@
 Each output sample is split into ``n_sub`` equal RK4 steps. Within a step the
 contact state is frozen, so RK4 sees a smooth right-hand side; when the state
 at the end of a step differs from the start, the crossing is found on the
-step's cubic Hermite interpolant (Illinois method) and the step is split
-there. The W-M terms and the mesh phase are advanced by rotation recurrences
-(two per step, no sin() per term per stage) and re-seeded exactly from tau at
-every output sample, so a run cut into blocks equals one long run bit for bit.
+step's cubic Hermite interpolant (Illinois method) and the step is split there.
+
+Speed and load may ramp: within one call Omega_h(tau) and F_m(tau) are linear
+in tau, so the mesh phase theta_h is a quadratic, exact at every RK4 stage, and
+the static transmission error's second derivative carries the angular
+acceleration: -e'' = F_ah (Omega^2 cos theta + Omega' sin theta).
+
+The W-M terms run along tau (the paper's time reading) or along each gear's
+rotation angle (the position reading, where a term is an integer shaft order).
+Their sines and the mesh phase's are advanced by rotation recurrences, two per
+step: a constant rotation at constant speed, a chirp (the rotation itself
+rotated) while the speed ramps. Every output sample re-seeds them exactly from
+its tau or its mesh phase, so a run cut into blocks equals one long run bit for bit.
+
+State: [p, p', mesh phase in [0, 2 pi), completed mesh cycles].
 """
 
 from __future__ import annotations
@@ -19,6 +30,7 @@ from numpy.typing import NDArray
 
 MAX_EVENTS_PER_STEP = 16
 ROOT_TOL = 1e-13
+TWO_PI = 2.0 * math.pi
 
 
 @numba.njit(cache=True, inline="always")
@@ -60,52 +72,77 @@ def _flank(p: float, b: float, code: int, model: int) -> float:
 
 
 @numba.njit(cache=True, inline="always")
-def _acc(p: float, v: float, b: float, cph: float, code: int, model: int,
-         eps: float, two_zeta: float, fm: float, fexc: float) -> float:
-    return fm + fexc * cph - two_zeta * v - (1.0 - eps * cph) * _flank(p, b, code, model)
+def _acc(p: float, v: float, b: float, c: float, exc: float, code: int, model: int,
+         eps: float, two_zeta: float) -> float:
+    return exc - two_zeta * v - (1.0 - eps * c) * _flank(p, b, code, model)
 
 
 @numba.njit(cache=True, inline="always")
 def _rk4(p: float, v: float, h: float, ba: float, bm: float, bb: float, ca: float, cm: float,
-         cb: float, code: int, model: int, eps: float, two_zeta: float, fm: float,
-         fexc: float) -> tuple[float, float]:
-    """Classic RK4 with the contact state frozen; b and cos(mesh phase) at 0, h/2, h."""
-    k1v = _acc(p, v, ba, ca, code, model, eps, two_zeta, fm, fexc)
+         cb: float, ea: float, em: float, eb: float, code: int, model: int, eps: float,
+         two_zeta: float) -> tuple[float, float]:
+    """Classic RK4 with the contact state frozen; b, cos(theta) and forcing at 0, h/2, h."""
+    k1v = _acc(p, v, ba, ca, ea, code, model, eps, two_zeta)
     k2p = v + 0.5 * h * k1v
-    k2v = _acc(p + 0.5 * h * v, k2p, bm, cm, code, model, eps, two_zeta, fm, fexc)
+    k2v = _acc(p + 0.5 * h * v, k2p, bm, cm, em, code, model, eps, two_zeta)
     k3p = v + 0.5 * h * k2v
-    k3v = _acc(p + 0.5 * h * k2p, k3p, bm, cm, code, model, eps, two_zeta, fm, fexc)
+    k3v = _acc(p + 0.5 * h * k2p, k3p, bm, cm, em, code, model, eps, two_zeta)
     k4p = v + h * k3v
-    k4v = _acc(p + h * k3p, k4p, bb, cb, code, model, eps, two_zeta, fm, fexc)
+    k4v = _acc(p + h * k3p, k4p, bb, cb, eb, code, model, eps, two_zeta)
     return (p + h / 6.0 * (v + 2.0 * k2p + 2.0 * k3p + k4p),
             v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v))
 
 
+@numba.njit(cache=True, inline="always")
+def _advance_of(t: float, position: bool, om: float, alpha: float) -> float:
+    """How far the W-M argument moves in t after the sample: tau, or mesh phase."""
+    if not position:
+        return t
+    return om * t + 0.5 * alpha * t * t
+
+
 @numba.njit(cache=True)
-def _wm(t: float, freqs: NDArray[np.float64], coef: NDArray[np.float64]) -> float:
+def _b_at(t: float, arg: NDArray[np.float64], scale: NDArray[np.float64],
+          coef: NDArray[np.float64], position: bool, om: float, alpha: float,
+          b0: float) -> float:
+    """b'_h at offset t after the sample, every term evaluated directly."""
+    x = _advance_of(t, position, om, alpha)
     s = 0.0
-    for k in range(freqs.shape[0]):
-        s += coef[k] * math.sin(freqs[k] * t)
-    return s
+    for k in range(scale.shape[0]):
+        s += coef[k] * math.sin(arg[k] + scale[k] * x)
+    return b0 - s
 
 
 @numba.njit(cache=True)
-def _rk4_direct(p: float, v: float, t: float, ph: float, h: float, code: int,
-                freqs: NDArray[np.float64], coef: NDArray[np.float64], b0: float,
-                model: int, eps: float, two_zeta: float, fm: float, fexc: float,
-                omega_h: float) -> tuple[float, float]:
-    """One RK4 step of length h from tau = t (mesh phase ph), sin() evaluated directly."""
-    ba = b0 - _wm(t, freqs, coef)
-    bm = b0 - _wm(t + 0.5 * h, freqs, coef)
-    bb = b0 - _wm(t + h, freqs, coef)
-    return _rk4(p, v, h, ba, bm, bb, math.cos(ph), math.cos(ph + 0.5 * h * omega_h),
-                math.cos(ph + h * omega_h), code, model, eps, two_zeta, fm, fexc)
+def _forcing_at(t: float, ph: float, om: float, alpha: float, fm: float, fm_rate: float,
+                fah: float) -> tuple[float, float]:
+    """(cos theta, right-hand side F_m - e'') at offset t after the sample."""
+    th = ph + om * t + 0.5 * alpha * t * t
+    c = math.cos(th)
+    w = om + alpha * t
+    return c, fm + fm_rate * t + fah * (w * w * c + alpha * math.sin(th))
 
 
 @numba.njit(cache=True)
-def _g(which: int, s: float, p0: float, v0: float, p1: float, v1: float, h: float,
-       t: float, freqs: NDArray[np.float64], coef: NDArray[np.float64], b0: float,
-       model: int) -> float:
+def _rk4_direct(p: float, v: float, t: float, h: float, code: int, arg: NDArray[np.float64],
+                scale: NDArray[np.float64], coef: NDArray[np.float64], position: bool,
+                ph: float, om: float, alpha: float, fm: float, fm_rate: float, fah: float,
+                b0: float, model: int, eps: float, two_zeta: float) -> tuple[float, float]:
+    """One RK4 step of length h from offset t after the sample, sines evaluated directly."""
+    ba = _b_at(t, arg, scale, coef, position, om, alpha, b0)
+    bm = _b_at(t + 0.5 * h, arg, scale, coef, position, om, alpha, b0)
+    bb = _b_at(t + h, arg, scale, coef, position, om, alpha, b0)
+    ca, ea = _forcing_at(t, ph, om, alpha, fm, fm_rate, fah)
+    cm, em = _forcing_at(t + 0.5 * h, ph, om, alpha, fm, fm_rate, fah)
+    cb, eb = _forcing_at(t + h, ph, om, alpha, fm, fm_rate, fah)
+    return _rk4(p, v, h, ba, bm, bb, ca, cm, cb, ea, em, eb, code, model, eps, two_zeta)
+
+
+@numba.njit(cache=True)
+def _gap(which: int, s: float, p0: float, v0: float, p1: float, v1: float, h: float,
+         t: float, arg: NDArray[np.float64], scale: NDArray[np.float64],
+         coef: NDArray[np.float64], position: bool, om: float, alpha: float, b0: float,
+         model: int) -> float:
     """Flank gap on the step's Hermite interpolant: p - b (which 0) or p + b (which 1)."""
     x = s / h
     h00 = (1.0 + 2.0 * x) * (1.0 - x) * (1.0 - x)
@@ -113,24 +150,26 @@ def _g(which: int, s: float, p0: float, v0: float, p1: float, v1: float, h: floa
     h01 = x * x * (3.0 - 2.0 * x)
     h11 = x * x * (x - 1.0)
     p = h00 * p0 + h10 * h * v0 + h01 * p1 + h11 * h * v1
-    be = _beff(b0 - _wm(t + s, freqs, coef), model)
+    be = _beff(_b_at(t + s, arg, scale, coef, position, om, alpha, b0), model)
     return p - be if which == 0 else p + be
 
 
 @numba.njit(cache=True)
 def _root(which: int, p0: float, v0: float, p1: float, v1: float, h: float, t: float,
-          freqs: NDArray[np.float64], coef: NDArray[np.float64], b0: float,
-          model: int) -> float:
+          arg: NDArray[np.float64], scale: NDArray[np.float64], coef: NDArray[np.float64],
+          position: bool, om: float, alpha: float, b0: float, model: int) -> float:
     """First zero of the flank gap in (0, h) by the Illinois method; 0 if not bracketed."""
     a, b = 0.0, h
-    ga = _g(which, a, p0, v0, p1, v1, h, t, freqs, coef, b0, model)
-    gb = _g(which, b, p0, v0, p1, v1, h, t, freqs, coef, b0, model)
+    ga = _gap(which, a, p0, v0, p1, v1, h, t, arg, scale, coef, position, om, alpha, b0, model)
+    gb = _gap(which, b, p0, v0, p1, v1, h, t, arg, scale, coef, position, om, alpha, b0, model)
     if ga == 0.0 or ga * gb > 0.0:
         return 0.0
     side = 0
+    c, gc = b, gb
     for _ in range(60):
         c = (a * gb - b * ga) / (gb - ga)
-        gc = _g(which, c, p0, v0, p1, v1, h, t, freqs, coef, b0, model)
+        gc = _gap(which, c, p0, v0, p1, v1, h, t, arg, scale, coef, position, om, alpha, b0,
+                  model)
         if gc * gb > 0.0:
             b, gb = c, gc
             if side == -1:
@@ -147,18 +186,18 @@ def _root(which: int, p0: float, v0: float, p1: float, v1: float, h: float, t: f
 
 
 @numba.njit(cache=True)
-def _split_step(p: float, v: float, t: float, ph: float, h: float, signs: int,
-                freqs: NDArray[np.float64], coef: NDArray[np.float64], b0: float,
-                model: int, eps: float, two_zeta: float, fm: float, fexc: float,
-                omega_h: float) -> tuple[float, float, int]:
+def _split_step(p: float, v: float, t: float, h: float, signs: int, arg: NDArray[np.float64],
+                scale: NDArray[np.float64], coef: NDArray[np.float64], position: bool,
+                ph: float, om: float, alpha: float, fm: float, fm_rate: float, fah: float,
+                b0: float, model: int, eps: float, two_zeta: float) -> tuple[float, float, int]:
     """A step across contact changes: integrate up to each located kink, then on."""
     rem = h
     events = 0
     for _ in range(MAX_EVENTS_PER_STEP):
         code = contact_of(signs, model)
-        p1, v1 = _rk4_direct(p, v, t, ph, rem, code, freqs, coef, b0, model, eps,
-                             two_zeta, fm, fexc, omega_h)
-        end = flank_signs(p1, b0 - _wm(t + rem, freqs, coef), model)
+        p1, v1 = _rk4_direct(p, v, t, rem, code, arg, scale, coef, position, ph, om, alpha,
+                             fm, fm_rate, fah, b0, model, eps, two_zeta)
+        end = flank_signs(p1, _b_at(t + rem, arg, scale, coef, position, om, alpha, b0), model)
         changed = end ^ signs
         if changed == 0:
             return p1, v1, events
@@ -166,62 +205,100 @@ def _split_step(p: float, v: float, t: float, ph: float, h: float, signs: int,
         flip = 0
         for which in range(2):
             if changed & (1 << which):
-                s = _root(which, p, v, p1, v1, rem, t, freqs, coef, b0, model)
+                s = _root(which, p, v, p1, v1, rem, t, arg, scale, coef, position, om, alpha,
+                          b0, model)
                 if s < best:
                     best = s
                     flip = 1 << which
         if flip == 0:
             return p1, v1, events
         if best > 0.0:
-            p, v = _rk4_direct(p, v, t, ph, best, code, freqs, coef, b0, model, eps,
-                               two_zeta, fm, fexc, omega_h)
+            p, v = _rk4_direct(p, v, t, best, code, arg, scale, coef, position, ph, om, alpha,
+                               fm, fm_rate, fah, b0, model, eps, two_zeta)
         t += best
-        ph += omega_h * best
         rem -= best
         signs ^= flip
         events += 1
         if rem <= 0.0:
             return p, v, events
-    p, v = _rk4_direct(p, v, t, ph, rem, contact_of(signs, model), freqs, coef, b0, model, eps,
-                       two_zeta, fm, fexc, omega_h)
+    p, v = _rk4_direct(p, v, t, rem, contact_of(signs, model), arg, scale, coef, position, ph,
+                       om, alpha, fm, fm_rate, fah, b0, model, eps, two_zeta)
     return p, v, events
 
 
 @numba.njit(cache=True)
-def advance(state: NDArray[np.float64], sample0: int, n: int, tau_origin: float,
-            dts: float, n_sub: int, freqs: NDArray[np.float64], coef: NDArray[np.float64],
-            b0: float, eps: float, zeta: float, fm: float, fah: float, omega_h: float,
-            model: int, out_p: NDArray[np.float64], out_v: NDArray[np.float64],
-            out_force: NDArray[np.float64], out_b: NDArray[np.float64]) -> tuple[int, int, bool]:
-    """Emit n samples starting at sample index sample0 and advance ``state`` past them.
+def advance(state: NDArray[np.float64], sample0: int, n: int, dts: float, n_sub: int,
+            scale: NDArray[np.float64], coef: NDArray[np.float64], chan: NDArray[np.int64],
+            position: bool, z1: int, z2: int, b0: float, eps: float, zeta: float, fah: float,
+            om0: float, alpha: float, k_om: int, fm0: float, fm_rate: float, k_fm: int,
+            model: int, fine_every: int, out_p: NDArray[np.float64],
+            out_v: NDArray[np.float64], out_force: NDArray[np.float64],
+            out_b: NDArray[np.float64], out_ph: NDArray[np.float64],
+            out_cyc: NDArray[np.float64], out_om: NDArray[np.float64],
+            out_fine: NDArray[np.float64]) -> tuple[int, int, bool]:
+    """Emit n samples from sample index sample0 on and advance ``state`` past them.
 
-    state = [p, p', mesh phase]. Sample i is at tau = tau_origin + (sample0 + i) dts.
-    Returns (samples written, contact events located, finite). When the state
-    turns non-finite, ``finite`` is False, the samples written so far are valid and
-    ``state`` holds the last finite sample's state.
+    Sample k is at tau = k dts. Omega_h(tau) = om0 + alpha (tau - k_om dts) and
+    F_m(tau) = fm0 + fm_rate (tau - k_fm dts) over the whole call. Every
+    ``fine_every``-th RK4 step end (a divisor of n_sub) also gives the mesh force to
+    ``out_fine`` (n n_sub / fine_every values), for the sensor path. Returns
+    (samples written, contact events located, finite); when the state turns
+    non-finite the samples written so far are valid and ``state`` holds the last
+    finite sample's state.
     """
-    nk = freqs.shape[0]
+    nk = scale.shape[0]
     s = np.empty(nk)
     c = np.empty(nk)
     rs = np.empty(nk)
     rc = np.empty(nk)
+    gs = np.empty(nk)
+    gc = np.empty(nk)
+    arg = np.empty(nk)
     h = dts / n_sub
-    for k in range(nk):
-        rs[k] = math.sin(0.5 * h * freqs[k])
-        rc[k] = math.cos(0.5 * h * freqs[k])
-    mrs = math.sin(0.5 * h * omega_h)
-    mrc = math.cos(0.5 * h * omega_h)
+    chirp = alpha != 0.0
     two_zeta = 2.0 * zeta
-    fexc = fah * omega_h * omega_h
-    p, v, ph = state[0], state[1], state[2]
+    # Rotations per half step: constant at constant speed, themselves rotated in a ramp.
+    if not chirp:
+        dx = 0.5 * h * om0 if position else 0.5 * h
+        for k in range(nk):
+            rs[k] = math.sin(scale[k] * dx)
+            rc[k] = math.cos(scale[k] * dx)
+        mrs = math.sin(0.5 * h * om0)
+        mrc = math.cos(0.5 * h * om0)
+        gms = 0.0
+        gmc = 1.0
+    else:
+        dd = 0.25 * alpha * h * h   # growth of the mesh-phase step from one half step to the next
+        for k in range(nk):
+            gs[k] = math.sin(scale[k] * dd) if position else 0.0
+            gc[k] = math.cos(scale[k] * dd) if position else 1.0
+            if not position:
+                rs[k] = math.sin(scale[k] * 0.5 * h)
+                rc[k] = math.cos(scale[k] * 0.5 * h)
+        gms = math.sin(dd)
+        gmc = math.cos(dd)
+        mrs = 0.0
+        mrc = 1.0
+    p, v, ph, cyc = state[0], state[1], state[2], state[3]
     events = 0
-    two_pi = 2.0 * math.pi
+    fine = 0
+    steady = not chirp and fm_rate == 0.0   # the common case: forcing without ramp terms
     for i in range(n):
-        t = tau_origin + (sample0 + i) * dts
+        kabs = sample0 + i
+        om = om0 + alpha * (kabs - k_om) * dts
+        fm = fm0 + fm_rate * (kabs - k_fm) * dts
+        if position:
+            x0 = (cyc % z1) * TWO_PI + ph
+            x1 = (cyc % z2) * TWO_PI + ph
+        else:
+            x0 = kabs * dts
+            x1 = x0
         acc_s = 0.0
         for k in range(nk):
-            s[k] = math.sin(freqs[k] * t)
-            c[k] = math.cos(freqs[k] * t)
+            a = scale[k] * (x0 if chan[k] == 0 else x1)
+            arg[k] = a
+            s[k] = math.sin(a)
+            c[k] = math.cos(a)
             acc_s += coef[k] * s[k]
         ba = b0 - acc_s
         ms = math.sin(ph)
@@ -229,45 +306,106 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, tau_origin: float,
         out_p[i] = p
         out_v[i] = v
         out_b[i] = ba
+        out_ph[i] = ph
+        out_cyc[i] = cyc
+        out_om[i] = om
         code0 = contact_of(flank_signs(p, ba, model), model)
         out_force[i] = (1.0 - eps * mc) * _flank(p, ba, code0, model) + two_zeta * v
+        if chirp:
+            dx0 = 0.5 * h * om + 0.125 * alpha * h * h   # first half step of this sample
+            mrs = math.sin(dx0)
+            mrc = math.cos(dx0)
+            if position:
+                for k in range(nk):
+                    rs[k] = math.sin(scale[k] * dx0)
+                    rc[k] = math.cos(scale[k] * dx0)
+        fexc = fah * om * om
+        ea = fm + fexc * mc + fah * alpha * ms
+        countdown = fine_every
         for j in range(n_sub):
-            tj = t + j * h
+            tj = j * h
             bm = b0
-            for k in range(nk):
-                sk = s[k] * rc[k] + c[k] * rs[k]
-                c[k] = c[k] * rc[k] - s[k] * rs[k]
-                s[k] = sk
-                bm -= coef[k] * sk
             bb = b0
-            for k in range(nk):
-                sk = s[k] * rc[k] + c[k] * rs[k]
-                c[k] = c[k] * rc[k] - s[k] * rs[k]
-                s[k] = sk
-                bb -= coef[k] * sk
+            if chirp and position:
+                for k in range(nk):
+                    sk = s[k] * rc[k] + c[k] * rs[k]
+                    c[k] = c[k] * rc[k] - s[k] * rs[k]
+                    s[k] = sk
+                    bm -= coef[k] * sk
+                    x = rs[k] * gc[k] + rc[k] * gs[k]
+                    rc[k] = rc[k] * gc[k] - rs[k] * gs[k]
+                    rs[k] = x
+                    sk = s[k] * rc[k] + c[k] * rs[k]
+                    c[k] = c[k] * rc[k] - s[k] * rs[k]
+                    s[k] = sk
+                    bb -= coef[k] * sk
+                    x = rs[k] * gc[k] + rc[k] * gs[k]
+                    rc[k] = rc[k] * gc[k] - rs[k] * gs[k]
+                    rs[k] = x
+            else:
+                for k in range(nk):
+                    sk = s[k] * rc[k] + c[k] * rs[k]
+                    c[k] = c[k] * rc[k] - s[k] * rs[k]
+                    s[k] = sk
+                    bm -= coef[k] * sk
+                for k in range(nk):
+                    sk = s[k] * rc[k] + c[k] * rs[k]
+                    c[k] = c[k] * rc[k] - s[k] * rs[k]
+                    s[k] = sk
+                    bb -= coef[k] * sk
             ca = mc
             x = ms * mrc + mc * mrs
             mc = mc * mrc - ms * mrs
             ms = x
+            if chirp:
+                x = mrs * gmc + mrc * gms
+                mrc = mrc * gmc - mrs * gms
+                mrs = x
             cm = mc
+            sm = ms
             x = ms * mrc + mc * mrs
             mc = mc * mrc - ms * mrs
             ms = x
+            if chirp:
+                x = mrs * gmc + mrc * gms
+                mrc = mrc * gmc - mrs * gms
+                mrs = x
             cb = mc
+            if steady:
+                em = fm + fexc * cm
+                eb = fm + fexc * cb
+            else:
+                wm = om + alpha * (tj + 0.5 * h)
+                wb = om + alpha * (tj + h)
+                em = fm + fm_rate * (tj + 0.5 * h) + fah * (wm * wm * cm + alpha * sm)
+                eb = fm + fm_rate * (tj + h) + fah * (wb * wb * cb + alpha * ms)
             signs = flank_signs(p, ba, model)
             code = contact_of(signs, model)
-            p1, v1 = _rk4(p, v, h, ba, bm, bb, ca, cm, cb, code, model, eps, two_zeta, fm,
-                          fexc)
-            if flank_signs(p1, bb, model) != signs:
-                p1, v1, ev = _split_step(p, v, tj, ph + omega_h * j * h, h, signs, freqs,
-                                         coef, b0, model, eps, two_zeta, fm, fexc, omega_h)
+            p1, v1 = _rk4(p, v, h, ba, bm, bb, ca, cm, cb, ea, em, eb, code, model, eps,
+                          two_zeta)
+            end = flank_signs(p1, bb, model)
+            if end != signs:
+                p1, v1, ev = _split_step(p, v, tj, h, signs, arg, scale, coef, position, ph,
+                                         om, alpha, fm, fm_rate, fah, b0, model, eps, two_zeta)
                 events += ev
+                end = flank_signs(p1, bb, model)
             p, v = p1, v1
             ba = bb
+            ea = eb
+            countdown -= 1
+            if countdown == 0 and fine_every > 0:
+                countdown = fine_every
+                out_fine[fine] = ((1.0 - eps * cb) * _flank(p, bb, contact_of(end, model), model)
+                                  + two_zeta * v)
+                fine += 1
         if not (math.isfinite(p) and math.isfinite(v)):
             return i + 1, events, False
-        ph = (ph + omega_h * dts) % two_pi
+        ph += om * dts + 0.5 * alpha * dts * dts
+        whole = math.floor(ph / TWO_PI)
+        cyc += whole
+        ph -= whole * TWO_PI
         state[0] = p
         state[1] = v
         state[2] = ph
+        state[3] = cyc
     return n, events, True

@@ -29,7 +29,8 @@ def reference_solution(params: Mapping[str, Any] | None, tau_out: NDArray[np.flo
     Returns an array of shape (2, len(tau_out)).
     """
     pair = GearPair.from_params(params)
-    freqs, coef = pair.roughness.frequencies, pair.roughness.coefficients
+    freqs = pair.roughness.tau_frequencies(pair.omega_h)
+    coef = pair.roughness.coefficients
     model = pair.backlash_model
     w, eps, two_zeta = pair.omega_h, pair.epsilon, 2.0 * pair.zeta
     fexc = pair.fah * w * w

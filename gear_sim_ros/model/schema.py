@@ -13,9 +13,10 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 from gear_sim_ros.errors import ParameterError
+from gear_sim_ros.model.gearbox import PAIRS, derive
 
 Kind = Literal["float", "int", "str", "bool"]
-Scope = Literal["model", "numerics", "pacing", "node", "diagnostics"]
+Scope = Literal["model", "gearbox", "sensor", "numerics", "pacing", "node", "diagnostics"]
 
 ParamValue = float | int | str | bool
 
@@ -34,6 +35,7 @@ class ParamSpec:
     choices: tuple[str, ...] = ()
     scope: Scope = "model"
     read_only: bool = False
+    derived_in: str = ""    # the configure_by mode in which this value is derived, not set
 
     def allowed(self) -> str:
         """Human-readable statement of the allowed values."""
@@ -96,9 +98,17 @@ def _to_number(value: Any, kind: Kind, where: str, allowed: str) -> float | int:
 
 
 def _f(name: str, default: float, lo: float, hi: float, unit: str, text: str,
-       scope: Scope = "model", read_only: bool = False) -> ParamSpec:
+       scope: Scope = "model", read_only: bool = False, derived_in: str = "") -> ParamSpec:
     return ParamSpec(name, "float", default, text, unit, lo, hi, scope=scope,
-                     read_only=read_only)
+                     read_only=read_only, derived_in=derived_in)
+
+
+def _i(name: str, default: int, lo: int, hi: int, unit: str, text: str,
+       scope: Scope = "model", read_only: bool = False) -> ParamSpec:
+    return ParamSpec(name, "int", default, text, unit, lo, hi, scope=scope, read_only=read_only)
+
+
+_DERIVED = 0.0  # placeholder: the default of a physical member is derived below
 
 
 SCHEMA: tuple[ParamSpec, ...] = (
@@ -111,9 +121,42 @@ SCHEMA: tuple[ParamSpec, ...] = (
        " the characteristic length b_c"),
     _f("epsilon", 0.1, 0.0, 0.9, "", "mesh stiffness variation k_har/k_hm"),
     _f("zeta", 0.1, 0.0, 2.0, "", "damping ratio c_h/(2 m_e w_n)"),
-    _f("fm", 0.2, 0.0, 5.0, "", "mean dimensionless load f_m/(m_e b_c w_n^2)"),
-    _f("fah", 0.05, 0.0, 2.0, "", "dimensionless static transmission error amplitude e_r/b_c"),
-    _f("omega_h", 0.85, 0.05, 5.0, "", "mesh frequency over natural frequency w_h/w_n"),
+    _f("fm", 0.2, 0.0, 5.0, "", "mean dimensionless load f_m/(m_e b_c w_n^2); sets "
+       "input_torque_nm", derived_in="physical"),
+    _f("fah", 0.05, 0.0, 2.0, "", "dimensionless static transmission error amplitude e_r/b_c;"
+       " sets ste_amplitude_um", derived_in="physical"),
+    _f("omega_h", 0.85, 0.05, 5.0, "", "mesh frequency over natural frequency w_h/w_n; sets "
+       "input_speed_rpm", derived_in="physical"),
+    _f("ramp_s", 0.0, 0.0, 36000.0, "s", "a live change of speed (omega_h, input_speed_rpm) or "
+       "load (fm, input_torque_nm) ramps linearly over this much simulated time; 0 steps it"),
+    # The gearbox around the pair (gear_sim_ros/model/gearbox.py). Defaults: the test rig of
+    # Kahraman & Singh 1991 as open implementations use it (README, "The gearbox").
+    ParamSpec("configure_by", "str", "dimensionless",
+              "which member of each coupled pair holds when the gearbox changes, and where f_n "
+              "comes from: dimensionless (omega_h, fm, fah and natural_frequency_hz as given) "
+              "or physical (input_speed_rpm, input_torque_nm, ste_amplitude_um; f_n from "
+              "mesh_stiffness_n_per_m and the inertias)",
+              choices=("dimensionless", "physical"), scope="gearbox", read_only=True),
+    _i("teeth1", 16, 6, 1000, "", "tooth count z1 of gear 1 (input, driving)", "gearbox",
+       read_only=True),
+    _i("teeth2", 16, 6, 1000, "", "tooth count z2 of gear 2 (output)", "gearbox",
+       read_only=True),
+    _f("base_radius1_m", 0.05, 1e-3, 2.0, "m", "base circle radius r_b1 of gear 1", "gearbox",
+       read_only=True),
+    _f("base_radius2_m", 0.05, 1e-3, 2.0, "m", "base circle radius r_b2 of gear 2 (r_b1/r_b2 "
+       "= z1/z2)", "gearbox", read_only=True),
+    _f("inertia1_kgm2", 0.00115, 1e-8, 1e4, "kg m^2", "polar moment of inertia I1 of gear 1 "
+       "(configure_by physical)", "gearbox", read_only=True),
+    _f("inertia2_kgm2", 0.00115, 1e-8, 1e4, "kg m^2", "polar moment of inertia I2 of gear 2 "
+       "(configure_by physical)", "gearbox", read_only=True),
+    _f("mesh_stiffness_n_per_m", 3.8e8, 1e5, 1e11, "N/m", "mean mesh stiffness k_hm (its "
+       "variation is epsilon)", "gearbox", read_only=True),
+    _f("input_speed_rpm", _DERIVED, 0.0, 1e7, "rpm", "speed n1 of the input shaft (gear 1); "
+       "sets omega_h = z1 (2 pi n1/60)/w_n", "gearbox", derived_in="dimensionless"),
+    _f("input_torque_nm", _DERIVED, 0.0, 1e13, "N m", "input torque T1; sets fm = (T1/r_b1)/"
+       "(k_hm b_c)", "gearbox", derived_in="dimensionless"),
+    _f("ste_amplitude_um", _DERIVED, 0.0, 1e7, "um", "static transmission error amplitude e_r;"
+       " sets fah = e_r/b_c", "gearbox", derived_in="dimensionless"),
     # How the W-M roughness and the dead zone are realised (MODEL.md section 4).
     _f("lambda_wm", 1.5, 1.05, 3.0, "", "W-M characteristic scale coefficient lambda",
        scope="numerics"),
@@ -132,11 +175,50 @@ SCHEMA: tuple[ParamSpec, ...] = (
               "how f'_h treats b'_h < 0: double_flank (each flank a unilateral spring), "
               "clamp (b'_h floored at 0) or branch_order (the if/else order of Eq. 4)",
               choices=("double_flank", "clamp", "branch_order"), scope="numerics"),
+    ParamSpec("wm_argument", "str", "position",
+              "what the W-M series runs along: position (each gear's rotation angle, so the "
+              "surface passes faster at higher speed and repeats once per revolution) or time "
+              "(the paper's reading: nominal time tau, whatever the speed)",
+              choices=("position", "time"), scope="numerics"),
+    _f("wm_reference_omega_h", 0.85, 0.05, 5.0, "", "omega_h at which the position reading "
+       "passes the surface as fast as the time reading (the paper's sets run at 0.85)",
+       scope="numerics"),
     _f("max_step_tau", 0.02, 1e-4, 0.2, "tau", "largest internal RK4 step in nominal time",
        scope="numerics"),
+    # The casing accelerometer and the tachometer (gear_sim_ros/model/sensor.py).
+    _f("accel_rate_hz", 51200.0, 1000.0, 1.0e6, "Hz", "sample rate of the casing accelerometer"
+       " (gear/acceleration)", "sensor", read_only=True),
+    _f("casing_frequency_hz", 2500.0, 10.0, 1.0e5, "Hz", "natural frequency of the casing mode "
+       "between the mesh and the accelerometer", "sensor", read_only=True),
+    _f("casing_damping", 0.05, 1e-3, 1.0, "", "damping ratio of the casing mode", "sensor",
+       read_only=True),
+    _f("casing_gain_m_s2_per_n", 0.05, 0.0, 1.0e3, "m/s^2/N", "casing accelerance above its "
+       "mode, 1/(modal mass): acceleration per newton of mesh force", "sensor"),
+    _f("accel_mount_frequency_hz", 30000.0, 100.0, 1.0e6, "Hz", "mounted resonance of the "
+       "accelerometer", "sensor", read_only=True),
+    _f("accel_mount_damping", 0.03, 1e-3, 1.0, "", "damping ratio of the mounted resonance",
+       "sensor", read_only=True),
+    _f("accel_lowpass_hz", 20000.0, 10.0, 5.0e5, "Hz", "anti-alias low-pass cut-off (4th-order "
+       "Butterworth), below accel_rate_hz/2", "sensor", read_only=True),
+    _f("accel_noise_density", 1e-3, 0.0, 100.0, "m/s^2/sqrt(Hz)", "white noise density of the "
+       "sensor and its electronics (1e-3 is about 100 ug/sqrt(Hz))", "sensor"),
+    _f("accel_sensitivity_mv_per_g", 100.0, 0.01, 1.0e5, "mV/g", "accelerometer sensitivity "
+       "(sets the ADC's view of the signal)", "sensor"),
+    _i("accel_adc_bits", 0, 0, 32, "bits", "ADC resolution over +-accel_adc_range_v; 0: no "
+       "quantisation or clipping", "sensor"),
+    _f("accel_adc_range_v", 5.0, 0.01, 100.0, "V", "ADC full scale, +- this many volts",
+       "sensor"),
+    _i("noise_seed", 1, 0, 2 ** 31 - 1, "", "seed of the sensor noise (the same seed gives the "
+       "same noise, live and offline, however the run is cut into blocks)", "sensor",
+       read_only=True),
+    _i("tacho_ppr", 1, 1, 10000, "pulses/rev", "tachometer pulses per revolution", "sensor",
+       read_only=True),
+    _i("tacho_shaft", 1, 1, 2, "", "shaft the tachometer reads: 1 (input) or 2 (output)",
+       "sensor", read_only=True),
     # Physical time scale and output sampling.
     _f("natural_frequency_hz", 1000.0, 1.0, 1.0e5, "Hz",
-       "natural frequency f_n = w_n/(2 pi); tau = 2 pi f_n t", scope="pacing", read_only=True),
+       "natural frequency f_n = w_n/(2 pi); tau = 2 pi f_n t", scope="pacing", read_only=True,
+       derived_in="physical"),
     _f("sample_rate_hz", 20000.0, 10.0, 1.0e6, "Hz", "output sample rate",
        scope="pacing", read_only=True),
     # Node-only settings.
@@ -158,11 +240,32 @@ SCHEMA: tuple[ParamSpec, ...] = (
 )
 
 NODE_SCOPES: dict[str, tuple[Scope, ...]] = {
-    "gear_node": ("model", "numerics", "pacing", "node"),
+    "gear_node": ("model", "gearbox", "sensor", "numerics", "pacing", "node"),
     "diagnostics_node": ("diagnostics",),
 }
 
 SPECS: dict[str, ParamSpec] = {spec.name: spec for spec in SCHEMA}
+
+
+def _derived_defaults(schema: tuple[ParamSpec, ...]) -> tuple[ParamSpec, ...]:
+    """The physical members of the coupled pairs default to what the other defaults give."""
+    from dataclasses import replace
+
+    values = {s.name: s.default for s in schema}
+    derive(values, set(), {d: _range(schema, d) for d, _ in PAIRS})
+    return tuple(replace(s, default=float(values[s.name])) if s.default is _DERIVED else s
+                 for s in schema)
+
+
+def _range(schema: tuple[ParamSpec, ...], name: str) -> tuple[float, float]:
+    s = next(x for x in schema if x.name == name)
+    assert s.minimum is not None and s.maximum is not None
+    return float(s.minimum), float(s.maximum)
+
+
+SCHEMA = _derived_defaults(SCHEMA)
+SPECS = {spec.name: spec for spec in SCHEMA}
+RANGES = {d: _range(SCHEMA, d) for d, _ in PAIRS}
 
 
 def spec(name: str) -> ParamSpec:
@@ -182,10 +285,15 @@ def defaults(scopes: Iterable[Scope] | None = None) -> dict[str, ParamValue]:
 
 def resolve(overrides: Mapping[str, Any] | None = None,
             base: Mapping[str, ParamValue] | None = None) -> dict[str, ParamValue]:
-    """Defaults (or ``base``) updated with validated ``overrides``; raises ParameterError."""
+    """Defaults (or ``base``) updated with validated ``overrides``; raises ParameterError.
+
+    The coupled pairs of the gearbox (gear_sim_ros/model/gearbox.py) are kept
+    consistent: the member not given follows the one given.
+    """
     values = dict(base) if base is not None else defaults()
     for name, value in (overrides or {}).items():
         values[name] = spec(name).validate(value)
+    derive(values, set(overrides or {}), RANGES)
     return values
 
 
