@@ -116,7 +116,8 @@ def load_segments(path: str | Path, window_s: float = 1.0,
                            sig["backlash"], sample_rate_hz=float(prm["sample_rate_hz"]),
                            natural_frequency_hz=float(prm["natural_frequency_hz"]),
                            omega_h=float(prm["omega_h"]), fm=float(prm["fm"]),
-                           backlash_model=BACKLASH_MODELS[str(prm["backlash_model"])])
+                           backlash_model=BACKLASH_MODELS[str(prm["backlash_model"])],
+                           teeth1=int(prm["teeth1"]))
         name = Path(path).name + (f" [{t[lo]:.1f}-{t[hi - 1]:.1f} s]" if len(settings) > 1
                                   else "")
         runs.append(RunData(name, t[lo:hi], sig, prm, analysis, skipped))
@@ -162,8 +163,9 @@ def figure(runs: Sequence[RunData]) -> Figure:
         show = tau >= tau[-1] - HISTORY_MESH_PERIODS * mesh_period
         ax = axes[0, c]
         ax.plot(tau[show], p[show], lw=0.9)
-        ax.set_xlabel("nominal time tau [-]")
-        ax.set_ylabel("p' [b_c]")
+        us = 1e6 / (2 * math.pi * float(run.params["natural_frequency_hz"]))
+        ax.set_xlabel(f"nominal time tau [-]  (1 tau = {us:.3g} us)")
+        ax.set_ylabel(f"p' [b_c = {float(run.params['bc_um']):g} um]")
         ax.set_title(_header(run, letter), fontsize=8, loc="left")
         ax = axes[1, c]
         ax.plot(p, v, lw=0.4)
@@ -179,13 +181,29 @@ def figure(runs: Sequence[RunData]) -> Figure:
         ax = axes[3, c]
         spec = run.analysis.spectrum
         ax.plot(spec.frequency_hz, spec.amplitude, lw=0.8)
-        mesh_hz = float(run.params["omega_h"]) * float(run.params["natural_frequency_hz"])
-        ax.set_xlim(0, min(spec.frequency_hz[-1], 5 * mesh_hz))
-        ax.set_xlabel(f"frequency [Hz]  (mesh frequency {mesh_hz:.0f} Hz)")
-        ax.set_ylabel("amplitude of p' [b_c]")
-        ax.set_title("FFT spectrum (Hann)", fontsize=9)
+        _mark_orders(ax, run.params, spec.frequency_hz[-1])
+        ax.set_ylabel(f"amplitude of p' [b_c = {float(run.params['bc_um']):g} um]")
+        ax.set_title("FFT spectrum (Hann); mesh harmonics dashed, input-shaft orders ticked",
+                     fontsize=8)
     fig.tight_layout()
     return fig
+
+
+def _mark_orders(ax: Any, params: dict[str, Any], top_hz: float) -> None:
+    """Mesh harmonics (dashed, labelled) and the input shaft's orders (ticks) in Hz."""
+    mesh_hz = float(params["omega_h"]) * float(params["natural_frequency_hz"])
+    shaft_hz = mesh_hz / int(params["teeth1"])
+    right = min(top_hz, 5.5 * mesh_hz)
+    ax.set_xlim(0, right)
+    for n in range(1, int(right // mesh_hz) + 1):
+        ax.axvline(n * mesh_hz, color="tab:red", ls="--", lw=0.6, alpha=0.7)
+        ax.text(n * mesh_hz, 1.0, f"{n}x mesh", transform=ax.get_xaxis_transform(),
+                fontsize=6, color="tab:red", ha="center", va="bottom")
+    orders = np.arange(1, int(right // shaft_hz) + 1) * shaft_hz
+    ax.plot(orders, np.zeros_like(orders), "|", color="tab:green", ms=6,
+            transform=ax.get_xaxis_transform())
+    ax.set_xlabel(f"frequency [Hz]  (mesh {mesh_hz:.0f} Hz = {int(params['teeth1'])} x input "
+                  f"shaft {shaft_hz:.1f} Hz)")
 
 
 def check_figure_path(output: str | Path) -> Path:

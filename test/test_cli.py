@@ -38,7 +38,9 @@ def test_simulate_csv_and_params_file(tmp_path: Path) -> None:
     assert res.returncode == 0, res.stderr
     assert json.loads(res.stdout)["parameters"]["zeta"] == 0.05
     header = out.read_text().splitlines()[0]
-    assert header == "time_s,tau,p,velocity,mesh_force,backlash"
+    from gear_sim_ros.io.arrays import COLUMNS
+
+    assert header == ",".join(COLUMNS) and header.startswith("time_s,tau,p,velocity,mesh_force,")
     table = np.loadtxt(out, delimiter=",", skiprows=1)
     np.testing.assert_allclose(table[:, 2], simulate({"zeta": 0.05, "b0": 0.5}, 50).p)
 

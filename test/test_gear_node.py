@@ -194,6 +194,44 @@ def test_undeclared_parameter_is_refused_naming_it(listener: Node,
     assert result.successful, result.reason
 
 
+def test_gearbox_topics_and_a_live_speed_ramp(listener: Node) -> None:
+    got: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {}
+    subs = [listener.create_subscription(
+        Float64MultiArray, f"/gbx/{topic}",
+        lambda m, t=topic: got.setdefault(t, []).append(
+            (unpack_pairs(m).first, unpack_pairs(m).second)), telemetry_qos(RATE))
+        for topic in ("gear/acceleration", "gear/tacho", "gear/shaft1_speed", "gear/dte_um")]
+    with NodeProcess("gear_node", "--ros-args", "-r", "__ns:=/gbx") as proc:
+        try:
+            spin_until(listener, lambda: len(got.get("gear/shaft1_speed", [])) >= 10, 60,
+                       "gearbox topics")
+            params = ParamClient(listener, "/gbx/gear_node")
+            assert all(r.successful for r in params.set(ramp_s=0.2))
+            (ok,) = params.set(input_speed_rpm=4000.0)
+            assert ok.successful, ok.reason
+            omega, rpm = params.get("omega_h", "input_speed_rpm")
+            assert omega == pytest.approx(16 * 4000.0 / 60.0 / 1000.0) and rpm == 4000.0
+            (bad,) = params.set(input_speed_rpm=1e6)
+            assert not bad.successful and "omega_h" in bad.reason and "range" in bad.reason
+            assert params.get("input_speed_rpm") == [4000.0]
+            n = len(got["gear/shaft1_speed"])
+            spin_until(listener, lambda: len(got["gear/shaft1_speed"]) >= n + 30, 60,
+                       "blocks through the ramp")
+        finally:
+            for sub in subs:
+                listener.destroy_subscription(sub)
+        assert proc.stop(signal.SIGINT)[0] == 0
+    speed = np.concatenate([b[1] for b in got["gear/shaft1_speed"]])
+    assert speed[0] == pytest.approx(3187.5) and speed[-1] == pytest.approx(4000.0)
+    ramp = speed[(speed > 3200.0) & (speed < 3990.0)]
+    assert ramp.size > 0.1 * 0.2 * FS and np.all(np.diff(ramp) > 0), "a ramp, not a step"
+    ta = np.concatenate([b[0] for b in got["gear/acceleration"]])
+    k = np.rint(ta * 51200.0)
+    assert np.all(np.diff(k) == 1), "accelerometer samples continue their own grid"
+    tacho = np.concatenate([b[1] for b in got["gear/tacho"]])
+    assert set(np.unique(tacho)) == {0.0, 5.0}
+
+
 def test_int_is_accepted_for_a_double_parameter(listener: Node, gear_node: NodeProcess) -> None:
     params = ParamClient(listener, "/gear_node")
     (result,) = params.set(fah=0)

@@ -21,6 +21,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from gear_sim_ros.errors import RecordingError
 from gear_sim_ros.io.bag_writer import BagWriter
+from gear_sim_ros.io.layout import BLOCK_TOPICS
 from gear_sim_ros.io.reader import Recording
 from gear_sim_ros.model.integrator import simulate
 
@@ -290,9 +291,10 @@ def test_full_disk_gives_error_and_keeps_what_was_written(tmp_path: Path) -> Non
 def test_replay_republishes_every_message_with_its_bytes(offline: Path, tmp_path: Path,
                                                         graph: Node) -> None:
     out = tmp_path / "again"
-    with NodeProcess("recorder_node", "-o", str(out), *TOPICS, "/clock",
+    every = [f"/{t}" for t in BLOCK_TOPICS]
+    with NodeProcess("recorder_node", "-o", str(out), *every, "/clock",
                      "/gear/parameters") as recorder:
-        recorder_ready(recorder, graph, TOPICS)
+        recorder_ready(recorder, graph, every)
         res = run_cli("replay", str(offline), "--rate", "0", "--wait-for-subscribers",
                       timeout=120)
         assert res.returncode == 0, res.stderr

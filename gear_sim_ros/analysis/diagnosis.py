@@ -30,6 +30,7 @@ class Diagnosis:
     backside_fraction: float
     dominant_frequency_hz: float
     dominant_mesh_order: float
+    dominant_shaft_order: float      # in orders of the input shaft (gear 1)
     rms: float
     peak_to_peak: float
     crest_factor: float
@@ -61,7 +62,7 @@ def analyse(time_s: NDArray[np.float64], p: NDArray[np.float64],
             velocity: NDArray[np.float64], mesh_force: NDArray[np.float64],
             backlash: NDArray[np.float64], *, sample_rate_hz: float,
             natural_frequency_hz: float, omega_h: float, fm: float,
-            backlash_model: int = 0, mesh_phase: float = 0.0) -> Analysis:
+            backlash_model: int = 0, mesh_phase: float = 0.0, teeth1: int = 16) -> Analysis:
     """Everything diagnostics_node publishes, from one window of samples."""
     tau = 2.0 * math.pi * natural_frequency_hz * np.asarray(time_s)
     spec = amplitude_spectrum(p, sample_rate_hz)
@@ -89,6 +90,8 @@ def analyse(time_s: NDArray[np.float64], p: NDArray[np.float64],
     else:
         level, msg = OK, f"{regime.label}, no impact"
     diag = Diagnosis(regime.label, regime.k_01, state, sep, back, f_dom,
-                     f_dom / mesh_hz if mesh_hz > 0 else float("nan"), rms, p_ptp, crest, kurt,
+                     f_dom / mesh_hz if mesh_hz > 0 else float("nan"),
+                     teeth1 * f_dom / mesh_hz if mesh_hz > 0 else float("nan"), rms, p_ptp, crest,
+                     kurt,
                      dyn, level, msg)
     return Analysis(diag, spec, section)

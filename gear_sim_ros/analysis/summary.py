@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.model.gear_pair import BACK, NO_CONTACT, contact_code
+from gear_sim_ros.model.gearbox import Scale
+from gear_sim_ros.model.integrator import Block
 
 
 @dataclass(frozen=True)
@@ -51,3 +55,29 @@ def steady_state(tau: NDArray[np.float64], p: NDArray[np.float64],
         contact_loss_fraction=float(np.mean(code == NO_CONTACT)),
         backside_contact_fraction=float(np.mean((code & BACK) != 0)),
     )
+
+
+def physical_summary(values: Mapping[str, Any], run: Block, settle_tau: float) -> dict[str, float]:
+    """The gearbox's figures in units, after the settle time: what a test engineer reads."""
+    scale = Scale.from_values(values)
+    omega_h = float(values["omega_h"])
+    keep = run.tau >= settle_tau
+    out = {
+        "natural_frequency_hz": scale.natural_frequency_hz,
+        "equivalent_mass_kg": scale.equivalent_mass_kg,
+        "mesh_frequency_hz": scale.mesh_frequency_hz(omega_h),
+        "shaft1_frequency_hz": scale.shaft_frequency_hz(omega_h, 1),
+        "shaft2_frequency_hz": scale.shaft_frequency_hz(omega_h, 2),
+        "input_speed_rpm": float(values["input_speed_rpm"]),
+        "output_speed_rpm": float(values["input_speed_rpm"]) * scale.teeth1 / scale.teeth2,
+        "input_torque_nm": float(values["input_torque_nm"]),
+        "static_mesh_force_n": float(values["fm"]) * scale.force_n,
+        "dte_peak_to_peak_um": float(np.ptp(run.dte_um[keep])),
+        "mesh_force_max_n": float(run.mesh_force_n[keep].max()),
+    }
+    t_settle = settle_tau / scale.omega_n
+    a = run.acceleration[run.accel_time_s >= t_settle]
+    if a.size:
+        out["acceleration_rms_m_s2"] = float(np.sqrt(np.mean(a * a)))
+        out["acceleration_peak_m_s2"] = float(np.max(np.abs(a)))
+    return out

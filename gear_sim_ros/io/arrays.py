@@ -11,7 +11,10 @@ import numpy as np
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.model.integrator import Block
 
-COLUMNS = ("time_s", "tau", "p", "velocity", "mesh_force", "backlash")
+COLUMNS = ("time_s", "tau", "p", "velocity", "mesh_force", "backlash", "mesh_phase",
+           "omega_h", "dte_um", "mesh_force_n", "shaft1_angle_rad", "shaft1_speed_rpm",
+           "shaft2_angle_rad", "shaft2_speed_rpm", "tacho_v")
+ACCEL_COLUMNS = ("accel_time_s", "acceleration")  # own grid: in .npz only
 
 
 def write_block(block: Block, path: str | Path) -> None:
@@ -28,7 +31,7 @@ def write_block(block: Block, path: str | Path) -> None:
     try:
         with os.fdopen(fd, "wb") as fh:
             if suffix == ".npz":
-                np.savez(fh, **cols)
+                np.savez(fh, **cols, **{name: getattr(block, name) for name in ACCEL_COLUMNS})
             else:
                 table = np.column_stack([cols[c] for c in COLUMNS])
                 np.savetxt(fh, table, delimiter=",", header=",".join(COLUMNS), comments="",

@@ -21,6 +21,13 @@ from gear_sim_ros.errors import GearSimError
 # Relative names, so that a namespace runs several gearboxes side by side.
 TELEMETRY_TOPICS = {"p": "gear/p", "velocity": "gear/velocity",
                     "mesh_force": "gear/mesh_force", "backlash": "gear/backlash"}
+# The gearbox in physical units, on the same sample grid (keys are Block fields).
+GEARBOX_TOPICS = {"dte_um": "gear/dte_um", "mesh_force_n": "gear/mesh_force_n",
+                  "shaft1_angle_rad": "gear/shaft1_angle", "shaft1_speed_rpm": "gear/shaft1_speed",
+                  "shaft2_angle_rad": "gear/shaft2_angle", "shaft2_speed_rpm": "gear/shaft2_speed",
+                  "tacho_v": "gear/tacho"}
+ACCEL_TOPIC = "gear/acceleration"     # casing accelerometer, m/s^2, on its own sample grid
+BLOCK_TOPICS = (*TELEMETRY_TOPICS.values(), *GEARBOX_TOPICS.values(), ACCEL_TOPIC)
 PARAMETERS_TOPIC = "gear/parameters"  # std_msgs/String, YAML of every parameter, latched
 SPECTRUM_TOPIC = "gear/spectrum"
 POINCARE_TOPIC = "gear/poincare"

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
+from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
@@ -17,7 +18,9 @@ import yaml
 
 from gear_sim_ros.io.bag_writer import STORE, BagWriter, qos_profile
 from gear_sim_ros.io.layout import (
+    ACCEL_TOPIC,
     BLOCK_LABELS,
+    GEARBOX_TOPICS,
     PARAMETERS_TOPIC,
     TELEMETRY_TOPICS,
     interleave,
@@ -57,30 +60,52 @@ def parameters_cdr(values: Mapping[str, ParamValue]) -> bytes:
 
 def write_run(path: str | Path, run: Block, params: Mapping[str, Any], namespace: str = "",
               start_ns: int | None = None) -> int:
-    """Write a run as gear_node would have published it: blocks, /clock, gear/parameters.
+    """Write a run held in memory, cut into the node's blocks (see :func:`write_blocks`)."""
+    values = resolve(params)
+    block = max(1, round(float(values["sample_rate_hz"]) / float(values["publish_rate_hz"])))
+    return write_blocks(path, (_slice(run, lo, min(lo + block, len(run)))
+                               for lo in range(0, len(run), block)), values, namespace, start_ns)
 
-    Log times are ``start_ns`` (default: now) plus the simulation time, so a replay
-    plays at the live pace. Returns the number of messages written.
+
+def _slice(run: Block, lo: int, hi: int) -> Block:
+    t0, t1 = run.time_s[lo], run.time_s[hi - 1]
+    a = (run.accel_time_s > t0 if lo else run.accel_time_s >= t0) & (run.accel_time_s <= t1)
+    grid = {f.name: getattr(run, f.name)[lo:hi] for f in fields(Block)
+            if f.name not in ("sample0", "events", "finite", "accel_time_s", "acceleration")}
+    return Block(sample0=run.sample0 + lo, accel_time_s=run.accel_time_s[a],
+                 acceleration=run.acceleration[a], **grid)
+
+
+def write_blocks(path: str | Path, blocks: Iterable[Block], params: Mapping[str, Any],
+                 namespace: str = "", start_ns: int | None = None) -> int:
+    """Write blocks as gear_node publishes them: every block topic, /clock, gear/parameters.
+
+    One message per topic per block, in the node's layout and QoS; the stream is
+    consumed as it comes (constant memory). Log times are ``start_ns`` (default:
+    now) plus the simulation time, so a replay plays at the live pace. Returns the
+    number of messages written.
     """
     values = resolve(params)
     rate = float(values["publish_rate_hz"])
-    block = max(1, round(float(values["sample_rate_hz"]) / rate))
     start = time.time_ns() if start_ns is None else start_ns
     prefix = f"/{namespace.strip('/')}/" if namespace.strip("/") else "/"
     depth = max(10, math.ceil(2 * rate))
-    topics = {key: prefix + name for key, name in TELEMETRY_TOPICS.items()}
+    grid = {key: prefix + name for key, name in {**TELEMETRY_TOPICS, **GEARBOX_TOPICS}.items()}
+    accel_topic = prefix + ACCEL_TOPIC
     with BagWriter(path) as bag:
-        for name in topics.values():
+        for name in (*grid.values(), accel_topic):
             bag.add_topic(name, FLOAT64_MULTI_ARRAY, [qos_profile(depth=depth)])
         bag.add_topic("/clock", CLOCK, [qos_profile(depth=10)])
         params_topic = prefix + PARAMETERS_TOPIC
         bag.add_topic(params_topic, STRING, [qos_profile(depth=1, transient_local=True)])
         bag.write(params_topic, parameters_cdr(values), start)
-        for lo in range(0, len(run), block):
-            hi = min(lo + block, len(run))
-            t_end = float(run.time_s[hi - 1])
+        for blk in blocks:
+            if not len(blk):
+                continue
+            t_end = float(blk.time_s[-1])
             t_ns = start + round(t_end * 1e9)
-            for key, name in topics.items():
-                bag.write(name, block_cdr(run.time_s[lo:hi], getattr(run, key)[lo:hi]), t_ns)
+            for key, name in grid.items():
+                bag.write(name, block_cdr(blk.time_s, getattr(blk, key)), t_ns)
+            bag.write(accel_topic, block_cdr(blk.accel_time_s, blk.acceleration), t_ns)
             bag.write("/clock", clock_cdr(t_end), t_ns)
         return sum(t.count for t in bag.topics.values())

@@ -45,7 +45,8 @@ from gear_sim_ros.nodes.ros_params import coerce_integers, declare_schema, valid
 NODE_NAME = "diagnostics_node"
 SCOPES: set[Scope] = set(NODE_SCOPES[NODE_NAME])
 # What the analysis needs to know of the gearbox, and what changes its regime.
-GEAR_KEYS = ("natural_frequency_hz", "sample_rate_hz", "omega_h", "fm", "backlash_model")
+GEAR_KEYS = ("natural_frequency_hz", "sample_rate_hz", "omega_h", "fm", "backlash_model",
+             "teeth1")
 
 
 class DiagnosticsNode(Node):
@@ -58,7 +59,7 @@ class DiagnosticsNode(Node):
         self.add_pre_set_parameters_callback(coerce_integers)
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._apply)
-        self.gear: dict[str, Any] = dict(defaults(["model", "numerics", "pacing", "node"]))
+        self.gear: dict[str, Any] = dict(defaults(NODE_SCOPES["gear_node"]))
         self.gear_known = False
         self.window = self._new_window()
         self.last: Analysis | None = None
@@ -139,7 +140,8 @@ class DiagnosticsNode(Node):
                              natural_frequency_hz=float(g["natural_frequency_hz"]),
                              omega_h=float(g["omega_h"]), fm=float(g["fm"]),
                              backlash_model=BACKLASH_MODELS[str(g["backlash_model"])],
-                             mesh_phase=float(self.values["mesh_phase"]))
+                             mesh_phase=float(self.values["mesh_phase"]),
+                             teeth1=int(g["teeth1"]))
         except GearSimError as exc:
             self.window.stats.last_problem = str(exc)
             self._publish_status(None, resets)

@@ -4,7 +4,9 @@
     ros2 run gear_sim_ros gear_node --ros-args -r __ns:=/box1 --params-file config/gear_sim.yaml
     ros2 param set /gear_node ra1 3.2        # from the next sample on, state kept
 
-Publishes gear/p, gear/velocity, gear/mesh_force, gear/backlash
+Publishes gear/p, gear/velocity, gear/mesh_force, gear/backlash, the gearbox in units
+(gear/dte_um, gear/mesh_force_n, gear/shaft{1,2}_angle, gear/shaft{1,2}_speed, gear/tacho),
+gear/acceleration on its own grid
 (std_msgs/Float64MultiArray, see gear_sim_ros/io/layout.py), /clock and /diagnostics.
 """
 
@@ -24,10 +26,17 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, String
 
 from gear_sim_ros.errors import GearSimError
-from gear_sim_ros.io.layout import PARAMETERS_TOPIC, TELEMETRY_TOPICS, pack_pairs, split_seconds
+from gear_sim_ros.io.layout import (
+    ACCEL_TOPIC,
+    GEARBOX_TOPICS,
+    PARAMETERS_TOPIC,
+    TELEMETRY_TOPICS,
+    pack_pairs,
+    split_seconds,
+)
 from gear_sim_ros.model.gear_pair import GearPair
 from gear_sim_ros.model.integrator import Block, StreamingIntegrator
-from gear_sim_ros.model.schema import NODE_SCOPES, SCHEMA, ParamValue, Scope
+from gear_sim_ros.model.schema import NODE_SCOPES, SCHEMA, ParamValue, Scope, resolve
 from gear_sim_ros.nodes import lifecycle
 from gear_sim_ros.nodes.pacing import Pacer
 from gear_sim_ros.nodes.ros_params import coerce_integers, declare_schema, validate_update
@@ -64,7 +73,9 @@ class GearNode(Node):
         self.block_samples = max(1, round(fs / rate))
         qos = telemetry_qos(rate)
         self.pubs = {key: self.create_publisher(Float64MultiArray, topic, qos)
-                     for key, topic in TELEMETRY_TOPICS.items()}
+                     for key, topic in {**TELEMETRY_TOPICS, **GEARBOX_TOPICS}.items()}
+        self.accel_pub = self.create_publisher(Float64MultiArray, ACCEL_TOPIC, qos)
+        self._syncing = False  # True while this node sets the partner of a coupled pair
         self.clock_pub = (self.create_publisher(Clock, "/clock", 10)
                           if self.values["publish_clock"] else None)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
@@ -78,6 +89,8 @@ class GearNode(Node):
         now = time.monotonic()
         self.pacer = Pacer(self.block_samples / fs, float(self.values["real_time_factor"]), now)
         self.samples_published = 0
+        self.last_speed_rpm = float(self.values["input_speed_rpm"])
+        self.last_omega_h = float(self.values["omega_h"])
         self.non_finite_restarts = 0
         self.last_error = ""
         self.events = 0
@@ -107,31 +120,38 @@ class GearNode(Node):
     # Parameters: validate without side effects, apply after they are set.
     def _validate(self, params: list[Parameter]) -> SetParametersResult:
         result, values = validate_update(self, params, SCOPES)
-        if not result.successful:
+        if not result.successful or self._syncing:
             return result
-        try:
-            GearPair.from_params({**self.values, **values})
+        try:  # the derived partners and the whole gear pair must be valid too
+            GearPair.from_params(resolve(values, base=self.values))
         except GearSimError as exc:
             return SetParametersResult(successful=False, reason=str(exc))
         return result
 
     def _apply(self, params: list[Parameter]) -> None:
         _, values = validate_update(self, params, SCOPES)
-        if not values:
-            return  # only parameters rclpy owns (use_sim_time, ...)
-        self.values.update(values)
-        model = {k: v for k, v in values.items() if k in self.integ.params}
-        if model:
-            self.integ.set_params(model)
+        if not values or self._syncing:
+            return  # only parameters rclpy owns (use_sim_time, ...), or our own partner update
+        resolved = resolve(values, base=self.values)
+        partners = {k: v for k, v in resolved.items() if k not in values and v != self.values[k]}
+        self.values = resolved
+        self.integ.set_params(values)
         if "real_time_factor" in values:
             self.pacer.set_real_time_factor(float(values["real_time_factor"]), time.monotonic())
             # The timer period follows the pace (and free-running polls every millisecond).
             self.timer.cancel()
             self.destroy_timer(self.timer)
             self.timer = lifecycle.wall_timer(self, self._timer_period(), self._on_timer)
+        if partners:  # keep `ros2 param get` true for the member that followed
+            self._syncing = True
+            try:
+                self.set_parameters([Parameter(k, value=v) for k, v in partners.items()])
+            finally:
+                self._syncing = False
         self._publish_parameters()
-        self.get_logger().info("parameters set: " + ", ".join(f"{k}={v}" for k, v in
-                                                              values.items()))
+        self.get_logger().info("parameters set: " + ", ".join(
+            f"{k}={v}" for k, v in values.items()) + "".join(
+            f"; {k} follows: {v:.6g}" for k, v in partners.items() if isinstance(v, float)))
 
     def _publish_parameters(self) -> None:
         """Every current value on gear/parameters (latched), so recordings carry them."""
@@ -164,10 +184,13 @@ class GearNode(Node):
         block = self._next_block()
         msgs = [(pub, pack_pairs(block.time_s, getattr(block, key)))
                 for key, pub in self.pubs.items()]
+        msgs.append((self.accel_pub, pack_pairs(block.accel_time_s, block.acceleration)))
         # Signals never interrupt this (they only set a flag): all four topics carry every block.
         for pub, msg in msgs:
             pub.publish(msg)
         self.samples_published += len(block)
+        self.last_speed_rpm = float(block.shaft1_speed_rpm[-1])
+        self.last_omega_h = float(block.omega_h[-1])
         self.events += block.events
         self.pacer.produced()
         if self.clock_pub is not None:
@@ -175,7 +198,7 @@ class GearNode(Node):
 
     def drain(self) -> None:
         """At shutdown: give reliable subscribers the chance to acknowledge the last blocks."""
-        lifecycle.wait_for_acks(self.pubs.values())
+        lifecycle.wait_for_acks([*self.pubs.values(), self.accel_pub])
 
     def _publish_diagnostics(self) -> None:
         now = time.monotonic()
@@ -204,6 +227,8 @@ class GearNode(Node):
             "late_callbacks": str(stats.late_callbacks),
             "non_finite_restarts": str(self.non_finite_restarts),
             "contact_events": str(self.events),
+            "input_speed_rpm": f"{self.last_speed_rpm:.6g}",
+            "mesh_frequency_hz": f"{self.integ.scale.mesh_frequency_hz(self.last_omega_h):.6g}",
         }
         lifecycle.publish_status(self, self.diag_pub, status, pairs)
 

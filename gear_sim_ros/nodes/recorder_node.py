@@ -28,20 +28,20 @@ from rclpy.utilities import remove_ros_args
 from gear_sim_ros.errors import RecordingError
 from gear_sim_ros.io.bag_writer import BagWriter, qos_profile
 from gear_sim_ros.io.layout import (
+    BLOCK_TOPICS,
     PARAMETERS_TOPIC,
     POINCARE_TOPIC,
     SPECTRUM_TOPIC,
-    TELEMETRY_TOPICS,
 )
 from gear_sim_ros.nodes import lifecycle, stop
 
-DEFAULT_TOPICS = (*TELEMETRY_TOPICS.values(), PARAMETERS_TOPIC, SPECTRUM_TOPIC, POINCARE_TOPIC,
+DEFAULT_TOPICS = (*BLOCK_TOPICS, PARAMETERS_TOPIC, SPECTRUM_TOPIC, POINCARE_TOPIC,
                   "/clock", "/diagnostics", "/parameter_events")
 
 # Topics of this package whose type is known before any publisher appears: they are
 # subscribed at start, so that the first message of a node started later is recorded.
 _ARRAY = "std_msgs/msg/Float64MultiArray"
-KNOWN_TYPES = {**{name: _ARRAY for name in TELEMETRY_TOPICS.values()},
+KNOWN_TYPES = {**{name: _ARRAY for name in BLOCK_TOPICS},
                SPECTRUM_TOPIC: _ARRAY, POINCARE_TOPIC: _ARRAY,
                PARAMETERS_TOPIC: "std_msgs/msg/String", "clock": "rosgraph_msgs/msg/Clock",
                "diagnostics": "diagnostic_msgs/msg/DiagnosticArray",

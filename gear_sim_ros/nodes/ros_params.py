@@ -15,7 +15,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from gear_sim_ros.errors import ParameterError
-from gear_sim_ros.model.schema import SPECS, ParamSpec, ParamValue, Scope, spec
+from gear_sim_ros.model.schema import SPECS, ParamSpec, ParamValue, Scope, resolve, spec
 
 _TYPES = {"float": ParameterType.PARAMETER_DOUBLE, "int": ParameterType.PARAMETER_INTEGER,
           "str": ParameterType.PARAMETER_STRING, "bool": ParameterType.PARAMETER_BOOL}
@@ -40,15 +40,22 @@ def descriptor(s: ParamSpec) -> ParameterDescriptor:
 
 
 def declare_schema(node: Node, specs: Iterable[ParamSpec]) -> dict[str, ParamValue]:
-    """Declare each spec on ``node`` (values from --params-file override the defaults).
+    """Declare each spec on ``node``; values given by -p or --params-file win.
 
-    Returns the validated values; raises ParameterError on a bad file value.
+    The given values are resolved first, so that the derived member of each of the
+    gearbox's coupled pairs (omega_h <-> input_speed_rpm, ...) is declared with the
+    value that follows from them. Returns the resolved values; raises
+    ParameterError on a bad or inconsistent given value.
     """
-    values: dict[str, ParamValue] = {}
+    specs = list(specs)
+    given_msgs = getattr(node, "_parameter_overrides", {})  # rclpy keeps them by name
+    given = {s.name: s.validate(given_msgs[s.name].value) for s in specs if s.name in given_msgs}
+    values = resolve(given)
+    out: dict[str, ParamValue] = {}
     for s in specs:
-        value = node.declare_parameter(s.name, s.default, descriptor(s)).value
-        values[s.name] = s.validate(value)
-    return values
+        value = node.declare_parameter(s.name, values[s.name], descriptor(s)).value
+        out[s.name] = s.validate(value)
+    return out
 
 
 def coerce_integers(params: list[Parameter]) -> list[Parameter]:
