@@ -21,18 +21,38 @@ from gear_sim_ros.model.integrator import StreamingIntegrator, simulate
 from gear_sim_ros.model.reference import reference_solution
 
 
-def kernel_run(tau_span: float) -> tuple[float, int]:
-    integ = StreamingIntegrator()
+def kernel_run(tau_span: float, sensors: bool = False,
+               params: dict[str, object] | None = None) -> tuple[float, int]:
+    """The gearbox's integrator: bare kernel, or with shafts, tacho and accelerometer."""
+    integ = StreamingIntegrator(params, sensors=sensors)  # filter design outside the timing
     n = int(tau_span / integ.sample_step_tau)
     t0 = time.perf_counter()
     integ.step(n)
     return time.perf_counter() - t0, n * integ.substeps
 
 
+def baseline_run(tau_span: float) -> tuple[float, int]:
+    """The kernel before the gearbox (bench/baseline_kernel.py), same model and step."""
+    import baseline_kernel
+
+    integ = StreamingIntegrator({"wm_argument": "time"}, sensors=False)
+    pair = integ.pair
+    n = int(tau_span / integ.sample_step_tau)
+    out = np.empty((4, n))
+    state = np.array([pair.b0 + pair.fm, 0.0, 0.0])
+    t0 = time.perf_counter()
+    baseline_kernel.advance(state, 0, n, 0.0, integ.sample_step_tau, integ.substeps,
+                            pair.roughness.scales, pair.roughness.coefficients, pair.b0,
+                            pair.epsilon, pair.zeta, pair.fm, pair.fah, pair.omega_h,
+                            pair.backlash_model, out[0], out[1], out[2], out[3])
+    return time.perf_counter() - t0, n * integ.substeps
+
+
 def scipy_run(tau_span: float, rtol: float, atol: float,
               t_eval: np.ndarray | None = None) -> tuple[float, int, np.ndarray | None]:
     pair = GearPair.from_params({})
-    freqs, coef = pair.roughness.frequencies, pair.roughness.coefficients
+    freqs = pair.roughness.tau_frequencies(pair.omega_h)
+    coef = pair.roughness.coefficients
     w, eps, zeta, fm, fexc, b0 = (pair.omega_h, pair.epsilon, pair.zeta, pair.fm,
                                   pair.fah * pair.omega_h ** 2, pair.b0)
 
@@ -67,7 +87,13 @@ def main() -> None:
     err_scipy = float(np.max(np.abs(ref[0] - y)))
 
     kernel_run(10.0)  # compile / load the cache
-    k = [kernel_run(args.kernel_tau) for _ in range(args.repeats)]
+    kernel_run(10.0, sensors=True)
+    baseline_run(10.0)
+    k, full, base = [], [], []
+    for _ in range(args.repeats):  # interleaved, so that machine noise hits all alike
+        k.append(kernel_run(args.kernel_tau))
+        full.append(kernel_run(args.kernel_tau, sensors=True))
+        base.append(baseline_run(args.kernel_tau))
     s = [scipy_run(args.scipy_tau, rtol, atol)[:2] for _ in range(args.repeats)]
     k_sps = statistics.median(n / t for t, n in k)
     k_tps = statistics.median(args.kernel_tau / t for t, _ in k)
@@ -77,7 +103,13 @@ def main() -> None:
     print(f"model: defaults (set 4.1), wm_terms={integ.params['wm_terms']}, "
           f"RK4 step {integ.step_tau:.4f} tau; scipy RK45 rtol={rtol:g} atol={atol:g}")
     print(f"{'':22}{'steps/s':>14}{'tau/s':>14}{'max |err p|':>14}")
-    print(f"{'gear_sim_ros kernel':22}{k_sps:14.3e}{k_tps:14.3e}{err_kernel:14.2e}")
+    f_sps = statistics.median(n / t for t, n in full)
+    b_sps = statistics.median(n / t for t, n in base)
+    print(f"{'gearbox kernel':22}{k_sps:14.3e}{k_tps:14.3e}{err_kernel:14.2e}")
+    print(f"{'  + shafts/tacho/accel':22}{f_sps:14.3e}")
+    print(f"{'pre-gearbox kernel':22}{b_sps:14.3e}   (baseline_kernel.py, same model)")
+    print(f"gearbox/baseline steps/s: bare {k_sps / b_sps:.3f}, with shafts, tacho and "
+          f"accelerometer {f_sps / b_sps:.3f} (target >= 0.85; median of {args.repeats})")
     print(f"{'scipy RK45 (Python)':22}{s_sps:14.3e}{s_tps:14.3e}{err_scipy:14.2e}")
     print(f"ratio (kernel/scipy): steps/s {k_sps / s_sps:.0f}x, tau/s {k_tps / s_tps:.0f}x "
           f"(median of {args.repeats})")

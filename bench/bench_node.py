@@ -2,8 +2,10 @@
 
 Run: bash tools/bench.sh node          (about 80 s; --duration to change the real-time run)
 
-Real time at the rig scale (f_n = 6.5 kHz, 20 kHz output): achieved real-time
-factor, samples received against expected, CPU of the node process, and the
+Real time at the default physical gearbox (configure_by physical: the Kahraman-Singh
+rig, f_n = 6.47 kHz), 20 kHz output, every topic on and the accelerometer at
+51.2 kHz: achieved real-time factor, samples received against expected on every
+topic (the accelerometer's on its own grid), CPU of the node process, and the
 publish-to-receive latency (DDS source timestamp to receive time, same clock).
 Free-running (real_time_factor 0) at f_n = 1 kHz: simulated seconds per wall
 second, next to the bare kernel's in this same run (the ceiling the node can reach).
@@ -25,7 +27,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
-from gear_sim_ros.io.layout import TELEMETRY_TOPICS, unpack_pairs
+from gear_sim_ros.io.layout import ACCEL_TOPIC, GEARBOX_TOPICS, TELEMETRY_TOPICS, unpack_pairs
 from gear_sim_ros.model.integrator import StreamingIntegrator
 from gear_sim_ros.nodes.gear_node import telemetry_qos
 
@@ -44,10 +46,11 @@ def start(*params: str) -> subprocess.Popen[bytes]:
 
 class Probe:
     def __init__(self, node: Node, rate_hz: float) -> None:
-        self.samples: dict[str, list[np.ndarray]] = {k: [] for k in TELEMETRY_TOPICS}
+        topics = {**TELEMETRY_TOPICS, **GEARBOX_TOPICS, "acceleration": ACCEL_TOPIC}
+        self.samples: dict[str, list[np.ndarray]] = {k: [] for k in topics}
         self.latency_ms: list[float] = []
         self.diag: list[dict[str, str]] = []
-        for key, topic in TELEMETRY_TOPICS.items():
+        for key, topic in topics.items():
             node.create_subscription(Float64MultiArray, topic, self._cb(key),
                                      telemetry_qos(rate_hz))
         node.create_subscription(DiagnosticArray, "/diagnostics", self._diag, 10)
@@ -72,9 +75,8 @@ def spin_for(node: Node, seconds: float) -> None:
         rclpy.spin_once(node, timeout_sec=0.01)
 
 
-def real_time_run(duration: float, fn: float, fs: float, rate: float) -> dict[str, float]:
-    proc = start(f"natural_frequency_hz:={fn}", f"sample_rate_hz:={fs}",
-                 f"publish_rate_hz:={rate}")
+def real_time_run(duration: float, fs: float, rate: float) -> dict[str, float]:
+    proc = start("configure_by:=physical", f"sample_rate_hz:={fs}", f"publish_rate_hz:={rate}")
     node = Node("bench_probe")
     probe = Probe(node, rate)
     spin_for(node, 5.0)  # discovery and the numba cache load
@@ -91,12 +93,17 @@ def real_time_run(duration: float, fn: float, fs: float, rate: float) -> dict[st
     t = np.concatenate(probe.samples["p"])
     idx = np.rint(t * fs).astype(np.int64)
     expected = int(idx[-1] - idx[0] + 1)
+    grid = {k: v for k, v in probe.samples.items() if k != "acceleration"}
     lost = {k: expected - sum(len(a) for a in v if len(a) and a[0] <= t[-1] + 1e-12)
-            for k, v in probe.samples.items()}
+            for k, v in grid.items()}
     gaps = int(np.sum(np.diff(idx) != 1))
+    ta = np.concatenate(probe.samples["acceleration"])
+    ia = np.rint(ta * 51200.0).astype(np.int64)
     lat = np.array(probe.latency_ms)
     return {"rtf": float((t[-1] - t[0]) / (w1 - w0)), "cpu": (c1 - c0) / (w1 - w0),
             "received": float(t.size), "expected": float(expected), "gaps": float(gaps),
+            "accel_received": float(ta.size), "accel_expected": float(ia[-1] - ia[0] + 1),
+            "accel_gaps": float(np.sum(np.diff(ia) != 1)),
             "lost_max": float(max(lost.values())), "p50": float(np.percentile(lat, 50)),
             "p99": float(np.percentile(lat, 99)), "exit": float(code)}
 
@@ -114,8 +121,9 @@ def free_run(seconds: float, fn: float, fs: float) -> float:
     return float(np.median(rtfs)) if rtfs else float("nan")
 
 
-def kernel_rtf(fn: float, fs: float, seconds: float = 3.0) -> float:
-    integ = StreamingIntegrator({"natural_frequency_hz": fn, "sample_rate_hz": fs})
+def kernel_rtf(params: dict[str, object], seconds: float = 3.0) -> float:
+    integ = StreamingIntegrator(params)
+    fs = float(integ.params["sample_rate_hz"])
     integ.step(400)
     n, t0 = 0, time.perf_counter()
     while time.perf_counter() - t0 < seconds:
@@ -132,18 +140,22 @@ def main() -> None:
     private_domain(60)
     rclpy.init()
     fs, rate = 20000.0, 50.0
-    rt = real_time_run(args.duration, 6500.0, fs, rate)
+    rt = real_time_run(args.duration, fs, rate)
     free = free_run(args.free_seconds, 1000.0, fs)
-    bare = kernel_rtf(1000.0, fs)
-    bare_rig = kernel_rtf(6500.0, fs)
+    bare = kernel_rtf({"natural_frequency_hz": 1000.0, "sample_rate_hz": fs})
+    bare_rig = kernel_rtf({"configure_by": "physical", "sample_rate_hz": fs})
     rclpy.try_shutdown()
     block_ms = 1000.0 / rate
-    print(f"real time, f_n = 6.5 kHz, {fs:g} Hz output, {rate:g} blocks/s, {args.duration:g} s:")
-    print(f"  achieved real-time factor   {rt['rtf']:.4f}   (target 1.0)")
-    print(f"  node CPU                    {100 * rt['cpu']:.1f} % of one core   (target <= 50 %;"
-          f" bare kernel needs {100 / bare_rig:.1f} %)")
+    print(f"real time, default physical gearbox (f_n = 6.47 kHz), {fs:g} Hz output, 11 "
+          f"sample-grid topics + accelerometer at 51.2 kHz, {rate:g} blocks/s, "
+          f"{args.duration:g} s:")
+    print(f"  achieved real-time factor   {rt['rtf']:.4f}   (target 1.000 +- 0.002)")
+    print(f"  node CPU                    {100 * rt['cpu']:.1f} % of one core   (target <= 35 %;"
+          f" its integrator with sensors alone needs {100 / bare_rig:.1f} %)")
     print(f"  samples received/expected   {rt['received']:.0f} / {rt['expected']:.0f}, gaps "
           f"{rt['gaps']:.0f}, worst topic lost {rt['lost_max']:.0f}   (target 0 lost)")
+    print(f"  accelerometer samples       {rt['accel_received']:.0f} / "
+          f"{rt['accel_expected']:.0f}, gaps {rt['accel_gaps']:.0f}")
     print(f"  latency p50 / p99           {rt['p50']:.2f} / {rt['p99']:.2f} ms   (target p99 <= "
           f"{block_ms + 5:.0f} ms = one block period + 5 ms)")
     print(f"  exit status on SIGINT       {rt['exit']:.0f}")

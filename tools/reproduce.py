@@ -24,6 +24,9 @@ from gear_sim_ros.model.schema import SPECS, resolve
 
 DURATION, SETTLE = 3000.0, 1000.0
 K0 = int(SPECS["wm_first_k"].default)  # the project's reading of the W-M sum
+# The paper's sets run in the paper's reading: the series along nominal time. The
+# gearbox's default (along each gear's rotation) is a row of the sensitivity table.
+PAPER: dict[str, Any] = {"wm_argument": "time"}
 RAD_PAPER_D11 = 0.8727
 
 SETS: dict[str, dict[str, Any]] = {
@@ -60,7 +63,7 @@ def _run(items: tuple[tuple[str, Any], ...]) -> SteadyState:
 
 def set_params(key: str, value: float, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
     s = SETS[key]
-    params = dict(s["fixed"])
+    params = {**PAPER, **s["fixed"]}
     for k in s["keys"]:
         params[k] = value
     params.update(extra or {})
@@ -115,9 +118,14 @@ def rad_alternatives(d: float) -> list[tuple[str, float]]:
 
 def accuracy() -> list[tuple[str, float, float, int]]:
     rows = []
-    cases = (("drive-side contact (defaults)", {}),
+    cases = (("drive-side contact (defaults)", dict(PAPER)),
              ("separation and back-side contact (set 4.5, zeta = 0.05)",
-              set_params("4.5", 0.05)))
+              set_params("4.5", 0.05)),
+             ("position reading, drive side (gearbox defaults)", {}),
+             ("position reading, set 4.5 at zeta = 0.01", set_params(
+                 "4.5", 0.01, {"wm_argument": "position"})),
+             ("position reading, set 4.5 at zeta = 0.05", set_params(
+                 "4.5", 0.05, {"wm_argument": "position"})))
     for label, params in cases:
         for step in (0.04, 0.02, 0.01):
             prm = dict(params, max_step_tau=step)
@@ -161,7 +169,7 @@ def figures(fig_dir: Path) -> list[str]:
          "Fig. 13: dynamic transmission error against D1 (D2 = 1.1, Ra = 1.6 um, set 4.2)"),
     )
     for name, rng, fixed, mode, caption in sweeps:
-        sweep = SweepSpec.parse(rng, fixed, DURATION, SETTLE)
+        sweep = SweepSpec.parse(rng, {**PAPER, **fixed}, DURATION, SETTLE)
         result = run_sweep(sweep, mode)
         plot(result, fig_dir / f"{name}.png")
         write_csv(result, fig_dir / f"{name}.csv")
@@ -222,8 +230,12 @@ def main(out_path: str) -> None:
     line("| f'_h for b'_h < 0 | `double_flank`: f = max(p-b, 0) + min(p+b, 0) | each flank is a"
          " unilateral spring; it is Eq. 4 exactly for b >= 0, continuous, and with b < 0 both"
          " flanks touch (interference) |")
-    line("| argument of the series | nominal time tau, the same for both gears | MODEL.md; equal"
-         " D on both gears therefore add coherently (tested) |")
+    line("| argument of the series | nominal time tau, the same for both gears, for the paper's"
+         " sets (`wm_argument` = time) | MODEL.md; equal D on both gears therefore add"
+         " coherently (tested). The gearbox's default runs each series along its gear's"
+         " rotation (`wm_argument` = position, README 'The gearbox'); at the paper's"
+         " Omega_h = 0.85 it differs only by the rounding of the frequencies to shaft orders"
+         " (sensitivity table) |")
     line()
     line("## RaD(D)")
     line()
@@ -328,6 +340,8 @@ def main(out_path: str) -> None:
                          (f"series from k = {1 - K0}" + (" (Eq. 5 as printed)" if K0 else ""),
                           {"wm_first_k": 1 - K0}),
                          ("xi = Ra, not divided by RaD(D)", {"wm_scaling": "ra"}),
+                         ("position reading (the gearbox default, 16 teeth)",
+                          {"wm_argument": "position"}),
                          ("20 W-M terms", {"wm_terms": 20}),
                          ("6 W-M terms", {"wm_terms": 6}),
                          ("clamp b'_h at 0", {"backlash_model": "clamp"}),
@@ -363,6 +377,13 @@ def main(out_path: str) -> None:
         line(f"| {label} | {step:g} | {err:.2e} | {events} |")
     line()
     line("The default step limit is 0.02 tau: 1e-6 and 1e-5 are the targets.")
+    line()
+    line("In the position reading at set 4.5, zeta = 0.05, the difference to DOP853 does not"
+         " shrink with the step (table): the kernel integrating the same series written as"
+         " time-reading frequencies agrees with itself to 1e-15 (checked by hand), so the two"
+         " solvers part at a near-grazing contact there (a contact that barely closes, whose"
+         " timing is ill-conditioned), not in the series. At zeta = 0.01 the same reading"
+         " agrees to the targets; the tests check that case and the time reading at 0.05.")
     line()
     line("## Figures")
     line()
