@@ -72,7 +72,7 @@ def scipy_run(tau_span: float, rtol: float, atol: float,
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--repeats", type=int, default=9)
     ap.add_argument("--kernel-tau", type=float, default=20000.0)
     ap.add_argument("--scipy-tau", type=float, default=100.0)
     args = ap.parse_args()
@@ -105,11 +105,17 @@ def main() -> None:
     print(f"{'':22}{'steps/s':>14}{'tau/s':>14}{'max |err p|':>14}")
     f_sps = statistics.median(n / t for t, n in full)
     b_sps = statistics.median(n / t for t, n in base)
+    # Ratios within each interleaved round, then their median: drift between rounds cancels.
+    bare_ratio = statistics.median((nk / tk) / (nb / tb) for (tk, nk), (tb, nb) in zip(
+        k, base, strict=True))
+    full_ratio = statistics.median((nf / tf) / (nb / tb) for (tf, nf), (tb, nb) in zip(
+        full, base, strict=True))
     print(f"{'gearbox kernel':22}{k_sps:14.3e}{k_tps:14.3e}{err_kernel:14.2e}")
     print(f"{'  + shafts/tacho/accel':22}{f_sps:14.3e}")
     print(f"{'pre-gearbox kernel':22}{b_sps:14.3e}   (baseline_kernel.py, same model)")
-    print(f"gearbox/baseline steps/s: bare {k_sps / b_sps:.3f}, with shafts, tacho and "
-          f"accelerometer {f_sps / b_sps:.3f} (target >= 0.85; median of {args.repeats})")
+    print(f"gearbox/baseline steps/s: bare {bare_ratio:.3f}, with shafts, tacho and "
+          f"accelerometer {full_ratio:.3f} (target >= 0.85; median of {args.repeats} "
+          "interleaved rounds)")
     print(f"{'scipy RK45 (Python)':22}{s_sps:14.3e}{s_tps:14.3e}{err_scipy:14.2e}")
     print(f"ratio (kernel/scipy): steps/s {k_sps / s_sps:.0f}x, tau/s {k_tps / s_tps:.0f}x "
           f"(median of {args.repeats})")

@@ -93,7 +93,8 @@ class Roughness:
     Position reading: phase_k = m_k phi_g, phi_g the rotation angle of the term's gear
     (theta_h / z_g, theta_h the mesh phase), m_k integer shaft orders (:func:`wm_orders`).
     ``scales`` are then per radian of mesh phase (m_k / z_g) and ``channels`` says which
-    gear's angle a term runs on (0 or 1); equal tooth counts merge into one set.
+    gear's angle a term runs on (0 or 1, gear 1's terms first); equal tooth counts merge
+    into one set.
     In the time reading ``scales`` are per unit of tau and every channel is 0.
     """
 
@@ -134,6 +135,11 @@ class Roughness:
                        np.zeros(terms, dtype=np.int64), position, xi1, xi2)
         return cls(np.concatenate(per_gear), np.concatenate([xi1 * amps[0], xi2 * amps[1]]),
                    np.repeat(np.arange(2, dtype=np.int64), terms), position, xi1, xi2)
+
+    @property
+    def n_gear1(self) -> int:
+        """Terms on gear 1's angle (all of them in the time reading or when merged)."""
+        return int(np.count_nonzero(self.channels == 0))
 
     def tau_frequencies(self, omega_h: float) -> NDArray[np.float64]:
         """Each term's angular frequency in tau at a constant omega_h from mesh phase 0."""

@@ -26,7 +26,7 @@ from gear_sim_ros.model import kernel
 from gear_sim_ros.model.gear_pair import GearPair
 from gear_sim_ros.model.gearbox import Scale
 from gear_sim_ros.model.schema import resolve
-from gear_sim_ros.model.sensor import Accelerometer, tacho
+from gear_sim_ros.model.sensor import Accelerometer, shaft_signals
 
 FINE_OVERSAMPLING = 3   # the sensor chain's grid is at least this many times accel_rate_hz
 
@@ -194,7 +194,7 @@ class StreamingIntegrator:
         """Emit the next n samples and advance past them."""
         if n < 0:
             raise GearSimError(f"sample count must be >= 0, got {n}")
-        out = np.empty((7, n))
+        out = np.empty((8, n))
         fine = np.empty(n * self.substeps // self.fine_every)
         written, events, finite = 0, 0, True
         while written < n and finite:
@@ -214,11 +214,12 @@ class StreamingIntegrator:
         pair, rough = self.pair, self.pair.roughness
         return kernel.advance(
             self.state, k, count, self.sample_step_tau, self.substeps, rough.scales,
-            rough.coefficients, rough.channels, rough.position, self.scale.teeth1,
+            rough.coefficients, rough.n_gear1, rough.position, self.scale.teeth1,
             self.scale.teeth2, pair.b0, pair.epsilon, pair.zeta, pair.fah,
             self.omega.value0, self.omega.rate, self.omega.k0,
             self.load.value0, self.load.rate, self.load.k0, pair.backlash_model,
-            self.fine_every, out[0], out[1], out[2], out[3], out[4], out[5], out[6], fine)
+            self.fine_every if self.accel is not None else 0, out[0], out[1], out[2], out[3],
+            out[4], out[5], out[6], out[7], fine)
 
     def _block(self, out: Array, fine: Array, events: int, finite: bool) -> Block:
         n = out.shape[1]
@@ -226,24 +227,22 @@ class StreamingIntegrator:
         idx = k0 + np.arange(n)
         dts = self.sample_step_tau
         sc = self.scale
-        p, vel, force, back, ph, cyc, omega = out
-        turns1 = (np.mod(cyc, sc.teeth1) + ph / (2 * math.pi)) / sc.teeth1
-        turns2 = (np.mod(cyc, sc.teeth2) + ph / (2 * math.pi)) / sc.teeth2
+        p, vel, force, back, ph, cyc, omega, dte = out
+        angle1, angle2, tacho_v = np.empty(n), np.empty(n), np.empty(n)
+        shaft_signals(ph, cyc, sc.teeth1, sc.teeth2, int(self.params["tacho_ppr"]),
+                      int(self.params["tacho_shaft"]), angle1, angle2, tacho_v)
         rpm_per_omega = sc.omega_n * 60.0 / (2 * math.pi)
-        shaft = 1 if int(self.params["tacho_shaft"]) == 1 else 2
         accel_t, accel = np.empty(0), np.empty(0)
         if self.accel is not None and fine.shape[0]:
             first_fine = k0 * self.substeps // self.fine_every + 1
-            first, accel = self.accel.process(fine * sc.force_n, first_fine)
+            first, accel = self.accel.process(fine, first_fine, sc.force_n)
             accel_t = (first + np.arange(accel.shape[0])) / self.accel.rate_hz
-        block = Block(
-            k0, np.asarray(idx * dts, dtype=np.float64), np.asarray(idx / self.fs), p.copy(),
-            vel.copy(), force.copy(), back.copy(), ph.copy(), cyc.copy(), omega.copy(),
-            float(self.params["bc_um"]) * (p + self.pair.fah * np.cos(ph)), force * sc.force_n,
-            2 * math.pi * turns1, 2 * math.pi * turns2, omega * rpm_per_omega / sc.teeth1,
-            omega * rpm_per_omega / sc.teeth2,
-            tacho(turns1 if shaft == 1 else turns2, int(self.params["tacho_ppr"])),
-            accel_t, accel, events, finite)
+        block = Block(  # the rows of ``out`` are this block's own: no copies needed
+            k0, np.asarray(idx * dts, dtype=np.float64), np.asarray(idx / self.fs), p,
+            vel, force, back, ph, cyc, omega,
+            float(self.params["bc_um"]) * dte, force * sc.force_n,
+            angle1, angle2, omega * (rpm_per_omega / sc.teeth1),
+            omega * (rpm_per_omega / sc.teeth2), tacho_v, accel_t, accel, events, finite)
         self.sample_index += n
         return block
 

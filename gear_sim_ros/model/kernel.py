@@ -228,20 +228,23 @@ def _split_step(p: float, v: float, t: float, h: float, signs: int, arg: NDArray
 
 @numba.njit(cache=True)
 def advance(state: NDArray[np.float64], sample0: int, n: int, dts: float, n_sub: int,
-            scale: NDArray[np.float64], coef: NDArray[np.float64], chan: NDArray[np.int64],
+            scale: NDArray[np.float64], coef: NDArray[np.float64], n_gear1: int,
             position: bool, z1: int, z2: int, b0: float, eps: float, zeta: float, fah: float,
             om0: float, alpha: float, k_om: int, fm0: float, fm_rate: float, k_fm: int,
             model: int, fine_every: int, out_p: NDArray[np.float64],
             out_v: NDArray[np.float64], out_force: NDArray[np.float64],
             out_b: NDArray[np.float64], out_ph: NDArray[np.float64],
             out_cyc: NDArray[np.float64], out_om: NDArray[np.float64],
+            out_dte: NDArray[np.float64],
             out_fine: NDArray[np.float64]) -> tuple[int, int, bool]:
     """Emit n samples from sample index sample0 on and advance ``state`` past them.
 
-    Sample k is at tau = k dts. Omega_h(tau) = om0 + alpha (tau - k_om dts) and
+    Terms [0, n_gear1) run on gear 1's angle, the rest on gear 2's (position
+    reading); in the time reading every term runs on tau. Sample k is at tau = k dts. Omega_h(tau) = om0 + alpha (tau - k_om dts) and
     F_m(tau) = fm0 + fm_rate (tau - k_fm dts) over the whole call. Every
     ``fine_every``-th RK4 step end (a divisor of n_sub) also gives the mesh force to
-    ``out_fine`` (n n_sub / fine_every values), for the sensor path. Returns
+    ``out_fine`` (n n_sub / fine_every values), for the sensor path. ``out_dte`` is
+    p + F_ah cos(theta_h), the dynamic transmission error itself. Returns
     (samples written, contact events located, finite); when the state turns
     non-finite the samples written so far are valid and ``state`` holds the last
     finite sample's state.
@@ -283,19 +286,28 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, dts: float, n_sub:
     events = 0
     fine = 0
     steady = not chirp and fm_rate == 0.0   # the common case: forcing without ramp terms
+    # Completed mesh cycles modulo each tooth count, kept as integers (no fmod per sample).
+    m1 = int(cyc % z1)
+    m2 = int(cyc % z2)
     for i in range(n):
         kabs = sample0 + i
         om = om0 + alpha * (kabs - k_om) * dts
         fm = fm0 + fm_rate * (kabs - k_fm) * dts
         if position:
-            x0 = (cyc % z1) * TWO_PI + ph
-            x1 = (cyc % z2) * TWO_PI + ph
+            x0 = m1 * TWO_PI + ph
+            x1 = m2 * TWO_PI + ph
         else:
             x0 = kabs * dts
             x1 = x0
         acc_s = 0.0
-        for k in range(nk):
-            a = scale[k] * (x0 if chan[k] == 0 else x1)
+        for k in range(n_gear1):
+            a = scale[k] * x0
+            arg[k] = a
+            s[k] = math.sin(a)
+            c[k] = math.cos(a)
+            acc_s += coef[k] * s[k]
+        for k in range(n_gear1, nk):
+            a = scale[k] * x1
             arg[k] = a
             s[k] = math.sin(a)
             c[k] = math.cos(a)
@@ -303,6 +315,7 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, dts: float, n_sub:
         ba = b0 - acc_s
         ms = math.sin(ph)
         mc = math.cos(ph)
+        out_dte[i] = p + fah * mc    # DTE = (DTE - STE) + STE, in b_c
         out_p[i] = p
         out_v[i] = v
         out_b[i] = ba
@@ -404,6 +417,12 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, dts: float, n_sub:
         whole = math.floor(ph / TWO_PI)
         cyc += whole
         ph -= whole * TWO_PI
+        m1 += whole
+        while m1 >= z1:
+            m1 -= z1
+        m2 += whole
+        while m2 >= z2:
+            m2 -= z2
         state[0] = p
         state[1] = v
         state[2] = ph

@@ -14,9 +14,11 @@ H at wc, wm and wl. It is then read at the accelerometer's own sample times by
 4-point cubic interpolation (the low-pass has removed what that would alias), and
 sensor noise (white, ``accel_noise_density`` (m/s^2)/sqrt(Hz)) and the optional ADC
 (sensitivity, range, bits) are applied. Filter state and the interpolation tail
-carry across blocks, and the noise of sample k comes from a counter-based
-generator keyed by (noise_seed, k // NOISE_PAGE), so the signal does not depend on
-how the run is cut into blocks: the same seed gives the same signal live and offline.
+carry across blocks, and the noise of sample k comes from page k // NOISE_PAGE of a
+generator keyed by (noise_seed, page) alone (PCG64 from a SeedSequence: each page is
+an independent stream, as a counter-based generator's blocks would be, and three
+times faster to draw than Philox here), so the signal does not depend on how the run
+is cut into blocks: the same seed gives the same signal live and offline.
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ from scipy import signal
 from gear_sim_ros.errors import ParameterError
 
 G0 = 9.80665            # m/s^2 per g
-NOISE_PAGE = 8192       # samples of noise drawn per generator key
+NOISE_PAGE = 65536      # samples of noise drawn per generator key
 TACHO_HIGH_V = 5.0      # TTL level of the tachometer pulse
 TACHO_DUTY = 0.5        # fraction of each pulse period spent high
 
@@ -106,7 +108,7 @@ def noise(seed: int, first: int, n: int) -> NDArray[np.float64]:
     k = first
     while k < first + n:
         page, offset = divmod(k, NOISE_PAGE)
-        gen = np.random.Generator(np.random.Philox(key=(page << 64) | seed))
+        gen = np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed, page])))
         draw = gen.standard_normal(NOISE_PAGE)
         take = min(NOISE_PAGE - offset, first + n - k)
         out[k - first:k - first + take] = draw[offset:offset + take]
@@ -122,11 +124,12 @@ class Accelerometer:
         self.fine_rate_hz = fine_rate_hz
         self.rate_hz = float(params["accel_rate_hz"])
         self.sos = self.design.sos(fine_rate_hz)
+        self.unit_zi = signal.sosfilt_zi(self.sos)   # settled state for a unit constant input
         self.zi: NDArray[np.float64] | None = None
         self.seed = int(params["noise_seed"])
         self.set_params(params)
-        self.tail = np.empty(0)       # filtered fine samples kept for interpolation
-        self.tail_first = 0           # fine index of tail[0]
+        self.ring = np.zeros(4)       # the last four filtered fine samples
+        self.last_fine = 0            # fine index of ring[3]
         self.next_index = 0           # next accelerometer sample to emit
         self._page_index = -1
         self._page = np.empty(0)
@@ -139,32 +142,27 @@ class Accelerometer:
         self.adc_bits = int(params["accel_adc_bits"])
         self.adc_range_v = float(params["accel_adc_range_v"])
 
-    def process(self, force_n: NDArray[np.float64], first_fine: int) -> tuple[
-            int, NDArray[np.float64]]:
-        """Feed fine-grid force samples (fine indices first_fine ...); get (first index, a).
+    def process(self, force: NDArray[np.float64], first_fine: int, scale_n: float = 1.0
+                ) -> tuple[int, NDArray[np.float64]]:
+        """Feed fine-grid force samples (fine indices first_fine ...), in units of ``scale_n``
+        newtons; get (index of the first accelerometer sample, accelerations).
 
         Fine sample f is at t = f / fine_rate_hz; accelerometer sample k at k / rate_hz.
         """
         if self.zi is None:  # start settled on the first force, as if it had always been there
-            self.zi = signal.sosfilt_zi(self.sos) * float(force_n[0])
-            self.tail = np.zeros(2)  # the settled chain's output for a constant force
-            self.tail_first = first_fine - 2
-        y, self.zi = signal.sosfilt(self.sos, force_n, zi=self.zi)
-        fine = np.concatenate([self.tail, y])
-        last = first_fine + force_n.shape[0] - 1       # fine index of fine[-1]
-        ratio = self.fine_rate_hz / self.rate_hz
-        # Emit every accelerometer sample whose 4 interpolation points are all here.
-        stop = math.floor((last - 2) / ratio) + 1
-        value = _cubic_at(fine, self.tail_first, self.next_index, max(self.next_index, stop),
-                          ratio)
+            self.zi = self.unit_zi * float(force[0])
+            dc = float(np.prod(self.sos[:, :3].sum(axis=1) / self.sos[:, 3:].sum(axis=1)))
+            self.ring = np.full(4, dc * float(force[0]))   # the settled output (0 with the
+            # casing mode, which passes no static force)
+            self.last_fine = first_fine - 1  # fine index of ring[3]
+        out = np.empty(force.shape[0])
         first = self.next_index
-        self.next_index += value.shape[0]
-        keep_from = max(0, math.floor(self.next_index * ratio) - 1 - self.tail_first)
-        self.tail = fine[keep_from:]
-        self.tail_first += keep_from
-        a = self.gain * value
-        if self.noise_sigma > 0.0 and value.shape[0]:
-            a = a + self.noise_sigma * self._noise(first, value.shape[0])
+        n, self.last_fine, self.next_index = _run_chain(
+            force, self.sos, self.zi, self.ring, self.last_fine, self.next_index,
+            self.fine_rate_hz / self.rate_hz, out)
+        a = (self.gain * scale_n) * out[:n]
+        if self.noise_sigma > 0.0 and n:
+            a = a + self.noise_sigma * self._noise(first, n)
         return first, self._adc(a)
 
     def _noise(self, first: int, n: int) -> NDArray[np.float64]:
@@ -189,24 +187,70 @@ class Accelerometer:
 
 
 @numba.njit(cache=True)
-def _cubic_at(fine: NDArray[np.float64], first: int, k0: int, k1: int,
-              ratio: float) -> NDArray[np.float64]:
-    """4-point cubic (Lagrange) values of ``fine`` (fine[0] is fine index ``first``) at the
-    fine positions k * ratio, k = k0 .. k1-1."""
-    out = np.empty(k1 - k0)
-    last = fine.shape[0] - 1
-    for n in range(k1 - k0):
-        u = (k0 + n) * ratio - first
-        i = math.floor(u)
-        x = u - i
-        y0 = fine[min(max(i - 1, 0), last)]
-        y1 = fine[min(max(i, 0), last)]
-        y2 = fine[min(max(i + 1, 0), last)]
-        y3 = fine[min(max(i + 2, 0), last)]
-        out[n] = (-y0 * x * (x - 1.0) * (x - 2.0) / 6.0 + y1 * (x + 1.0) * (x - 1.0) * (x - 2.0)
-                  / 2.0 - y2 * (x + 1.0) * x * (x - 2.0) / 2.0 + y3 * (x + 1.0) * x * (x - 1.0)
-                  / 6.0)
-    return out
+def _run_chain(x: NDArray[np.float64], sos: NDArray[np.float64], zi: NDArray[np.float64],
+               ring: NDArray[np.float64], last: int, k: int, ratio: float,
+               out: NDArray[np.float64]) -> tuple[int, int, int]:
+    """The filter cascade (direct form II transposed, state ``zi``) over ``x``, read at the
+    accelerometer's samples by 4-point cubic (Lagrange) interpolation, in one pass.
+
+    ``ring`` holds the last four filtered values, ring[3] at fine index ``last``; sample
+    k sits at fine position k * ratio (ratio >= 1, so at most one per fine sample) and is
+    emitted as soon as the fine sample two past it has been filtered. Returns (samples
+    written to ``out``, new ``last``, next k).
+    """
+    n = 0
+    u = k * ratio
+    need = math.floor(u) + 2   # the fine index whose arrival completes sample k's points
+    for j in range(x.shape[0]):
+        y = x[j]
+        for q in range(sos.shape[0]):
+            b0, b1, b2, a1, a2 = sos[q, 0], sos[q, 1], sos[q, 2], sos[q, 4], sos[q, 5]
+            o = b0 * y + zi[q, 0]
+            zi[q, 0] = b1 * y - a1 * o + zi[q, 1]
+            zi[q, 1] = b2 * y - a2 * o
+            y = o
+        ring[0], ring[1], ring[2], ring[3] = ring[1], ring[2], ring[3], y
+        last += 1
+        if last >= need:
+            t = u - (need - 2)
+            out[n] = (-ring[0] * t * (t - 1.0) * (t - 2.0) / 6.0
+                      + ring[1] * (t + 1.0) * (t - 1.0) * (t - 2.0) / 2.0
+                      - ring[2] * (t + 1.0) * t * (t - 2.0) / 2.0
+                      + ring[3] * (t + 1.0) * t * (t - 1.0) / 6.0)
+            n += 1
+            k += 1
+            u = k * ratio
+            need = math.floor(u) + 2
+    return n, last, k
+
+
+@numba.njit(cache=True)
+def shaft_signals(ph: NDArray[np.float64], cyc: NDArray[np.float64], z1: int, z2: int,
+                  ppr: int, tacho_shaft: int, angle1: NDArray[np.float64],
+                  angle2: NDArray[np.float64], tacho_v: NDArray[np.float64]) -> None:
+    """Each shaft's angle in [0, 2 pi) and the tacho level, from the mesh phase and cycles.
+
+    Shaft g has turned (cycles mod z_g + phase / 2 pi) / z_g revolutions; the tacho
+    is high while ``ppr`` times the turns of its shaft is in the first TACHO_DUTY of a unit.
+    """
+    m1 = int(cyc[0] % z1) if ph.shape[0] else 0
+    m2 = int(cyc[0] % z2) if ph.shape[0] else 0
+    for i in range(ph.shape[0]):
+        if i:  # whole cycles completed since the previous sample, kept modulo z (no fmod)
+            step = int(cyc[i] - cyc[i - 1])
+            m1 = (m1 + step) % z1 if step >= z1 else m1 + step
+            m2 = (m2 + step) % z2 if step >= z2 else m2 + step
+            if m1 >= z1:
+                m1 -= z1
+            if m2 >= z2:
+                m2 -= z2
+        frac = ph[i] / (2.0 * math.pi)
+        t1 = (m1 + frac) / z1
+        t2 = (m2 + frac) / z2
+        angle1[i] = 2.0 * math.pi * t1
+        angle2[i] = 2.0 * math.pi * t2
+        x = (t1 if tacho_shaft == 1 else t2) * ppr
+        tacho_v[i] = TACHO_HIGH_V if x - math.floor(x) < TACHO_DUTY else 0.0
 
 
 def tacho(shaft_turns: NDArray[np.float64], ppr: int) -> NDArray[np.float64]:
