@@ -240,7 +240,8 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, dts: float, n_sub:
     """Emit n samples from sample index sample0 on and advance ``state`` past them.
 
     Terms [0, n_gear1) run on gear 1's angle, the rest on gear 2's (position
-    reading); in the time reading every term runs on tau. Sample k is at tau = k dts. Omega_h(tau) = om0 + alpha (tau - k_om dts) and
+    reading); in the time reading every term runs on tau. Sample k is at tau = k dts.
+    Omega_h(tau) = om0 + alpha (tau - k_om dts) and
     F_m(tau) = fm0 + fm_rate (tau - k_fm dts) over the whole call. Every
     ``fine_every``-th RK4 step end (a divisor of n_sub) also gives the mesh force to
     ``out_fine`` (n n_sub / fine_every values), for the sensor path. ``out_dte`` is
