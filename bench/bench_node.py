@@ -49,6 +49,7 @@ class Probe:
         topics = {**TELEMETRY_TOPICS, **GEARBOX_TOPICS, "acceleration": ACCEL_TOPIC}
         self.samples: dict[str, list[np.ndarray]] = {k: [] for k in topics}
         self.latency_ms: list[float] = []
+        self.pace: list[tuple[float, float]] = []
         self.diag: list[dict[str, str]] = []
         for key, topic in topics.items():
             node.create_subscription(Float64MultiArray, topic, self._cb(key),
@@ -61,6 +62,10 @@ class Probe:
             if key == "p":
                 self.latency_ms.append((info["received_timestamp"] - info["source_timestamp"])
                                        / 1e6)
+                # DDS receive time against simulation time: the node's pace, whatever the
+                # delay with which this process gets round to its callbacks.
+                self.pace.append((info["received_timestamp"] / 1e9,
+                                  float(self.samples[key][-1][-1])))
         return cb
 
     def _diag(self, msg: DiagnosticArray) -> None:
@@ -83,12 +88,13 @@ def real_time_run(duration: float, fs: float, rate: float) -> dict[str, float]:
     for v in probe.samples.values():
         v.clear()
     probe.latency_ms.clear()
+    probe.pace.clear()
     c0, w0 = cpu_seconds(proc.pid), time.monotonic()
     spin_for(node, duration)
     c1, w1 = cpu_seconds(proc.pid), time.monotonic()
     proc.send_signal(signal.SIGINT)
     code = proc.wait(timeout=20)
-    spin_for(node, 0.5)
+    spin_for(node, 3.0)  # take every message DDS delivered before the node stopped
     node.destroy_node()
     t = np.concatenate(probe.samples["p"])
     idx = np.rint(t * fs).astype(np.int64)
@@ -100,7 +106,9 @@ def real_time_run(duration: float, fs: float, rate: float) -> dict[str, float]:
     ta = np.concatenate(probe.samples["acceleration"])
     ia = np.rint(ta * 51200.0).astype(np.int64)
     lat = np.array(probe.latency_ms)
-    return {"rtf": float((t[-1] - t[0]) / (w1 - w0)), "cpu": (c1 - c0) / (w1 - w0),
+    wall, sim = np.array(probe.pace).T
+    rtf = float(np.polyfit(wall - wall[0], sim - sim[0], 1)[0])
+    return {"rtf": rtf, "cpu": (c1 - c0) / (w1 - w0),
             "received": float(t.size), "expected": float(expected), "gaps": float(gaps),
             "accel_received": float(ta.size), "accel_expected": float(ia[-1] - ia[0] + 1),
             "accel_gaps": float(np.sum(np.diff(ia) != 1)),
