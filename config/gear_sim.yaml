@@ -33,6 +33,20 @@
     wm_argument: position  # what the W-M series runs along: position (each gear's rotation angle, so the surface passes faster at higher speed and repeats once per revolution) or time (the paper's reading: nominal time tau, whatever the speed); one of 'position', 'time'
     wm_reference_omega_h: 0.85  # omega_h at which the position reading passes the surface as fast as the time reading (the paper's sets run at 0.85); a number in [0.05, 5]
     max_step_tau: 0.02  # largest internal RK4 step in nominal time [tau]; a number in [0.0001, 0.2] tau
+    crack1_tooth: 0  # tooth of gear 1 with a root crack (0 .. teeth1-1; tooth 0 meshes in the first cycle); an integer in [0, 999]
+    crack1_severity: 0.0  # fraction of that tooth's mesh stiffness lost at mid-cycle by the crack; 0: healthy; a number in [0, 1]
+    chip1_tooth: 0  # tooth of gear 1 that is chipped or missing; an integer in [0, 999]
+    chip1_fraction: 0.0  # fraction of that tooth's mesh cycle over which it carries no load (1: a missing tooth); 0: healthy; a number in [0, 1]
+    spall1_tooth: 0  # tooth of gear 1 with a spall (pitting); an integer in [0, 999]
+    spall1_depth_um: 0.0  # depth of the spall: a profile deviation on that tooth's flank; 0: healthy [um]; a number in [0, 1000] um
+    spall1_width: 0.3  # fraction of the tooth's mesh cycle the spall spans; a number in [0.05, 1]
+    crack2_tooth: 0  # tooth of gear 2 with a root crack (0 .. teeth2-1; tooth 0 meshes in the first cycle); an integer in [0, 999]
+    crack2_severity: 0.0  # fraction of that tooth's mesh stiffness lost at mid-cycle by the crack; 0: healthy; a number in [0, 1]
+    chip2_tooth: 0  # tooth of gear 2 that is chipped or missing; an integer in [0, 999]
+    chip2_fraction: 0.0  # fraction of that tooth's mesh cycle over which it carries no load (1: a missing tooth); 0: healthy; a number in [0, 1]
+    spall2_tooth: 0  # tooth of gear 2 with a spall (pitting); an integer in [0, 999]
+    spall2_depth_um: 0.0  # depth of the spall: a profile deviation on that tooth's flank; 0: healthy [um]; a number in [0, 1000] um
+    spall2_width: 0.3  # fraction of the tooth's mesh cycle the spall spans; a number in [0.05, 1]
     accel_rate_hz: 51200.0  # sample rate of the casing accelerometer (gear/acceleration) [Hz]; a number in [1000, 1e+06] Hz (read-only)
     casing_frequency_hz: 2500.0  # natural frequency of the casing mode between the mesh and the accelerometer [Hz]; a number in [10, 100000] Hz (read-only)
     casing_damping: 0.05  # damping ratio of the casing mode; a number in [0.001, 1] (read-only)

@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.model import kernel
+from gear_sim_ros.model.faults import tooth_tables
 from gear_sim_ros.model.gear_pair import GearPair
 from gear_sim_ros.model.gearbox import Scale
 from gear_sim_ros.model.schema import resolve
@@ -141,6 +142,8 @@ class StreamingIntegrator:
         self.state = _rest_state(self.pair) if state is None else np.array(state, dtype=float)
         if self.state.shape[0] == 3:  # a state from before the cycle count was kept
             self.state = np.append(self.state, 0.0)
+        f1, f2, self.faulty = tooth_tables(self.params)
+        self.teeth_faults = (f1, f2)
         self.omega = _Ramp(self.pair.omega_h, target=self.pair.omega_h)
         self.load = _Ramp(self.pair.fm, target=self.pair.fm)
         fa = float(self.params["accel_rate_hz"])
@@ -181,6 +184,8 @@ class StreamingIntegrator:
         self.omega.to(pair.omega_h, k, samples, dts)
         self.load.to(pair.fm, k, samples, dts)
         self.params, self.pair = values, pair
+        f1, f2, self.faulty = tooth_tables(values)
+        self.teeth_faults = (f1, f2)
         if self.accel is not None:
             self.accel.set_params(values)
 
@@ -219,7 +224,8 @@ class StreamingIntegrator:
             self.omega.value0, self.omega.rate, self.omega.k0,
             self.load.value0, self.load.rate, self.load.k0, pair.backlash_model,
             self.fine_every if self.accel is not None else 0, out[0], out[1], out[2], out[3],
-            out[4], out[5], out[6], out[7], fine)
+            out[4], out[5], out[6], out[7], fine, self.faulty, self.teeth_faults[0],
+            self.teeth_faults[1])
 
     def _block(self, out: Array, fine: Array, events: int, finite: bool) -> Block:
         n = out.shape[1]

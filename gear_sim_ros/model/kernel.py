@@ -72,23 +72,23 @@ def _flank(p: float, b: float, code: int, model: int) -> float:
 
 
 @numba.njit(cache=True, inline="always")
-def _acc(p: float, v: float, b: float, c: float, exc: float, code: int, model: int,
-         eps: float, two_zeta: float) -> float:
-    return exc - two_zeta * v - (1.0 - eps * c) * _flank(p, b, code, model)
+def _acc(p: float, v: float, b: float, stiff: float, exc: float, code: int, model: int,
+         two_zeta: float) -> float:
+    return exc - two_zeta * v - stiff * _flank(p, b, code, model)
 
 
 @numba.njit(cache=True, inline="always")
-def _rk4(p: float, v: float, h: float, ba: float, bm: float, bb: float, ca: float, cm: float,
-         cb: float, ea: float, em: float, eb: float, code: int, model: int, eps: float,
+def _rk4(p: float, v: float, h: float, ba: float, bm: float, bb: float, sa: float, sm: float,
+         sb: float, ea: float, em: float, eb: float, code: int, model: int,
          two_zeta: float) -> tuple[float, float]:
-    """Classic RK4 with the contact state frozen; b, cos(theta) and forcing at 0, h/2, h."""
-    k1v = _acc(p, v, ba, ca, ea, code, model, eps, two_zeta)
+    """Classic RK4 with the contact state frozen; b, stiffness and forcing at 0, h/2, h."""
+    k1v = _acc(p, v, ba, sa, ea, code, model, two_zeta)
     k2p = v + 0.5 * h * k1v
-    k2v = _acc(p + 0.5 * h * v, k2p, bm, cm, em, code, model, eps, two_zeta)
+    k2v = _acc(p + 0.5 * h * v, k2p, bm, sm, em, code, model, two_zeta)
     k3p = v + 0.5 * h * k2v
-    k3v = _acc(p + 0.5 * h * k2p, k3p, bm, cm, em, code, model, eps, two_zeta)
+    k3v = _acc(p + 0.5 * h * k2p, k3p, bm, sm, em, code, model, two_zeta)
     k4p = v + h * k3v
-    k4v = _acc(p + h * k3p, k4p, bb, cb, eb, code, model, eps, two_zeta)
+    k4v = _acc(p + h * k3p, k4p, bb, sb, eb, code, model, two_zeta)
     return (p + h / 6.0 * (v + 2.0 * k2p + 2.0 * k3p + k4p),
             v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v))
 
@@ -114,28 +114,74 @@ def _b_at(t: float, arg: NDArray[np.float64], scale: NDArray[np.float64],
 
 
 @numba.njit(cache=True)
+def _tooth_terms(th: float, m1: int, m2: int, z1: int, z2: int, f1: NDArray[np.float64],
+                 f2: NDArray[np.float64], w: float, alpha: float) -> tuple[float, float, float]:
+    """(stiffness factor, spall forcing, spall deviation) of the teeth in mesh at mesh
+    phase ``th`` after the sample (gear_sim_ros/model/faults.py has the windows)."""
+    cyc = math.floor(th / TWO_PI)
+    phi = th - cyc * TWO_PI
+    j1 = (m1 + cyc) % z1
+    j2 = (m2 + cyc) % z2
+    kap = 1.0 - (f1[j1, 0] + f2[j2, 0]) * 0.5 * (1.0 - math.cos(phi))
+    force = 0.0
+    disp = 0.0
+    for g in range(2):
+        row = f1[j1] if g == 0 else f2[j2]
+        fr = row[1]
+        if fr > 0.0:
+            u = (phi - math.pi) / fr
+            if -math.pi < u < math.pi:
+                q = 0.5 * (1.0 + math.cos(u))
+                kap *= 1.0 - q * q
+        d = row[2]
+        if d > 0.0:
+            width = row[3]
+            u = (phi - math.pi) / width
+            if -math.pi < u < math.pi:
+                q = 0.5 * (1.0 + math.cos(u))
+                qp = -0.5 * math.sin(u) / width
+                qpp = -0.5 * math.cos(u) / (width * width)
+                disp += d * q * q
+                force -= d * (2.0 * (qp * qp + q * qpp) * w * w + 2.0 * q * qp * alpha)
+    if kap < 0.0:
+        kap = 0.0
+    return kap, force, disp
+
+
+@numba.njit(cache=True)
 def _forcing_at(t: float, ph: float, om: float, alpha: float, fm: float, fm_rate: float,
-                fah: float) -> tuple[float, float]:
-    """(cos theta, right-hand side F_m - e'') at offset t after the sample."""
+                fah: float, eps: float, faulty: bool, m1: int, m2: int, z1: int, z2: int,
+                f1: NDArray[np.float64], f2: NDArray[np.float64]) -> tuple[float, float]:
+    """(mesh stiffness factor, right-hand side F_m - e'') at offset t after the sample."""
     th = ph + om * t + 0.5 * alpha * t * t
     c = math.cos(th)
     w = om + alpha * t
-    return c, fm + fm_rate * t + fah * (w * w * c + alpha * math.sin(th))
+    exc = fm + fm_rate * t + fah * (w * w * c + alpha * math.sin(th))
+    stiff = 1.0 - eps * c
+    if faulty:
+        kap, force, _ = _tooth_terms(th, m1, m2, z1, z2, f1, f2, w, alpha)
+        stiff *= kap
+        exc += force
+    return stiff, exc
 
 
 @numba.njit(cache=True)
 def _rk4_direct(p: float, v: float, t: float, h: float, code: int, arg: NDArray[np.float64],
                 scale: NDArray[np.float64], coef: NDArray[np.float64], position: bool,
                 ph: float, om: float, alpha: float, fm: float, fm_rate: float, fah: float,
-                b0: float, model: int, eps: float, two_zeta: float) -> tuple[float, float]:
+                b0: float, model: int, eps: float, two_zeta: float, faulty: bool, m1: int,
+                m2: int, z1: int, z2: int, f1: NDArray[np.float64],
+                f2: NDArray[np.float64]) -> tuple[float, float]:
     """One RK4 step of length h from offset t after the sample, sines evaluated directly."""
     ba = _b_at(t, arg, scale, coef, position, om, alpha, b0)
     bm = _b_at(t + 0.5 * h, arg, scale, coef, position, om, alpha, b0)
     bb = _b_at(t + h, arg, scale, coef, position, om, alpha, b0)
-    ca, ea = _forcing_at(t, ph, om, alpha, fm, fm_rate, fah)
-    cm, em = _forcing_at(t + 0.5 * h, ph, om, alpha, fm, fm_rate, fah)
-    cb, eb = _forcing_at(t + h, ph, om, alpha, fm, fm_rate, fah)
-    return _rk4(p, v, h, ba, bm, bb, ca, cm, cb, ea, em, eb, code, model, eps, two_zeta)
+    sa, ea = _forcing_at(t, ph, om, alpha, fm, fm_rate, fah, eps, faulty, m1, m2, z1, z2, f1, f2)
+    sm, em = _forcing_at(t + 0.5 * h, ph, om, alpha, fm, fm_rate, fah, eps, faulty, m1, m2, z1,
+                         z2, f1, f2)
+    sb, eb = _forcing_at(t + h, ph, om, alpha, fm, fm_rate, fah, eps,
+                         faulty, m1, m2, z1, z2, f1, f2)
+    return _rk4(p, v, h, ba, bm, bb, sa, sm, sb, ea, em, eb, code, model, two_zeta)
 
 
 @numba.njit(cache=True)
@@ -189,14 +235,17 @@ def _root(which: int, p0: float, v0: float, p1: float, v1: float, h: float, t: f
 def _split_step(p: float, v: float, t: float, h: float, signs: int, arg: NDArray[np.float64],
                 scale: NDArray[np.float64], coef: NDArray[np.float64], position: bool,
                 ph: float, om: float, alpha: float, fm: float, fm_rate: float, fah: float,
-                b0: float, model: int, eps: float, two_zeta: float) -> tuple[float, float, int]:
+                b0: float, model: int, eps: float, two_zeta: float, faulty: bool, m1: int,
+                m2: int, z1: int, z2: int, f1: NDArray[np.float64],
+                f2: NDArray[np.float64]) -> tuple[float, float, int]:
     """A step across contact changes: integrate up to each located kink, then on."""
     rem = h
     events = 0
     for _ in range(MAX_EVENTS_PER_STEP):
         code = contact_of(signs, model)
         p1, v1 = _rk4_direct(p, v, t, rem, code, arg, scale, coef, position, ph, om, alpha,
-                             fm, fm_rate, fah, b0, model, eps, two_zeta)
+                             fm, fm_rate, fah, b0, model, eps, two_zeta,
+                             faulty, m1, m2, z1, z2, f1, f2)
         end = flank_signs(p1, _b_at(t + rem, arg, scale, coef, position, om, alpha, b0), model)
         changed = end ^ signs
         if changed == 0:
@@ -214,7 +263,8 @@ def _split_step(p: float, v: float, t: float, h: float, signs: int, arg: NDArray
             return p1, v1, events
         if best > 0.0:
             p, v = _rk4_direct(p, v, t, best, code, arg, scale, coef, position, ph, om, alpha,
-                               fm, fm_rate, fah, b0, model, eps, two_zeta)
+                               fm, fm_rate, fah, b0, model, eps, two_zeta,
+                               faulty, m1, m2, z1, z2, f1, f2)
         t += best
         rem -= best
         signs ^= flip
@@ -222,7 +272,8 @@ def _split_step(p: float, v: float, t: float, h: float, signs: int, arg: NDArray
         if rem <= 0.0:
             return p, v, events
     p, v = _rk4_direct(p, v, t, rem, contact_of(signs, model), arg, scale, coef, position, ph,
-                       om, alpha, fm, fm_rate, fah, b0, model, eps, two_zeta)
+                       om, alpha, fm, fm_rate, fah, b0, model, eps, two_zeta,
+                       faulty, m1, m2, z1, z2, f1, f2)
     return p, v, events
 
 
@@ -235,8 +286,9 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, dts: float, n_sub:
             out_v: NDArray[np.float64], out_force: NDArray[np.float64],
             out_b: NDArray[np.float64], out_ph: NDArray[np.float64],
             out_cyc: NDArray[np.float64], out_om: NDArray[np.float64],
-            out_dte: NDArray[np.float64],
-            out_fine: NDArray[np.float64]) -> tuple[int, int, bool]:
+            out_dte: NDArray[np.float64], out_fine: NDArray[np.float64],
+            faulty: bool, f1: NDArray[np.float64], f2: NDArray[np.float64]
+            ) -> tuple[int, int, bool]:
     """Emit n samples from sample index sample0 on and advance ``state`` past them.
 
     Terms [0, n_gear1) run on gear 1's angle, the rest on gear 2's (position
@@ -245,7 +297,9 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, dts: float, n_sub:
     F_m(tau) = fm0 + fm_rate (tau - k_fm dts) over the whole call. Every
     ``fine_every``-th RK4 step end (a divisor of n_sub) also gives the mesh force to
     ``out_fine`` (n n_sub / fine_every values), for the sensor path. ``out_dte`` is
-    p + F_ah cos(theta_h), the dynamic transmission error itself. Returns
+    p + F_ah cos(theta_h), the dynamic transmission error itself (spalls included).
+    With ``faulty``, the tooth tables f1, f2 (gear_sim_ros/model/faults.py) modify the
+    stiffness and forcing of the teeth in mesh at every RK4 stage. Returns
     (samples written, contact events located, finite); when the state turns
     non-finite the samples written so far are valid and ``state`` holds the last
     finite sample's state.
@@ -316,7 +370,10 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, dts: float, n_sub:
         ba = b0 - acc_s
         ms = math.sin(ph)
         mc = math.cos(ph)
-        out_dte[i] = p + fah * mc    # DTE = (DTE - STE) + STE, in b_c
+        ka, fsa, disp = 1.0, 0.0, 0.0
+        if faulty:
+            ka, fsa, disp = _tooth_terms(ph, m1, m2, z1, z2, f1, f2, om, alpha)
+        out_dte[i] = p + fah * mc + disp    # DTE = (DTE - STE) + STE, in b_c
         out_p[i] = p
         out_v[i] = v
         out_b[i] = ba
@@ -324,7 +381,8 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, dts: float, n_sub:
         out_cyc[i] = cyc
         out_om[i] = om
         code0 = contact_of(flank_signs(p, ba, model), model)
-        out_force[i] = (1.0 - eps * mc) * _flank(p, ba, code0, model) + two_zeta * v
+        sa = (1.0 - eps * mc) * ka
+        out_force[i] = sa * _flank(p, ba, code0, model) + two_zeta * v
         if chirp:
             dx0 = 0.5 * h * om + 0.125 * alpha * h * h   # first half step of this sample
             mrs = math.sin(dx0)
@@ -334,7 +392,7 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, dts: float, n_sub:
                     rs[k] = math.sin(scale[k] * dx0)
                     rc[k] = math.cos(scale[k] * dx0)
         fexc = fah * om * om
-        ea = fm + fexc * mc + fah * alpha * ms
+        ea = fm + fexc * mc + fah * alpha * ms + fsa
         countdown = fine_every
         for j in range(n_sub):
             tj = j * h
@@ -367,7 +425,6 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, dts: float, n_sub:
                     c[k] = c[k] * rc[k] - s[k] * rs[k]
                     s[k] = sk
                     bb -= coef[k] * sk
-            ca = mc
             x = ms * mrc + mc * mrs
             mc = mc * mrc - ms * mrs
             ms = x
@@ -393,24 +450,37 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, dts: float, n_sub:
                 wb = om + alpha * (tj + h)
                 em = fm + fm_rate * (tj + 0.5 * h) + fah * (wm * wm * cm + alpha * sm)
                 eb = fm + fm_rate * (tj + h) + fah * (wb * wb * cb + alpha * ms)
+            sm = 1.0 - eps * cm
+            sb = 1.0 - eps * cb
+            if faulty:
+                t_m = tj + 0.5 * h
+                t_b = tj + h
+                km, fsm, _ = _tooth_terms(ph + om * t_m + 0.5 * alpha * t_m * t_m, m1, m2, z1,
+                                          z2, f1, f2, om + alpha * t_m, alpha)
+                kb, fsb, _ = _tooth_terms(ph + om * t_b + 0.5 * alpha * t_b * t_b, m1, m2, z1,
+                                          z2, f1, f2, om + alpha * t_b, alpha)
+                sm *= km
+                sb *= kb
+                em += fsm
+                eb += fsb
             signs = flank_signs(p, ba, model)
             code = contact_of(signs, model)
-            p1, v1 = _rk4(p, v, h, ba, bm, bb, ca, cm, cb, ea, em, eb, code, model, eps,
-                          two_zeta)
+            p1, v1 = _rk4(p, v, h, ba, bm, bb, sa, sm, sb, ea, em, eb, code, model, two_zeta)
             end = flank_signs(p1, bb, model)
             if end != signs:
                 p1, v1, ev = _split_step(p, v, tj, h, signs, arg, scale, coef, position, ph,
-                                         om, alpha, fm, fm_rate, fah, b0, model, eps, two_zeta)
+                                         om, alpha, fm, fm_rate, fah, b0, model, eps, two_zeta,
+                                         faulty, m1, m2, z1, z2, f1, f2)
                 events += ev
                 end = flank_signs(p1, bb, model)
             p, v = p1, v1
             ba = bb
             ea = eb
+            sa = sb
             countdown -= 1
             if countdown == 0 and fine_every > 0:
                 countdown = fine_every
-                out_fine[fine] = ((1.0 - eps * cb) * _flank(p, bb, contact_of(end, model), model)
-                                  + two_zeta * v)
+                out_fine[fine] = sb * _flank(p, bb, contact_of(end, model), model) + two_zeta * v
                 fine += 1
         if not (math.isfinite(p) and math.isfinite(v)):
             return i + 1, events, False

@@ -13,10 +13,12 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 from gear_sim_ros.errors import ParameterError
+from gear_sim_ros.model.faults import check_teeth
 from gear_sim_ros.model.gearbox import PAIRS, derive
 
 Kind = Literal["float", "int", "str", "bool"]
-Scope = Literal["model", "gearbox", "sensor", "numerics", "pacing", "node", "diagnostics"]
+Scope = Literal["model", "gearbox", "faults", "sensor", "numerics", "pacing", "node",
+                "diagnostics"]
 
 ParamValue = float | int | str | bool
 
@@ -185,6 +187,22 @@ SCHEMA: tuple[ParamSpec, ...] = (
        scope="numerics"),
     _f("max_step_tau", 0.02, 1e-4, 0.2, "tau", "largest internal RK4 step in nominal time",
        scope="numerics"),
+    # Localized tooth faults, live (gear_sim_ros/model/faults.py); severity 0 is healthy.
+    *(spec_ for g in (1, 2) for spec_ in (
+        _i(f"crack{g}_tooth", 0, 0, 999, "", f"tooth of gear {g} with a root crack "
+           f"(0 .. teeth{g}-1; tooth 0 meshes in the first cycle)", "faults"),
+        _f(f"crack{g}_severity", 0.0, 0.0, 1.0, "", "fraction of that tooth's mesh stiffness "
+           "lost at mid-cycle by the crack; 0: healthy", "faults"),
+        _i(f"chip{g}_tooth", 0, 0, 999, "", f"tooth of gear {g} that is chipped or missing",
+           "faults"),
+        _f(f"chip{g}_fraction", 0.0, 0.0, 1.0, "", "fraction of that tooth's mesh cycle over "
+           "which it carries no load (1: a missing tooth); 0: healthy", "faults"),
+        _i(f"spall{g}_tooth", 0, 0, 999, "", f"tooth of gear {g} with a spall (pitting)",
+           "faults"),
+        _f(f"spall{g}_depth_um", 0.0, 0.0, 1000.0, "um", "depth of the spall: a profile "
+           "deviation on that tooth's flank; 0: healthy", "faults"),
+        _f(f"spall{g}_width", 0.3, 0.05, 1.0, "", "fraction of the tooth's mesh cycle the "
+           "spall spans", "faults"))),
     # The casing accelerometer and the tachometer (gear_sim_ros/model/sensor.py).
     _f("accel_rate_hz", 51200.0, 1000.0, 1.0e6, "Hz", "sample rate of the casing accelerometer"
        " (gear/acceleration)", "sensor", read_only=True),
@@ -240,7 +258,7 @@ SCHEMA: tuple[ParamSpec, ...] = (
 )
 
 NODE_SCOPES: dict[str, tuple[Scope, ...]] = {
-    "gear_node": ("model", "gearbox", "sensor", "numerics", "pacing", "node"),
+    "gear_node": ("model", "gearbox", "faults", "sensor", "numerics", "pacing", "node"),
     "diagnostics_node": ("diagnostics",),
 }
 
@@ -294,6 +312,7 @@ def resolve(overrides: Mapping[str, Any] | None = None,
     for name, value in (overrides or {}).items():
         values[name] = spec(name).validate(value)
     derive(values, set(overrides or {}), RANGES)
+    check_teeth(values)
     return values
 
 
