@@ -65,6 +65,8 @@
     sample_rate_hz: 20000.0  # output sample rate [Hz]; a number in [10, 1e+06] Hz (read-only)
     publish_rate_hz: 50.0  # blocks published per second [Hz]; a number in [1, 1000] Hz (read-only)
     real_time_factor: 1.0  # simulated seconds per wall-clock second; 0 runs as fast as possible; a number in [0, 1000]
+    scenario_file: ''  # a scenario (YAML timeline of steps and ramps, gear_sim_ros/model/scenario.py) that gear_node runs from its start; a file path ('' for none) (read-only)
+    scenario_running: true  # false pauses the scenario's clock (the gearbox runs on at the values in force); true resumes it; true or false
     publish_clock: true  # publish the simulation time on /clock once per block; true or false (read-only)
 /**/diagnostics_node:
   ros__parameters:

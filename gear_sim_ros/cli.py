@@ -11,7 +11,8 @@ import argparse
 import json
 import math
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from pathlib import Path
 from typing import Any
 
 from gear_sim_ros.errors import GearSimError
@@ -41,16 +42,21 @@ def _positive(name: str, value: float, allow_zero: bool = False, unit: str = "ta
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     from gear_sim_ros.analysis.summary import physical_summary, steady_state
-    from gear_sim_ros.model.integrator import Block, StreamingIntegrator
+    from gear_sim_ros.model.integrator import Block
+    from gear_sim_ros.model.runner import GearboxRun
+    from gear_sim_ros.model.scenario import Scenario
 
     overrides = _overrides(args)
-    params = resolve(overrides)
-    integ = StreamingIntegrator(overrides)
+    scenario = Scenario.load(args.scenario) if args.scenario else None
+    box = GearboxRun(overrides, scenario)
+    params = dict(box.params)
+    f_n = float(params["natural_frequency_hz"])
     if args.duration_s is not None:
-        seconds = _positive("--duration-s", args.duration_s, unit="s")
-        duration = seconds * 2 * math.pi * float(params["natural_frequency_hz"])
+        duration = _positive("--duration-s", args.duration_s, unit="s") * 2 * math.pi * f_n
+    elif scenario is not None and args.duration is None:
+        duration = max(scenario.duration_s, 1.0) * 2 * math.pi * f_n
     else:
-        duration = _positive("--duration", args.duration)
+        duration = _positive("--duration", 3000.0 if args.duration is None else args.duration)
     settle = _positive("--settle", args.settle, allow_zero=True)
     if settle >= duration:
         raise GearSimError(f"--settle {settle} tau must be shorter than the run "
@@ -58,24 +64,41 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if args.output:
         _check_output(args.output)
     block = max(1, round(float(params["sample_rate_hz"]) / float(params["publish_rate_hz"])))
-    total = max(1, math.floor(duration / integ.sample_step_tau + 1e-9) + 1)
-    blocks = []
-    while total > 0:  # the node's blocks, so that a recording is cut as a live one is
-        blocks.append(integ.step(min(block, total)))
-        total -= len(blocks[-1])
-        if not blocks[-1].finite:
-            raise GearSimError("the state became non-finite; check the parameters")
-    run = Block.concatenate(blocks)
-    summary = steady_state(run.tau, run.p, run.mesh_force, run.backlash, float(params["fm"]),
-                           settle, _backlash_model(params))
-    if args.output:
-        _write(run, blocks, args.output, params)
-    out: dict[str, Any] = {"parameters": params, "duration_tau": duration, "settle_tau": settle,
-                           "duration_s": duration / (2 * math.pi *
-                                                     float(params["natural_frequency_hz"])),
-                           "events": run.events, **summary.as_dict(),
-                           "physical": physical_summary(params, run, settle)}
-    json.dump(out, sys.stdout, indent=2)
+    total = max(1, math.floor(duration / box.integ.sample_step_tau + 1e-9) + 1)
+
+    def stream() -> Iterator[Block]:  # the node's blocks, so a recording is cut as a live one
+        left = total
+        while left > 0:
+            blk = box.step(min(block, left))
+            left -= len(blk)
+            if not blk.finite:
+                raise GearSimError("the state became non-finite; check the parameters")
+            yield blk
+
+    out: dict[str, Any] = {"parameters": params, "duration_tau": duration,
+                           "duration_s": duration / (2 * math.pi * f_n)}
+    if scenario is not None:
+        # A scenario changes the gearbox as it runs: stream it to the recording in
+        # constant memory, and report the run instead of one steady state.
+        if args.output and Path(args.output).suffix.lower() not in (".npz", ".csv"):
+            from gear_sim_ros.io.offline import write_blocks
+
+            count = write_blocks(args.output, stream(), params, conditions=box.pop_conditions)
+        else:
+            count = sum(len(b) for b in stream())
+        out.update({"scenario": scenario.path, "events": len(scenario.events),
+                    "messages_or_samples": count, "final_condition":
+                    box.condition(duration / (2 * math.pi * f_n))})
+    else:
+        blocks = list(stream())
+        run = Block.concatenate(blocks)
+        summary = steady_state(run.tau, run.p, run.mesh_force, run.backlash,
+                               float(params["fm"]), settle, _backlash_model(params))
+        if args.output:
+            _write(run, blocks, args.output, params, box.pop_conditions)
+        out.update({"settle_tau": settle, "events": run.events, **summary.as_dict(),
+                    "physical": physical_summary(params, run, settle)})
+    json.dump(out, sys.stdout, indent=2, default=str)
     sys.stdout.write("\n")
     return 0
 
@@ -105,7 +128,8 @@ def _check_output(path: str) -> None:
         raise GearSimError(f"{path}: directory {p.parent} does not exist")
 
 
-def _write(run: Any, blocks: list[Any], path: str, params: dict[str, ParamValue]) -> None:
+def _write(run: Any, blocks: list[Any], path: str, params: dict[str, ParamValue],
+           conditions: Any = None) -> None:
     from pathlib import Path
 
     if Path(path).suffix.lower() in (".npz", ".csv"):
@@ -115,7 +139,7 @@ def _write(run: Any, blocks: list[Any], path: str, params: dict[str, ParamValue]
         return
     from gear_sim_ros.io.offline import write_blocks
 
-    write_blocks(path, blocks, params)
+    write_blocks(path, blocks, params, conditions=conditions)
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
@@ -157,6 +181,17 @@ def cmd_info(args: argparse.Namespace) -> int:
             print(f"  {line}")
     for topic, (msgtype, n) in sorted(counts.items()):
         print(f"  {topic:32s} {msgtype:36s} {n:8d}")
+    for topic in sorted(t for t in counts if t.endswith("/gear/condition")):
+        ns = topic[: -len("/gear/condition")]
+        print(f"condition changes{f' ({ns})' if ns else ''}:")
+        for c in rec.conditions(ns):
+            faults = "; ".join(f"{f['type']} gear {f['gear']} tooth {f['tooth']} "
+                               f"{f['severity']:g}{f.get('unit') or ''} (onset {f['onset_s']:g} s)"
+                               for f in c.get("faults", [])) or "healthy"
+            w = c.get("wear", {})
+            print(f"  {float(c['time_s']):10.3f} s  [{c.get('scenario_step', '')}]  {faults}; "
+                  f"Ra {w.get('ra1', 0):g}/{w.get('ra2', 0):g} um, D {w.get('d1', 0):g}/"
+                  f"{w.get('d2', 0):g}")
     return 0
 
 
@@ -245,7 +280,10 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--set", action="append", metavar="NAME=VALUE",
                      help="set a schema parameter (repeatable)")
     sim.add_argument("--params", metavar="FILE.yaml", help="parameter file (plain or ROS form)")
-    sim.add_argument("--duration", type=float, default=3000.0, help="run length in tau")
+    sim.add_argument("--duration", type=float, help="run length in tau (default 3000, or the "
+                     "scenario's length)")
+    sim.add_argument("--scenario", metavar="FILE.yaml", help="run a scenario: a timeline of "
+                     "steps and ramps of parameters, faults included")
     sim.add_argument("--duration-s", type=float, help="run length in seconds of simulated "
                      "time (instead of --duration)")
     sim.add_argument("--settle", type=float, default=1000.0,

@@ -29,6 +29,7 @@ GEARBOX_TOPICS = {"dte_um": "gear/dte_um", "mesh_force_n": "gear/mesh_force_n",
 ACCEL_TOPIC = "gear/acceleration"     # casing accelerometer, m/s^2, on its own sample grid
 BLOCK_TOPICS = (*TELEMETRY_TOPICS.values(), *GEARBOX_TOPICS.values(), ACCEL_TOPIC)
 PARAMETERS_TOPIC = "gear/parameters"  # std_msgs/String, YAML of every parameter, latched
+CONDITION_TOPIC = "gear/condition"    # std_msgs/String, YAML of the ground truth, latched
 SPECTRUM_TOPIC = "gear/spectrum"
 POINCARE_TOPIC = "gear/poincare"
 

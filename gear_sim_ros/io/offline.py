@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import fields
 from pathlib import Path
 from typing import Any
@@ -20,6 +20,7 @@ from gear_sim_ros.io.bag_writer import STORE, BagWriter, qos_profile
 from gear_sim_ros.io.layout import (
     ACCEL_TOPIC,
     BLOCK_LABELS,
+    CONDITION_TOPIC,
     GEARBOX_TOPICS,
     PARAMETERS_TOPIC,
     TELEMETRY_TOPICS,
@@ -77,13 +78,15 @@ def _slice(run: Block, lo: int, hi: int) -> Block:
 
 
 def write_blocks(path: str | Path, blocks: Iterable[Block], params: Mapping[str, Any],
-                 namespace: str = "", start_ns: int | None = None) -> int:
+                 namespace: str = "", start_ns: int | None = None,
+                 conditions: Callable[[], list[dict[str, Any]]] | None = None) -> int:
     """Write blocks as gear_node publishes them: every block topic, /clock, gear/parameters.
 
     One message per topic per block, in the node's layout and QoS; the stream is
     consumed as it comes (constant memory). Log times are ``start_ns`` (default:
     now) plus the simulation time, so a replay plays at the live pace. Returns the
-    number of messages written.
+    number of messages written. ``conditions`` (a GearboxRun's pop_conditions) is asked
+    after each block for the gear/condition messages to write, at their own times.
     """
     values = resolve(params)
     rate = float(values["publish_rate_hz"])
@@ -99,6 +102,18 @@ def write_blocks(path: str | Path, blocks: Iterable[Block], params: Mapping[str,
         params_topic = prefix + PARAMETERS_TOPIC
         bag.add_topic(params_topic, STRING, [qos_profile(depth=1, transient_local=True)])
         bag.write(params_topic, parameters_cdr(values), start)
+        condition_topic = prefix + CONDITION_TOPIC
+        if conditions is not None:
+            bag.add_topic(condition_topic, STRING, [qos_profile(depth=1, transient_local=True)])
+
+        def write_conditions() -> None:
+            for c in conditions() if conditions is not None else []:
+                text = yaml.safe_dump(c, sort_keys=False)
+                bag.write(condition_topic, bytes(STORE.serialize_cdr(_T[STRING](data=text),
+                                                                     STRING)),
+                          start + round(float(c["time_s"]) * 1e9))
+
+        write_conditions()
         for blk in blocks:
             if not len(blk):
                 continue
@@ -108,4 +123,5 @@ def write_blocks(path: str | Path, blocks: Iterable[Block], params: Mapping[str,
                 bag.write(name, block_cdr(blk.time_s, getattr(blk, key)), t_ns)
             bag.write(accel_topic, block_cdr(blk.accel_time_s, blk.acceleration), t_ns)
             bag.write("/clock", clock_cdr(t_end), t_ns)
+            write_conditions()
         return sum(t.count for t in bag.topics.values())

@@ -181,6 +181,36 @@ class Recording:
                           np.concatenate([b[1] for b in parts]))
         return out
 
+    def conditions(self, namespace: str = "") -> list[dict[str, Any]]:
+        """The gear/condition messages (the ground truth: faults, wear, scenario step), in
+        order; each has ``time_s``, the simulation time from which it is in force."""
+        prefix = f"/{namespace.strip('/')}/" if namespace.strip("/") else "/"
+        out = []
+        for _, msg in self.decoded(prefix + "gear/condition"):
+            data = yaml.safe_load(msg.data)
+            if isinstance(data, dict):
+                out.append(data)
+        return out
+
+    def condition_at(self, time_s: NDArray[np.float64], namespace: str = "") -> tuple[
+            NDArray[np.int64], list[dict[str, Any]]]:
+        """The condition in force at each sample: (index into the list, the list).
+
+        Index -1 marks samples before the first condition (none recorded yet).
+        """
+        conds = self.conditions(namespace)
+        starts = np.array([float(c["time_s"]) for c in conds])
+        idx = np.searchsorted(starts, np.asarray(time_s), side="right") - 1
+        return idx.astype(np.int64), conds
+
+    def severity_at(self, time_s: NDArray[np.float64], fault: str, gear: int,
+                    namespace: str = "") -> NDArray[np.float64]:
+        """Severity of ``fault`` ("crack", "chip", "spall") on ``gear`` at each sample (0: none)."""
+        idx, conds = self.condition_at(time_s, namespace)
+        per = np.array([max((f["severity"] for f in c["faults"] if f["type"] == fault
+                             and f["gear"] == gear), default=0.0) for c in conds] + [0.0])
+        return np.asarray(per[idx])
+
     def series(self, topic: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """All blocks of ``topic`` joined: (time_s, value). RecordingError if there are none."""
         return self.series_of([topic])[topic]

@@ -47,6 +47,8 @@ class ParamSpec:
             fmt = _fmt if self.kind == "float" else _fmt_int
             return f"{kind} in [{fmt(self.minimum)}, {fmt(self.maximum)}]{unit}"
         if self.kind == "str":
+            if not self.choices:
+                return "a file path ('' for none)"
             return "one of " + ", ".join(repr(c) for c in self.choices)
         return "true or false"
 
@@ -60,6 +62,8 @@ class ParamSpec:
                 return value.lower() == "true"
             raise ParameterError(f"{where}: wrong type, expected {self.allowed()}")
         if self.kind == "str":
+            if isinstance(value, str) and not self.choices:
+                return value
             if not isinstance(value, str) or value not in self.choices:
                 raise ParameterError(f"{where}: expected {self.allowed()}")
             return value
@@ -244,6 +248,11 @@ SCHEMA: tuple[ParamSpec, ...] = (
        scope="node", read_only=True),
     _f("real_time_factor", 1.0, 0.0, 1000.0, "",
        "simulated seconds per wall-clock second; 0 runs as fast as possible", scope="node"),
+    ParamSpec("scenario_file", "str", "", "a scenario (YAML timeline of steps and ramps, "
+              "gear_sim_ros/model/scenario.py) that gear_node runs from its start",
+              scope="node", read_only=True),
+    ParamSpec("scenario_running", "bool", True, "false pauses the scenario's clock (the "
+              "gearbox runs on at the values in force); true resumes it", scope="node"),
     ParamSpec("publish_clock", "bool", True, "publish the simulation time on /clock once per block",
               scope="node", read_only=True),
     # diagnostics_node.

@@ -28,6 +28,7 @@ from std_msgs.msg import Float64MultiArray, String
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.io.layout import (
     ACCEL_TOPIC,
+    CONDITION_TOPIC,
     GEARBOX_TOPICS,
     PARAMETERS_TOPIC,
     TELEMETRY_TOPICS,
@@ -35,7 +36,9 @@ from gear_sim_ros.io.layout import (
     split_seconds,
 )
 from gear_sim_ros.model.gear_pair import GearPair
-from gear_sim_ros.model.integrator import Block, StreamingIntegrator
+from gear_sim_ros.model.integrator import Block
+from gear_sim_ros.model.runner import GearboxRun
+from gear_sim_ros.model.scenario import Scenario
 from gear_sim_ros.model.schema import NODE_SCOPES, SCHEMA, ParamValue, Scope, resolve
 from gear_sim_ros.nodes import lifecycle
 from gear_sim_ros.nodes.pacing import Pacer
@@ -67,7 +70,11 @@ class GearNode(Node):
         super().__init__(NODE_NAME, allow_undeclared_parameters=True)
         self.values: dict[str, ParamValue] = declare_schema(
             self, [s for s in SCHEMA if s.scope in SCOPES])
-        self.integ = StreamingIntegrator({k: v for k, v in self.values.items()})
+        scenario = (Scenario.load(str(self.values["scenario_file"]))
+                    if self.values["scenario_file"] else None)
+        self.box = GearboxRun(dict(self.values), scenario)
+        self.box.paused = not self.values["scenario_running"]
+        self.integ = self.box.integ
         fs = float(self.values["sample_rate_hz"])
         rate = float(self.values["publish_rate_hz"])
         self.block_samples = max(1, round(fs / rate))
@@ -79,9 +86,11 @@ class GearNode(Node):
         self.clock_pub = (self.create_publisher(Clock, "/clock", 10)
                           if self.values["publish_clock"] else None)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.params_pub = self.create_publisher(String, PARAMETERS_TOPIC, QoSProfile(
-            depth=1, reliability=ReliabilityPolicy.RELIABLE,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.params_pub = self.create_publisher(String, PARAMETERS_TOPIC, latched)
+        self.condition_pub = self.create_publisher(String, CONDITION_TOPIC, latched)
+        self._publish_conditions()
         self._publish_parameters()
         self.add_pre_set_parameters_callback(coerce_integers)
         self.add_on_set_parameters_callback(self._validate)
@@ -135,7 +144,10 @@ class GearNode(Node):
         resolved = resolve(values, base=self.values)
         partners = {k: v for k, v in resolved.items() if k not in values and v != self.values[k]}
         self.values = resolved
-        self.integ.set_params(values)
+        if "scenario_running" in values:
+            self.box.paused = not values["scenario_running"]
+        self.box.set_params(values)
+        self._publish_conditions()
         if "real_time_factor" in values:
             self.pacer.set_real_time_factor(float(values["real_time_factor"]), time.monotonic())
             # The timer period follows the pace (and free-running polls every millisecond).
@@ -153,6 +165,11 @@ class GearNode(Node):
             f"{k}={v}" for k, v in values.items()) + "".join(
             f"; {k} follows: {v:.6g}" for k, v in partners.items() if isinstance(v, float)))
 
+    def _publish_conditions(self) -> None:
+        """The ground truth on gear/condition: at start and at every change."""
+        for condition in self.box.pop_conditions():
+            self.condition_pub.publish(String(data=yaml.safe_dump(condition, sort_keys=False)))
+
     def _publish_parameters(self) -> None:
         """Every current value on gear/parameters (latched), so recordings carry them."""
         self.params_pub.publish(String(data=yaml.safe_dump(self.values, sort_keys=False)))
@@ -168,7 +185,7 @@ class GearNode(Node):
             self._publish_block()
 
     def _next_block(self) -> Block:
-        block = self.integ.step(self.block_samples)
+        block = self.box.step(self.block_samples)
         if block.finite:
             return block
         # Never publish a non-finite state: keep the finite samples, restart from rest.
@@ -177,7 +194,7 @@ class GearNode(Node):
         self.last_error = f"non-finite state at t = {t_s:.6f} s; restarted from rest"
         self.get_logger().error(self.last_error)
         self.integ.reset()
-        rest = self.integ.step(self.block_samples - len(block))
+        rest = self.box.step(self.block_samples - len(block))
         return Block.concatenate([block, rest])
 
     def _publish_block(self) -> None:
@@ -195,6 +212,7 @@ class GearNode(Node):
         self.pacer.produced()
         if self.clock_pub is not None:
             self.clock_pub.publish(sim_time_msg(float(block.time_s[-1])))
+        self._publish_conditions()
 
     def drain(self) -> None:
         """At shutdown: give reliable subscribers the chance to acknowledge the last blocks."""

@@ -29,13 +29,14 @@ from gear_sim_ros.errors import RecordingError
 from gear_sim_ros.io.bag_writer import BagWriter, qos_profile
 from gear_sim_ros.io.layout import (
     BLOCK_TOPICS,
+    CONDITION_TOPIC,
     PARAMETERS_TOPIC,
     POINCARE_TOPIC,
     SPECTRUM_TOPIC,
 )
 from gear_sim_ros.nodes import lifecycle, stop
 
-DEFAULT_TOPICS = (*BLOCK_TOPICS, PARAMETERS_TOPIC, SPECTRUM_TOPIC, POINCARE_TOPIC,
+DEFAULT_TOPICS = (*BLOCK_TOPICS, PARAMETERS_TOPIC, CONDITION_TOPIC, SPECTRUM_TOPIC, POINCARE_TOPIC,
                   "/clock", "/diagnostics", "/parameter_events")
 
 # Topics of this package whose type is known before any publisher appears: they are
@@ -43,10 +44,11 @@ DEFAULT_TOPICS = (*BLOCK_TOPICS, PARAMETERS_TOPIC, SPECTRUM_TOPIC, POINCARE_TOPI
 _ARRAY = "std_msgs/msg/Float64MultiArray"
 KNOWN_TYPES = {**{name: _ARRAY for name in BLOCK_TOPICS},
                SPECTRUM_TOPIC: _ARRAY, POINCARE_TOPIC: _ARRAY,
-               PARAMETERS_TOPIC: "std_msgs/msg/String", "clock": "rosgraph_msgs/msg/Clock",
+               PARAMETERS_TOPIC: "std_msgs/msg/String", CONDITION_TOPIC: "std_msgs/msg/String",
+               "clock": "rosgraph_msgs/msg/Clock",
                "diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
                "parameter_events": "rcl_interfaces/msg/ParameterEvent"}
-LATCHED = {PARAMETERS_TOPIC}
+LATCHED = {PARAMETERS_TOPIC, CONDITION_TOPIC}
 
 
 def known_type(topic: str) -> str | None:

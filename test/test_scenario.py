@@ -1,0 +1,127 @@
+"""Scenarios: a YAML timeline, checked before anything runs, the same samples live and
+offline, and the ground truth recorded beside the signals."""
+
+from __future__ import annotations
+
+import signal
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gear_sim_ros.io.reader import Recording
+from gear_sim_ros.model.runner import GearboxRun
+from gear_sim_ros.model.scenario import Scenario, ScenarioError
+
+from conftest import run_cli
+from rosutil import NodeProcess
+
+GOOD = """seed: 1
+initial: {input_speed_rpm: 3000}
+events:
+  - {at_s: 0.2, set: {crack1_tooth: 7, crack1_severity: 0.05}}
+  - {at_s: 0.2, over_s: 0.8, ramp: {crack1_severity: 0.4}}   # linear from the value in force
+  - {at_s: 0.5, over_s: 0.4, ramp: {ra2: 6.4}}
+  - {at_s: 1.1, over_s: 0.3, ramp: {input_speed_rpm: 4000}}
+"""
+
+
+def write(tmp_path: Path, text: str, name: str = "s.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("text, words", [
+    ("events: [\n  {at_s: 1, set: {ra1: 2}\n", ["s.yaml:3", "not valid YAML"]),
+    ("events:\n  - {at_s: 1, set: {no_such: 2}}\n", ["s.yaml:2", "unknown parameter 'no_such'"]),
+    ("events:\n  - {at_s: 1, set: {crack1_tooth: 16}}\n", ["s.yaml:2", "crack1_tooth",
+                                                          "0 .. 15"]),
+    ("events:\n  - {at_s: 0, set: {}}\n  - {at_s: 1, over_s: 2, ramp: {crack1_severity: 1.4}}\n",
+     ["s.yaml:3", "crack1_severity", "out of range"]),
+    ("events:\n  - {at_s: 1, over_s: 5, ramp: {ra1: 2}}\n  - {at_s: 3, over_s: 5, "
+     "ramp: {ra1: 4}}\n", ["s.yaml:3", "overlapping ramps", "ra1"]),
+    ("events:\n  - {at_s: 1, set: {zeta: 0.05}}\n  - {at_s: 1, set: {zeta: 0.08}}\n",
+     ["s.yaml:3", "contradictory", "zeta"]),
+    ("events:\n  - {at_s: 1, when: 3, set: {zeta: 0.05}}\n", ["s.yaml:2", "unknown field 'when'"]),
+    ("events:\n  - {at_s: 1, ramp: {zeta: 0.05}}\n", ["s.yaml:2", "over_s > 0"]),
+    ("fault: crack\n", ["s.yaml:1", "unknown field 'fault'"]),
+])
+def test_bad_scenarios_are_refused_naming_file_line_and_field_and_nothing_is_written(
+        tmp_path: Path, text: str, words: list[str]) -> None:
+    path = write(tmp_path, text)
+    with pytest.raises(ScenarioError) as err:
+        Scenario.load(path)
+    for w in words:
+        assert w in str(err.value), str(err.value)
+    out = tmp_path / "run.mcap"
+    res = run_cli("simulate", "--scenario", str(path), "--duration-s", "1", "-o", str(out))
+    assert res.returncode == 2 and words[0] in res.stderr and "Traceback" not in res.stderr
+    assert not out.exists()
+
+
+def test_the_same_scenario_gives_the_same_samples_however_it_is_cut(tmp_path: Path) -> None:
+    sc = Scenario.load(write(tmp_path, GOOD))
+    a, b = GearboxRun({}, sc), GearboxRun({}, sc)
+    one = [a.step(400) for _ in range(75)]
+    two = [b.step(n) for n in [123, 4000, 777, 9000, 16100]]
+    for name in ("p", "acceleration", "shaft1_speed_rpm"):
+        np.testing.assert_array_equal(np.concatenate([getattr(x, name) for x in one]),
+                                      np.concatenate([getattr(x, name) for x in two]))
+    assert a.params["crack1_severity"] == 0.4 and a.params["ra2"] == 6.4
+    assert a.params["input_speed_rpm"] == 4000.0 and a.params["noise_seed"] == 1
+
+
+def test_recorded_labels_are_the_condition_in_force_at_each_sample(tmp_path: Path) -> None:
+    out = tmp_path / "run.mcap"
+    res = run_cli("simulate", "--scenario", str(write(tmp_path, GOOD)), "--duration-s", "1.5",
+                  "-o", str(out))
+    assert res.returncode == 0, res.stderr
+    with Recording(out) as rec:
+        t, _ = rec.series("/gear/acceleration")
+        sev = rec.severity_at(t, "crack", 1)
+        conds = rec.conditions()
+    assert np.all(sev[t < 0.2] == 0.0) and np.all(sev[t >= 1.0] == pytest.approx(0.4))
+    ramp = sev[(t >= 0.2) & (t < 1.0)]
+    assert ramp.min() >= 0.05 and np.all(np.diff(ramp) >= 0)   # growing, never decreasing
+    assert conds[0]["faults"] == [] and conds[0]["time_s"] == 0.0
+    onset = next(c for c in conds if c["faults"])
+    assert onset["time_s"] == pytest.approx(0.2) and onset["faults"][0]["onset_s"] == 0.2
+    assert onset["faults"][0] | {"severity": 0} == {"type": "crack", "gear": 1, "tooth": 7,
+                                                     "severity": 0, "unit": "", "onset_s": 0.2}
+    info = run_cli("info", str(out))
+    assert "condition changes:" in info.stdout and "crack gear 1 tooth 7" in info.stdout
+
+
+def test_gear_node_runs_the_scenario_live_with_the_offline_samples(tmp_path: Path) -> None:
+    scenario = write(tmp_path, GOOD)
+    live = tmp_path / "live"
+    with NodeProcess("recorder_node", "-o", str(live), "/scn/gear/p", "/scn/gear/acceleration",
+                     "/scn/gear/condition") as rec:
+        time.sleep(2.0)
+        with NodeProcess("gear_node", "--ros-args", "-r", "__ns:=/scn", "-p",
+                         f"scenario_file:={scenario}") as node:
+            time.sleep(5.0)
+            assert node.stop(signal.SIGINT)[0] == 0
+        time.sleep(1.0)
+        assert rec.stop(signal.SIGINT)[0] == 0
+    offline = tmp_path / "offline.mcap"
+    res = run_cli("simulate", "--scenario", str(scenario), "--duration-s", "3", "-o", str(offline))
+    assert res.returncode == 0, res.stderr
+    with Recording(live) as a, Recording(offline) as b:
+        ta, pa = a.series("/scn/gear/p")
+        tb, pb = b.series("/gear/p")
+        sa = a.severity_at(ta, "crack", 1, "scn")
+    k = np.rint(ta * 20000).astype(int)
+    k = k[k < tb.size]
+    assert k.size > 20000 and k[0] < 0.2 * 20000 + 20000  # the ramp is in what was recorded
+    np.testing.assert_array_equal(pa[: k.size], pb[k])
+    assert sa.max() == pytest.approx(0.4)
+
+
+def test_bad_scenario_file_stops_gear_node_with_a_clear_error(tmp_path: Path) -> None:
+    bad = write(tmp_path, "events:\n  - {at_s: 1, set: {crack1_tooth: 99}}\n")
+    with NodeProcess("gear_node", "--ros-args", "-p", f"scenario_file:={bad}") as proc:
+        _, err = proc.proc.communicate(timeout=60)
+    assert proc.proc.returncode == 2 and "s.yaml:2" in err and "crack1_tooth" in err
