@@ -89,11 +89,15 @@ def main() -> None:
     kernel_run(10.0)  # compile / load the cache
     kernel_run(10.0, sensors=True)
     baseline_run(10.0)
-    k, full, base = [], [], []
+    faults = {"crack1_tooth": 7, "crack1_severity": 0.2, "chip2_tooth": 3,
+              "chip2_fraction": 0.3, "spall1_tooth": 11, "spall1_depth_um": 10.0}
+    kernel_run(10.0, params=faults)
+    k, full, base, faulty = [], [], [], []
     for _ in range(args.repeats):  # interleaved, so that machine noise hits all alike
         k.append(kernel_run(args.kernel_tau))
         full.append(kernel_run(args.kernel_tau, sensors=True))
         base.append(baseline_run(args.kernel_tau))
+        faulty.append(kernel_run(args.kernel_tau, params=faults))
     s = [scipy_run(args.scipy_tau, rtol, atol)[:2] for _ in range(args.repeats)]
     k_sps = statistics.median(n / t for t, n in k)
     k_tps = statistics.median(args.kernel_tau / t for t, _ in k)
@@ -110,12 +114,16 @@ def main() -> None:
         k, base, strict=True))
     full_ratio = statistics.median((nf / tf) / (nb / tb) for (tf, nf), (tb, nb) in zip(
         full, base, strict=True))
+    fault_ratio = statistics.median((nf / tf) / (nk / tk) for (tf, nf), (tk, nk) in zip(
+        faulty, k, strict=True))
     print(f"{'gearbox kernel':22}{k_sps:14.3e}{k_tps:14.3e}{err_kernel:14.2e}")
     print(f"{'  + shafts/tacho/accel':22}{f_sps:14.3e}")
     print(f"{'pre-gearbox kernel':22}{b_sps:14.3e}   (baseline_kernel.py, same model)")
     print(f"gearbox/baseline steps/s: bare {bare_ratio:.3f}, with shafts, tacho and "
           f"accelerometer {full_ratio:.3f} (target >= 0.85; median of {args.repeats} "
           "interleaved rounds)")
+    print(f"three faults active (crack, chip, spall) / healthy gearbox kernel: {fault_ratio:.3f}"
+          " (target >= 0.85)")
     print(f"{'scipy RK45 (Python)':22}{s_sps:14.3e}{s_tps:14.3e}{err_scipy:14.2e}")
     print(f"ratio (kernel/scipy): steps/s {k_sps / s_sps:.0f}x, tau/s {k_tps / s_tps:.0f}x "
           f"(median of {args.repeats})")

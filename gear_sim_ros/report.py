@@ -160,7 +160,9 @@ def figure(runs: Sequence[RunData]) -> Figure:
         tau = run.tau
         p, v = run.signals["p"], run.signals["velocity"]
         mesh_period = 2 * math.pi / float(run.params["omega_h"])
-        show = tau >= tau[-1] - HISTORY_MESH_PERIODS * mesh_period
+        # One revolution of the input gear: a tooth fault shows once in it.
+        periods = max(HISTORY_MESH_PERIODS, int(run.params["teeth1"]))
+        show = tau >= tau[-1] - periods * mesh_period
         ax = axes[0, c]
         ax.plot(tau[show], p[show], lw=0.9)
         us = 1e6 / (2 * math.pi * float(run.params["natural_frequency_hz"]))
