@@ -113,36 +113,45 @@ def _b_at(t: float, arg: NDArray[np.float64], scale: NDArray[np.float64],
     return b0 - s
 
 
+@numba.njit(cache=True, inline="always")
+def _window(phi: float, frac: float) -> tuple[float, float, float]:
+    """cos^4 window over the middle ``frac`` of a cycle: (w, dw/dphi, d2w/dphi2)."""
+    u = (phi - math.pi) / frac
+    if not -math.pi < u < math.pi:
+        return 0.0, 0.0, 0.0
+    q = 0.5 * (1.0 + math.cos(u))
+    qp = -0.5 * math.sin(u) / frac
+    qpp = (q - 0.5) * -1.0 / (frac * frac)      # -0.5 cos(u) / frac^2
+    return q * q, 2.0 * q * qp, 2.0 * (qp * qp + q * qpp)
+
+
 @numba.njit(cache=True)
-def _tooth_terms(th: float, m1: int, m2: int, z1: int, z2: int, f1: NDArray[np.float64],
-                 f2: NDArray[np.float64], w: float, alpha: float) -> tuple[float, float, float]:
+def _tooth_terms(th: float, c: float, m1: int, m2: int, z1: int, z2: int,
+                 f1: NDArray[np.float64], f2: NDArray[np.float64], w: float,
+                 alpha: float) -> tuple[float, float, float]:
     """(stiffness factor, spall forcing, spall deviation) of the teeth in mesh at mesh
-    phase ``th`` after the sample (gear_sim_ros/model/faults.py has the windows)."""
+    phase ``th`` after the sample, cos(th) = ``c`` (gear_sim_ros/model/faults.py)."""
     cyc = math.floor(th / TWO_PI)
     phi = th - cyc * TWO_PI
-    j1 = (m1 + cyc) % z1
-    j2 = (m2 + cyc) % z2
-    kap = 1.0 - (f1[j1, 0] + f2[j2, 0]) * 0.5 * (1.0 - math.cos(phi))
+    j1 = m1 + cyc
+    while j1 >= z1:
+        j1 -= z1
+    j2 = m2 + cyc
+    while j2 >= z2:
+        j2 -= z2
+    kap = 1.0 - (f1[j1, 0] + f2[j2, 0]) * 0.5 * (1.0 - c)
     force = 0.0
     disp = 0.0
     for g in range(2):
-        row = f1[j1] if g == 0 else f2[j2]
-        fr = row[1]
+        fr = f1[j1, 1] if g == 0 else f2[j2, 1]
         if fr > 0.0:
-            u = (phi - math.pi) / fr
-            if -math.pi < u < math.pi:
-                q = 0.5 * (1.0 + math.cos(u))
-                kap *= 1.0 - q * q
-        d = row[2]
+            q, _, _ = _window(phi, fr)
+            kap *= 1.0 - q
+        d = f1[j1, 2] if g == 0 else f2[j2, 2]
         if d > 0.0:
-            width = row[3]
-            u = (phi - math.pi) / width
-            if -math.pi < u < math.pi:
-                q = 0.5 * (1.0 + math.cos(u))
-                qp = -0.5 * math.sin(u) / width
-                qpp = -0.5 * math.cos(u) / (width * width)
-                disp += d * q * q
-                force -= d * (2.0 * (qp * qp + q * qpp) * w * w + 2.0 * q * qp * alpha)
+            q, qp, qpp = _window(phi, f1[j1, 3] if g == 0 else f2[j2, 3])
+            disp += d * q
+            force -= d * (qpp * w * w + qp * alpha)
     if kap < 0.0:
         kap = 0.0
     return kap, force, disp
@@ -159,7 +168,7 @@ def _forcing_at(t: float, ph: float, om: float, alpha: float, fm: float, fm_rate
     exc = fm + fm_rate * t + fah * (w * w * c + alpha * math.sin(th))
     stiff = 1.0 - eps * c
     if faulty:
-        kap, force, _ = _tooth_terms(th, m1, m2, z1, z2, f1, f2, w, alpha)
+        kap, force, _ = _tooth_terms(th, c, m1, m2, z1, z2, f1, f2, w, alpha)
         stiff *= kap
         exc += force
     return stiff, exc
@@ -344,6 +353,15 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, dts: float, n_sub:
     # Completed mesh cycles modulo each tooth count, kept as integers (no fmod per sample).
     m1 = int(cyc % z1)
     m2 = int(cyc % z2)
+    # Which teeth carry a fault: a sample whose meshing teeth (and the next ones, if it
+    # crosses into the next cycle) are all healthy skips the fault terms.
+    bad1 = np.zeros(z1, dtype=np.bool_)
+    bad2 = np.zeros(z2, dtype=np.bool_)
+    if faulty:
+        for j in range(z1):
+            bad1[j] = f1[j, 0] != 0.0 or f1[j, 1] != 0.0 or f1[j, 2] != 0.0
+        for j in range(z2):
+            bad2[j] = f2[j, 0] != 0.0 or f2[j, 1] != 0.0 or f2[j, 2] != 0.0
     for i in range(n):
         kabs = sample0 + i
         om = om0 + alpha * (kabs - k_om) * dts
@@ -371,8 +389,14 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, dts: float, n_sub:
         ms = math.sin(ph)
         mc = math.cos(ph)
         ka, fsa, disp = 1.0, 0.0, 0.0
+        here = False
         if faulty:
-            ka, fsa, disp = _tooth_terms(ph, m1, m2, z1, z2, f1, f2, om, alpha)
+            n1 = m1 + 1 if m1 + 1 < z1 else 0
+            n2 = m2 + 1 if m2 + 1 < z2 else 0
+            crosses = ph + om * dts + 0.5 * alpha * dts * dts >= TWO_PI
+            here = bad1[m1] or bad2[m2] or (crosses and (bad1[n1] or bad2[n2]))
+        if here:
+            ka, fsa, disp = _tooth_terms(ph, mc, m1, m2, z1, z2, f1, f2, om, alpha)
         out_dte[i] = p + fah * mc + disp    # DTE = (DTE - STE) + STE, in b_c
         out_p[i] = p
         out_v[i] = v
@@ -452,13 +476,13 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, dts: float, n_sub:
                 eb = fm + fm_rate * (tj + h) + fah * (wb * wb * cb + alpha * ms)
             sm = 1.0 - eps * cm
             sb = 1.0 - eps * cb
-            if faulty:
+            if here:
                 t_m = tj + 0.5 * h
                 t_b = tj + h
-                km, fsm, _ = _tooth_terms(ph + om * t_m + 0.5 * alpha * t_m * t_m, m1, m2, z1,
-                                          z2, f1, f2, om + alpha * t_m, alpha)
-                kb, fsb, _ = _tooth_terms(ph + om * t_b + 0.5 * alpha * t_b * t_b, m1, m2, z1,
-                                          z2, f1, f2, om + alpha * t_b, alpha)
+                km, fsm, _ = _tooth_terms(ph + om * t_m + 0.5 * alpha * t_m * t_m, cm, m1, m2,
+                                          z1, z2, f1, f2, om + alpha * t_m, alpha)
+                kb, fsb, _ = _tooth_terms(ph + om * t_b + 0.5 * alpha * t_b * t_b, cb, m1, m2,
+                                          z1, z2, f1, f2, om + alpha * t_b, alpha)
                 sm *= km
                 sb *= kb
                 em += fsm
