@@ -293,7 +293,7 @@ def test_replay_republishes_every_message_with_its_bytes(offline: Path, tmp_path
     out = tmp_path / "again"
     every = [f"/{t}" for t in BLOCK_TOPICS]
     with NodeProcess("recorder_node", "-o", str(out), *every, "/clock",
-                     "/gear/parameters") as recorder:
+                     "/gear/parameters", "/gear/condition") as recorder:
         recorder_ready(recorder, graph, every)
         res = run_cli("replay", str(offline), "--rate", "0", "--wait-for-subscribers",
                       timeout=120)

@@ -29,4 +29,12 @@ if [ ! -f "$STAMP" ] || [ -n "$(find gear_sim_ros config launch resource setup.p
         exit 1
     fi
     touch "$STAMP"
+    # Compile the numba kernels once into the cache (build/numba_cache), so that the first
+    # node started afterwards does not spend its first seconds compiling.
+    echo "[setup] compiling the kernels" >&2
+    (. tools/env.sh && python -c "
+from gear_sim_ros.model.integrator import StreamingIntegrator
+StreamingIntegrator().step(50)
+StreamingIntegrator({'crack1_severity': 0.1, 'ramp_s': 0.001}).step(50)
+") >&2
 fi
