@@ -6,9 +6,11 @@ import signal
 import subprocess
 import time
 from collections.abc import Callable, Iterator
+from pathlib import Path
 from typing import Any
 
 import rclpy
+import yaml
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import SetParametersResult
 from rcl_interfaces.srv import DescribeParameters, GetParameters, SetParameters
@@ -60,6 +62,24 @@ class NodeProcess:
         if self.proc.poll() is None:
             self.proc.kill()
             self.proc.communicate()
+
+
+def wait_for(pred: Callable[[], bool], timeout: float, what: str) -> None:
+    """Poll ``pred`` (no spinning) until it holds; AssertionError after ``timeout`` s."""
+    end = time.monotonic() + timeout
+    while not pred():
+        if time.monotonic() > end:
+            raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+        time.sleep(0.05)
+
+
+def metadata_count(path: Path) -> int:
+    """Messages a rosbag2 directory's metadata.yaml counts so far (0 before the first)."""
+    try:
+        meta = yaml.safe_load((path / "metadata.yaml").read_text())
+        return int(meta["rosbag2_bagfile_information"]["message_count"])
+    except (OSError, TypeError, KeyError, yaml.YAMLError):
+        return 0
 
 
 def spin_until(node: Node, done: Callable[[], bool], timeout: float, what: str) -> None:

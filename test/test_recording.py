@@ -26,7 +26,7 @@ from gear_sim_ros.io.reader import Recording
 from gear_sim_ros.model.integrator import simulate
 
 from conftest import run_cli
-from rosutil import NodeProcess, ros_node
+from rosutil import NodeProcess, metadata_count, ros_node, wait_for
 
 JAZZY = get_typestore(Stores.ROS2_JAZZY)
 TOPICS = ("/gear/p", "/gear/velocity", "/gear/mesh_force", "/gear/backlash")
@@ -120,14 +120,6 @@ def test_single_file_mcap_output(tmp_path: Path) -> None:
     check_rosbags(out)
 
 
-def wait_for(pred, timeout: float, what: str) -> None:  # type: ignore[no-untyped-def]
-    end = time.monotonic() + timeout
-    while not pred():
-        if time.monotonic() > end:
-            raise AssertionError(f"timed out waiting for {what}")
-        time.sleep(0.1)
-
-
 @pytest.fixture(scope="module")
 def graph() -> Iterator[Node]:
     yield from ros_node("test_recording_graph")
@@ -180,19 +172,11 @@ def test_live_recording_is_finalized_by_signal_and_loses_nothing(tmp_path: Path,
             assert idx[0] < 8 * 20000, "recording started late"
 
 
-def _metadata_count(path: Path) -> int:
-    try:
-        meta = yaml.safe_load((path / "metadata.yaml").read_text())
-    except (OSError, yaml.YAMLError):
-        return 0
-    return int(meta["rosbag2_bagfile_information"]["message_count"])
-
-
 def test_sigkill_loses_at_most_the_last_chunk_and_recover_completes(tmp_path: Path) -> None:
     out = tmp_path / "killed"
     with NodeProcess("gear_node", "--ros-args", "-r", "__ns:=/kill") as node:
         with NodeProcess("recorder_node", "-o", str(out), "/kill/gear/p") as recorder:
-            wait_for(lambda: _metadata_count(out) > 0, 30, "recorded messages")
+            wait_for(lambda: metadata_count(out) > 0, 30, "recorded messages")
             time.sleep(3.0)
             recorder.proc.kill()
             recorder.proc.wait()

@@ -21,7 +21,7 @@ from rosgraph_msgs.msg import Clock
 
 from gear_sim_ros.io.reader import Recording
 
-from rosutil import NodeProcess, ros_node, spin_until
+from rosutil import NodeProcess, metadata_count, ros_node, spin_until, wait_for
 
 INT, TERM = signal.SIGINT, signal.SIGTERM
 
@@ -29,24 +29,6 @@ INT, TERM = signal.SIGINT, signal.SIGTERM
 @pytest.fixture(scope="module")
 def listener() -> Iterator[Node]:
     yield from ros_node("test_signals_listener")
-
-
-def _metadata_count(path: Path) -> int:
-    import yaml
-
-    try:
-        meta = yaml.safe_load((path / "metadata.yaml").read_text())
-        return int(meta["rosbag2_bagfile_information"]["message_count"])
-    except (OSError, TypeError, KeyError):
-        return 0
-
-
-def _wait(pred, timeout: float, what: str) -> None:  # type: ignore[no-untyped-def]
-    end = time.monotonic() + timeout
-    while not pred():
-        if time.monotonic() > end:
-            raise AssertionError(f"timed out after {timeout} s waiting for {what}")
-        time.sleep(0.05)
 
 
 def _assert_complete(out: Path) -> None:
@@ -79,7 +61,7 @@ def test_launch_pattern_ends_every_node_with_status_0_and_a_complete_recording(
                 NodeProcess("diagnostics_node", "--ros-args", "-r", f"__ns:={ns}",
                             process_group=group) as diag:
             procs = {"recorder_node": recorder, "gear_node": gear, "diagnostics_node": diag}
-            _wait(lambda: _metadata_count(out) > 20 or not recorder.alive(), 60,
+            wait_for(lambda: metadata_count(out) > 20 or not recorder.alive(), 60,
                   "the recorder to store messages")
             os.killpg(group, signals[0])            # the terminal: the whole group
             for sig in signals[1:]:                 # launch: each node on its own
@@ -172,7 +154,7 @@ def test_recorder_with_sim_time_and_no_clock_stops_and_finalizes(tmp_path: Path,
                      "-p", "use_sim_time:=true") as rec:
         with NodeProcess("gear_node", "--ros-args", "-r", "__ns:=/simrec",
                          "-p", "publish_clock:=false") as gear:
-            _wait(lambda: _metadata_count(out) > 5 or not rec.alive(), 60, "recorded blocks")
+            wait_for(lambda: metadata_count(out) > 5 or not rec.alive(), 60, "recorded blocks")
             assert gear.stop(INT)[0] == 0
         code, _, err = rec.stop(sig, timeout=10)
     assert code == 0, err
