@@ -109,7 +109,7 @@ def noise(seed: int, first: int, n: int) -> NDArray[np.float64]:
     while k < first + n:
         page, offset = divmod(k, NOISE_PAGE)
         gen = np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed, page])))
-        draw = gen.standard_normal(NOISE_PAGE)
+        draw = gen.standard_normal(NOISE_PAGE, dtype=np.float32)  # noise needs no more digits
         take = min(NOISE_PAGE - offset, first + n - k)
         out[k - first:k - first + take] = draw[offset:offset + take]
         k += take
