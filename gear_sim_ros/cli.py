@@ -217,7 +217,7 @@ def cmd_report(args: argparse.Namespace) -> int:
     if not math.isfinite(args.window) or args.window <= 0:
         raise GearSimError(f"--window {args.window!r}: expected a finite number > 0 (seconds)")
     runs = write_report(args.recordings, args.output, args.window, args.namespace or "",
-                        args.segments)
+                        args.segments, args.at)
     for problem in dict.fromkeys(p for run in runs for p in run.skipped):
         print(f"gear_sim: report skipped {problem}", file=sys.stderr)
     for run in runs:
@@ -320,6 +320,9 @@ def build_parser() -> argparse.ArgumentParser:
     rpt.add_argument("--namespace", help="gearbox namespace, when a recording holds several")
     rpt.add_argument("--segments", action="store_true",
                      help="one column per parameter setting of each recording (live changes)")
+    rpt.add_argument("--at", type=float, nargs="+", metavar="T",
+                     help="one column per window ending at these simulation times (s), with "
+                          "the wear and faults recorded on gear/condition (scenarios)")
     rpt.set_defaults(func=cmd_report)
     swp = sub.add_parser("sweep", help="frequency response and bifurcation over a parameter")
     swp.add_argument("range", metavar="NAME=START:STOP:STEP")

@@ -67,13 +67,15 @@ def _topic_prefix(rec: Recording, namespace: str) -> str:
 MIN_SEGMENT_SAMPLES = 1024
 
 
-def load_segments(path: str | Path, window_s: float = 1.0,
-                  namespace: str = "") -> list[RunData]:
+def load_segments(path: str | Path, window_s: float = 1.0, namespace: str = "",
+                  at_s: Sequence[float] | None = None) -> list[RunData]:
     """One analysed window per parameter setting of a recording, in order.
 
     A setting lasts from one gear/parameters message to the next (mapped onto the
     sample grid through the log times); each contributes its last ``window_s``
-    seconds. Settings shorter than MIN_SEGMENT_SAMPLES are passed over.
+    seconds. Settings shorter than MIN_SEGMENT_SAMPLES are passed over. With
+    ``at_s``, one window ending at each of those simulation times instead, under the
+    setting and the recorded condition (wear, faults: gear/condition) in force there.
     """
     rec = Recording(path)
     prefix = _topic_prefix(rec, namespace)
@@ -100,9 +102,12 @@ def load_segments(path: str | Path, window_s: float = 1.0,
     holes = np.flatnonzero(np.diff(t[:n]) > 1.5 / float(params["sample_rate_hz"])) + 1
     bounds = [0 if not math.isfinite(s) or s <= log_first
               else int(np.searchsorted(t[:n], t[0] + (s - log_first))) for s, _ in settings]
+    windows = [(bounds[k], bounds[k + 1] if k + 1 < len(bounds) else n, prm)
+               for k, (_, prm) in enumerate(settings)]
+    if at_s is not None:
+        windows = [_window_at(rec, prefix, float(a), t[:n], bounds, settings) for a in at_s]
     runs = []
-    for k, (_, prm) in enumerate(settings):
-        lo, hi = bounds[k], (bounds[k + 1] if k + 1 < len(bounds) else n)
+    for lo, hi, prm in windows:
         if hi - lo < MIN_SEGMENT_SAMPLES:
             continue
         lo = max(lo, hi - max(16, int(window_s * float(prm["sample_rate_hz"]))))
@@ -118,13 +123,35 @@ def load_segments(path: str | Path, window_s: float = 1.0,
                            omega_h=float(prm["omega_h"]), fm=float(prm["fm"]),
                            backlash_model=BACKLASH_MODELS[str(prm["backlash_model"])],
                            teeth1=int(prm["teeth1"]))
-        name = Path(path).name + (f" [{t[lo]:.1f}-{t[hi - 1]:.1f} s]" if len(settings) > 1
+        name = Path(path).name + (f" [{t[lo]:.1f}-{t[hi - 1]:.1f} s]" if len(windows) > 1
                                   else "")
         runs.append(RunData(name, t[lo:hi], sig, prm, analysis, skipped))
     if not runs:
         raise RecordingError(f"{rec.file}: no parameter setting lasts {MIN_SEGMENT_SAMPLES} "
                              "samples; record longer")
     return runs
+
+
+def _window_at(rec: Recording, prefix: str, at: float, t: NDArray[np.float64],
+               bounds: list[int], settings: list[tuple[float, dict[str, Any]]]) -> tuple[
+                   int, int, dict[str, Any]]:
+    """Samples up to simulation time ``at``, and the parameters in force there, with the
+    recorded condition's wear (Ra, D) and faults laid over them."""
+    if not t[0] <= at <= t[-1] + 1e-9:
+        raise GearSimError(f"--at {at:g} s is outside the recording ({t[0]:.3f} to "
+                           f"{t[-1]:.3f} s of simulation time)")
+    hi = int(np.searchsorted(t, at, side="right"))
+    k = max(i for i, b in enumerate(bounds) if b <= max(hi - 1, 0)) if bounds else 0
+    prm = dict(settings[k][1])
+    idx, conds = rec.condition_at(np.array([at]), prefix.strip("/").removesuffix("/"))
+    if conds and idx[0] >= 0:
+        c = conds[int(idx[0])]
+        prm.update(c.get("wear", {}))
+        for f in c.get("faults", []):
+            key = {"crack": "severity", "chip": "fraction", "spall": "depth_um"}[f["type"]]
+            prm[f"{f['type']}{f['gear']}_{key}"] = f["severity"]
+            prm[f"{f['type']}{f['gear']}_tooth"] = f["tooth"]
+    return 0, hi, prm
 
 
 def _common_samples(series: dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]
@@ -219,12 +246,15 @@ def check_figure_path(output: str | Path) -> Path:
 
 
 def write_report(paths: Sequence[str | Path], output: str | Path, window_s: float = 1.0,
-                 namespace: str = "", segments: bool = False) -> list[RunData]:
+                 namespace: str = "", segments: bool = False,
+                 at_s: Sequence[float] | None = None) -> list[RunData]:
     """Read, analyse and plot ``paths`` into ``output``; GearSimError on bad input."""
     out = check_figure_path(output)
     if not paths:
         raise GearSimError("no recording given")
-    if segments:
+    if at_s:
+        runs = [r for p in paths for r in load_segments(p, window_s, namespace, at_s)]
+    elif segments:
         runs = [r for p in paths for r in load_segments(p, window_s, namespace)]
     else:
         runs = [load_run(p, window_s, namespace) for p in paths]

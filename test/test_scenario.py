@@ -92,6 +92,13 @@ def test_recorded_labels_are_the_condition_in_force_at_each_sample(tmp_path: Pat
                                                      "severity": 0, "unit": "", "onset_s": 0.2}
     info = run_cli("info", str(out))
     assert "condition changes:" in info.stdout and "crack gear 1 tooth 7" in info.stdout
+    rep = run_cli("report", str(out), "--at", "0.15", "1.45", "--window", "0.1", "-o",
+                  str(tmp_path / "at.png"))
+    assert rep.returncode == 0, rep.stderr
+    lines = [ln for ln in rep.stdout.splitlines() if ln.startswith("run.mcap")]
+    assert len(lines) == 2 and "[0.1-0.1 s]" in lines[0] and "[1.4-1.4 s]" in lines[1]
+    bad = run_cli("report", str(out), "--at", "99", "-o", str(tmp_path / "x.png"))
+    assert bad.returncode == 2 and "outside the recording" in bad.stderr
 
 
 def test_gear_node_runs_the_scenario_live_with_the_offline_samples(tmp_path: Path) -> None:
