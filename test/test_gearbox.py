@@ -12,7 +12,13 @@ from gear_sim_ros.errors import ParameterError
 from gear_sim_ros.model.gearbox import Scale, equivalent_mass_kg
 from gear_sim_ros.model.integrator import Block, StreamingIntegrator
 from gear_sim_ros.model.schema import resolve
-from gear_sim_ros.model.sensor import Accelerometer, ChainDesign, model_response, noise, tacho
+from gear_sim_ros.model.sensor import (
+    Accelerometer,
+    ChainDesign,
+    model_response,
+    noise,
+    shaft_signals,
+)
 
 KS_RIG = {"configure_by": "physical"}   # the schema's physical defaults are that rig
 
@@ -117,7 +123,12 @@ def test_tacho_edges_fall_on_the_first_sample_after_each_crossing(ramp: bool) ->
         want = np.ceil(np.arange(1, rising.size + 1) / f_pulse * fs - 1e-9).astype(int)
         np.testing.assert_array_equal(rising, want)
     assert set(np.unique(run.tacho_v)) == {0.0, 5.0}
-    assert np.array_equal(tacho(np.array([0.0, 0.049, 0.05, 0.099]), 10), [5.0, 5.0, 0.0, 0.0])
+    # High for the first half of each pulse period of the input shaft (10 per revolution).
+    ph = np.array([0.0, 0.049, 0.05, 0.099]) * 16 * 2 * np.pi   # within the first mesh cycles
+    cyc = np.floor(ph / (2 * np.pi))
+    levels = np.empty(4)
+    shaft_signals(ph - 2 * np.pi * cyc, cyc, 16, 16, 10, 1, np.empty(4), np.empty(4), levels)
+    np.testing.assert_array_equal(levels, [5.0, 5.0, 0.0, 0.0])
 
 
 def _chain(**extra: float) -> Accelerometer:

@@ -251,14 +251,3 @@ def shaft_signals(ph: NDArray[np.float64], cyc: NDArray[np.float64], z1: int, z2
         angle2[i] = 2.0 * math.pi * t2
         x = (t1 if tacho_shaft == 1 else t2) * ppr
         tacho_v[i] = TACHO_HIGH_V if x - math.floor(x) < TACHO_DUTY else 0.0
-
-
-def tacho(shaft_turns: NDArray[np.float64], ppr: int) -> NDArray[np.float64]:
-    """TTL pulse train: high while the shaft is in the first TACHO_DUTY of each pulse period.
-
-    ``shaft_turns`` is the shaft angle in revolutions (any offset of whole turns). A
-    rising edge is the first sample at or after the angle crosses k / ppr turns, so each
-    pulse is exact to the sample grid's resolution, as a real tacho's edges are.
-    """
-    frac = np.mod(shaft_turns * ppr, 1.0)
-    return np.where(frac < TACHO_DUTY, TACHO_HIGH_V, 0.0)
