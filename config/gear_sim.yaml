@@ -74,3 +74,48 @@
     update_rate_hz: 10.0  # spectrum, Poincare map and status updates [Hz]; a number in [0.1, 100] Hz (read-only)
     poincare_points: 256  # latest Poincare points published on gear/poincare [points]; an integer in [8, 100000] points
     mesh_phase: 0.0  # mesh phase W tau (mod 2 pi) at which the Poincare section is taken [rad]; a number in [0, 6.28319] rad
+    indicator_signal: acceleration  # signal the condition indicators analyse: acceleration (gear/acceleration, the casing accelerometer) or p (gear/p, the dynamic transmission error); one of 'acceleration', 'p' (read-only)
+    tsa_points: 1024  # points per revolution of each shaft's synchronous average (more than twice the gear's tooth count) [points/rev]; an integer in [64, 65536] points/rev (read-only)
+    tsa_revolutions: 10  # revolutions averaged into each synchronous average: one indicator window [rev]; an integer in [1, 100000] rev (read-only)
+    tsa_shaft_orders: 3  # the shaft's own orders 1..this in the regular and harmonic signals; an integer in [0, 1000] (read-only)
+    tsa_sidebands: 1  # sidebands of each mesh harmonic in the regular signal (removed from the difference signal, kept in the residual); an integer in [0, 100] (read-only)
+    ser_sidebands: 6  # sidebands on each side of the first mesh harmonic in SER, and the half-width (in orders) of NB4's and the envelope spectrum's band; an integer in [1, 100] (read-only)
+    indicator_baseline_s: 20.0  # the first this many seconds of windows are the healthy baseline: NA4's and NB4's ensemble and the derived thresholds' statistics [s]; a number in [0, 1e+07] s (read-only)
+    indicator_warn_sigma: 5.0  # derived WARN threshold of each indicator: baseline mean + this many baseline standard deviations [sd]; a number in [0.1, 1000] sd
+    indicator_error_sigma: 10.0  # derived ERROR threshold: baseline mean + this many standard deviations [sd]; a number in [0.1, 1000] sd
+    rms_warn: 0.0  # WARN when rms (RMS of the synchronous average) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    rms_error: 0.0  # ERROR when rms (RMS of the synchronous average) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    kurtosis_warn: 0.0  # WARN when kurtosis (kurtosis of the synchronous average) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    kurtosis_error: 0.0  # ERROR when kurtosis (kurtosis of the synchronous average) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    crest_factor_warn: 0.0  # WARN when crest_factor (peak over RMS of the synchronous average) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    crest_factor_error: 0.0  # ERROR when crest_factor (peak over RMS of the synchronous average) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    peak_to_peak_warn: 0.0  # WARN when peak_to_peak (peak to peak of the synchronous average) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    peak_to_peak_error: 0.0  # ERROR when peak_to_peak (peak to peak of the synchronous average) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    fm0_warn: 0.0  # WARN when fm0 (peak to peak of the average over the sum of its mesh harmonics' amplitudes) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    fm0_error: 0.0  # ERROR when fm0 (peak to peak of the average over the sum of its mesh harmonics' amplitudes) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    fm4_warn: 0.0  # WARN when fm4 (kurtosis of the difference signal) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    fm4_error: 0.0  # ERROR when fm4 (kurtosis of the difference signal) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    m6a_warn: 0.0  # WARN when m6a (sixth normalised moment of the difference signal) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    m6a_error: 0.0  # ERROR when m6a (sixth normalised moment of the difference signal) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    m8a_warn: 0.0  # WARN when m8a (eighth normalised moment of the difference signal) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    m8a_error: 0.0  # ERROR when m8a (eighth normalised moment of the difference signal) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    na4_warn: 0.0  # WARN when na4 (fourth moment of the residual over the baseline residual variance squared) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    na4_error: 0.0  # ERROR when na4 (fourth moment of the residual over the baseline residual variance squared) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    nb4_warn: 0.0  # WARN when nb4 (fourth moment of the mesh-band envelope over its baseline variance squared) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    nb4_error: 0.0  # ERROR when nb4 (fourth moment of the mesh-band envelope over its baseline variance squared) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    er_warn: 0.0  # WARN when er (energy ratio: RMS of the difference over RMS of the regular signal) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    er_error: 0.0  # ERROR when er (energy ratio: RMS of the difference over RMS of the regular signal) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    ser_warn: 0.0  # WARN when ser (sideband energy ratio around the first mesh harmonic) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    ser_error: 0.0  # ERROR when ser (sideband energy ratio around the first mesh harmonic) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    env_shaft1_warn: 0.0  # WARN when env_shaft1 (envelope spectrum of the mesh band at shaft 1's order) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    env_shaft1_error: 0.0  # ERROR when env_shaft1 (envelope spectrum of the mesh band at shaft 1's order) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    env_shaft2_warn: 0.0  # WARN when env_shaft2 (envelope spectrum of the mesh band at shaft 2's order) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    env_shaft2_error: 0.0  # ERROR when env_shaft2 (envelope spectrum of the mesh band at shaft 2's order) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    raw_rms_warn: 0.0  # WARN when raw_rms (RMS of the raw window) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    raw_rms_error: 0.0  # ERROR when raw_rms (RMS of the raw window) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    raw_kurtosis_warn: 0.0  # WARN when raw_kurtosis (kurtosis of the raw window) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    raw_kurtosis_error: 0.0  # ERROR when raw_kurtosis (kurtosis of the raw window) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    raw_crest_factor_warn: 0.0  # WARN when raw_crest_factor (peak over RMS of the raw window) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    raw_crest_factor_error: 0.0  # ERROR when raw_crest_factor (peak over RMS of the raw window) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    raw_peak_to_peak_warn: 0.0  # WARN when raw_peak_to_peak (peak to peak of the raw window) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    raw_peak_to_peak_error: 0.0  # ERROR when raw_peak_to_peak (peak to peak of the raw window) reaches this; 0: derived from the baseline; a number in [0, 1e+300]

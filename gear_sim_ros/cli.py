@@ -1,6 +1,8 @@
-"""`gear_sim`: simulate offline and print the schema.
+"""`gear_sim`: simulate offline, read and analyse recordings, print the schema.
 
     gear_sim simulate --set ra1=3.2 --set ra2=3.2 --duration 3000 --settle 1000 -o run.npz
+    gear_sim indicators REC.mcap -o indicators.csv
+    gear_sim report --trend REC.mcap -o trend.png
     gear_sim params --markdown        # the parameter table of the README
     gear_sim params --yaml            # config/gear_sim.yaml
 """
@@ -211,8 +213,61 @@ def cmd_recover(args: argparse.Namespace) -> int:
     return 0
 
 
+def _analysis_overrides(args: argparse.Namespace) -> dict[str, ParamValue]:
+    """--set NAME=VALUE of the indicator (diagnostics) parameters."""
+    from gear_sim_ros.model.schema import spec
+
+    values: dict[str, ParamValue] = {}
+    for text in args.set or []:
+        name, value = parse_assignment(text)
+        if spec(name).scope != "diagnostics":
+            raise GearSimError(f"--set {name}: not an analysis parameter; the recording fixes "
+                               "the gearbox, use the diagnostics parameters (gear_sim params)")
+        values[name] = value
+    return values
+
+
+def cmd_indicators(args: argparse.Namespace) -> int:
+    from gear_sim_ros.trend import extract, write_csv
+
+    if args.output and not args.output.lower().endswith(".csv"):
+        raise GearSimError(f"-o {args.output}: indicators are written as .csv")
+    ex = extract(args.recording, args.signal, args.namespace or "", _analysis_overrides(args))
+    for problem in ex.problems:
+        print(f"gear_sim: indicators: {problem}", file=sys.stderr)
+    if args.output:
+        write_csv(ex, args.output)
+        print(f"gear_sim: wrote {len(ex.rows)} windows to {args.output}", file=sys.stderr)
+    else:
+        import csv
+
+        from gear_sim_ros.trend import COLUMNS
+
+        w = csv.DictWriter(sys.stdout, fieldnames=COLUMNS, extrasaction="ignore")
+        w.writeheader()
+        w.writerows(ex.rows)
+    return 0
+
+
 def cmd_report(args: argparse.Namespace) -> int:
     from gear_sim_ros.report import write_report
+
+    if args.trend:
+        from gear_sim_ros.model.schema import defaults
+        from gear_sim_ros.trend import extract, plot_trend
+
+        if args.recordings:
+            raise GearSimError("--trend takes one recording: give it after --trend, no others")
+        over = _analysis_overrides(args)
+        ex = extract(args.trend, args.signal, args.namespace or "", over)
+        sigma = float({**defaults(["diagnostics"]), **over}["indicator_warn_sigma"])
+        plot_trend(ex, args.output, sigma)
+        for problem in ex.problems:
+            print(f"gear_sim: report: {problem}", file=sys.stderr)
+        print(f"gear_sim: wrote {args.output} ({len(ex.rows)} windows)", file=sys.stderr)
+        return 0
+    if not args.recordings:
+        raise GearSimError("report needs recordings (or --trend REC)")
 
     if not math.isfinite(args.window) or args.window <= 0:
         raise GearSimError(f"--window {args.window!r}: expected a finite number > 0 (seconds)")
@@ -312,8 +367,25 @@ def build_parser() -> argparse.ArgumentParser:
     rec.add_argument("-o", "--output", help="where to write (default: beside it, "
                      "NAME_recovered or NAME_recovered.mcap)")
     rec.set_defaults(func=cmd_recover)
-    rpt = sub.add_parser("report", help="the paper's four panels from recordings")
-    rpt.add_argument("recordings", nargs="+", help="one column per recording")
+    ind = sub.add_parser("indicators", help="condition indicators per window of a recording, "
+                         "as CSV (FM0, FM4, M6A, M8A, NA4, NB4, ER, SER, ...)")
+    ind.add_argument("recording", help="rosbag2 directory or .mcap file")
+    ind.add_argument("--signal", choices=("acceleration", "p"), default="acceleration",
+                     help="the casing accelerometer (default) or the transmission error p'")
+    ind.add_argument("-o", "--output", metavar="OUT.csv", help="CSV file (default: stdout)")
+    ind.add_argument("--namespace", help="gearbox namespace, when a recording holds several")
+    ind.add_argument("--set", action="append", metavar="NAME=VALUE",
+                     help="an analysis parameter, e.g. tsa_revolutions=20 (repeatable)")
+    ind.set_defaults(func=cmd_indicators)
+    rpt = sub.add_parser("report", help="the paper's four panels from recordings, or "
+                         "--trend: the condition indicators against time")
+    rpt.add_argument("recordings", nargs="*", help="one column per recording")
+    rpt.add_argument("--trend", metavar="REC", help="plot each condition indicator of REC "
+                     "against time, the ground truth (fault onset, severity) under them")
+    rpt.add_argument("--signal", choices=("acceleration", "p"), default="acceleration",
+                     help="with --trend: the signal analysed")
+    rpt.add_argument("--set", action="append", metavar="NAME=VALUE",
+                     help="with --trend: an analysis parameter (repeatable)")
     rpt.add_argument("-o", "--output", default="report.png", help=".png, .svg or .pdf")
     rpt.add_argument("--window", type=float, default=1.0,
                      help="seconds at the end of each recording to analyse (default 1)")

@@ -36,5 +36,9 @@ if [ ! -f "$STAMP" ] || [ -n "$(find gear_sim_ros config launch resource setup.p
 from gear_sim_ros.model.integrator import StreamingIntegrator
 StreamingIntegrator().step(50)
 StreamingIntegrator({'crack1_severity': 0.1, 'ramp_s': 0.001}).step(50)
+import numpy as np
+from gear_sim_ros.analysis import indicators, tsa
+tsa.sample_at(0.0, 1.0, np.zeros(64), np.arange(10.0))
+indicators.Stats.of(np.zeros(8))
 ") >&2
 fi

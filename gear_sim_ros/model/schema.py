@@ -12,6 +12,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
+from gear_sim_ros.analysis.indicators import MEANING
 from gear_sim_ros.errors import ParameterError
 from gear_sim_ros.model.faults import check_teeth
 from gear_sim_ros.model.gearbox import PAIRS, derive
@@ -264,6 +265,35 @@ SCHEMA: tuple[ParamSpec, ...] = (
               "points", 8, 100000, scope="diagnostics"),
     _f("mesh_phase", 0.0, 0.0, 6.283185307179586, "rad",
        "mesh phase W tau (mod 2 pi) at which the Poincare section is taken", scope="diagnostics"),
+    # Condition indicators (gear_sim_ros/analysis/condition.py), diagnostics_node and
+    # `gear_sim indicators`.
+    ParamSpec("indicator_signal", "str", "acceleration", "signal the condition indicators "
+              "analyse: acceleration (gear/acceleration, the casing accelerometer) or p "
+              "(gear/p, the dynamic transmission error)", choices=("acceleration", "p"),
+              scope="diagnostics", read_only=True),
+    _i("tsa_points", 1024, 64, 65536, "points/rev", "points per revolution of each shaft's "
+       "synchronous average (more than twice the gear's tooth count)", "diagnostics",
+       read_only=True),
+    _i("tsa_revolutions", 10, 1, 100000, "rev", "revolutions averaged into each synchronous "
+       "average: one indicator window", "diagnostics", read_only=True),
+    _i("tsa_shaft_orders", 3, 0, 1000, "", "the shaft's own orders 1..this in the regular and "
+       "harmonic signals", "diagnostics", read_only=True),
+    _i("tsa_sidebands", 1, 0, 100, "", "sidebands of each mesh harmonic in the regular signal "
+       "(removed from the difference signal, kept in the residual)", "diagnostics",
+       read_only=True),
+    _i("ser_sidebands", 6, 1, 100, "", "sidebands on each side of the first mesh harmonic in "
+       "SER, and the half-width (in orders) of NB4's and the envelope spectrum's band",
+       "diagnostics", read_only=True),
+    _f("indicator_baseline_s", 20.0, 0.0, 1.0e7, "s", "the first this many seconds of windows "
+       "are the healthy baseline: NA4's and NB4's ensemble and the derived thresholds' statistics",
+       scope="diagnostics", read_only=True),
+    _f("indicator_warn_sigma", 5.0, 0.1, 1000.0, "sd", "derived WARN threshold of each "
+       "indicator: baseline mean + this many baseline standard deviations", scope="diagnostics"),
+    _f("indicator_error_sigma", 10.0, 0.1, 1000.0, "sd", "derived ERROR threshold: baseline "
+       "mean + this many standard deviations", scope="diagnostics"),
+    *(_f(f"{name}_{level}", 0.0, 0.0, 1.0e300, "", f"{level.upper()} when {name} ({meaning}) "
+         f"reaches this; 0: derived from the baseline", scope="diagnostics")
+      for name, meaning in MEANING.items() for level in ("warn", "error")),
 )
 
 NODE_SCOPES: dict[str, tuple[Scope, ...]] = {

@@ -1,0 +1,375 @@
+"""Condition indicators from a stream of tacho and signal blocks, live and offline.
+
+IndicatorStream takes the tacho level and one signal (the accelerometer or p') in
+blocks of any size, recovers the pulses (gear_sim_ros/analysis/tsa.py) and gives
+for each shaft either consecutive windows of ``revolutions`` revolutions
+(``windows()``, offline: every sample in exactly one window) or the latest such
+window (``latest()``, live). A window's ``time_s`` is the time of its last
+angle, when it could first be computed live.
+
+The baseline period is the first ``baseline_s`` seconds of windows: its records
+are NA4's and NB4's ensemble (the denominator is the mean variance over the
+records so far while the period lasts, then frozen, so a fault growing later
+raises them instead of being normalised away), and its indicator statistics set
+the derived alarm thresholds (mean + k standard deviations).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from gear_sim_ros.analysis import indicators as ind
+from gear_sim_ros.analysis.tsa import (
+    OrderBands,
+    decompose,
+    rising_edges,
+    sample_at,
+    shaft_ratio,
+    synchronous_average,
+    times_at_angles,
+)
+from gear_sim_ros.errors import GearSimError
+from gear_sim_ros.model.sensor import TACHO_HIGH_V
+
+Array = NDArray[np.float64]
+TRIGGER_V = TACHO_HIGH_V / 2   # the tacho's trigger level: half its TTL swing
+SPLINE_PULSES = 3              # pulses either side of a window that shape its spline
+SIGNALS = ("acceleration", "p")
+MARGIN = 16                    # samples beyond a window that its interpolation reads
+
+
+@dataclass(frozen=True)
+class IndicatorSettings:
+    """The analysis choices, from the schema's diagnostics parameters."""
+
+    points: int = 1024
+    revolutions: int = 10
+    shaft_orders: int = 3
+    sidebands: int = 1
+    ser_sidebands: int = 6
+    baseline_s: float = 20.0
+
+    @classmethod
+    def from_params(cls, v: Mapping[str, Any]) -> IndicatorSettings:
+        return cls(int(v["tsa_points"]), int(v["tsa_revolutions"]), int(v["tsa_shaft_orders"]),
+                   int(v["tsa_sidebands"]), int(v["ser_sidebands"]),
+                   float(v["indicator_baseline_s"]))
+
+
+@dataclass(frozen=True)
+class GearboxView:
+    """What the analysis knows of the gearbox: tooth counts and the tachometer."""
+
+    teeth: tuple[int, int]
+    tacho_shaft: int = 1
+    ppr: int = 1
+
+    @classmethod
+    def from_params(cls, v: Mapping[str, Any]) -> GearboxView:
+        return cls((int(v["teeth1"]), int(v["teeth2"])), int(v["tacho_shaft"]),
+                   int(v["tacho_ppr"]))
+
+
+@dataclass
+class WindowResult:
+    shaft: int
+    start_s: float
+    time_s: float
+    speed_rpm: float
+    values: dict[str, float]
+    average: Array
+    baseline: bool           # in the baseline period
+
+    def row(self) -> dict[str, float | int]:
+        return {"time_s": self.time_s, "shaft": self.shaft, "start_s": self.start_s,
+                "speed_rpm": self.speed_rpm, **self.values}
+
+
+@dataclass
+class _Ensemble:
+    """NA4/NB4 denominators and the indicator statistics of the baseline records."""
+
+    records: int = 0
+    residual_var: float = 0.0
+    envelope_var: float = 0.0
+    sums: dict[str, float] = field(default_factory=dict)
+    squares: dict[str, float] = field(default_factory=dict)
+    counts: dict[str, int] = field(default_factory=dict)
+
+    def add_record(self, residual_var: float, envelope_var: float) -> None:
+        self.records += 1
+        self.residual_var += residual_var
+        self.envelope_var += envelope_var
+
+    def add_values(self, values: Mapping[str, float]) -> None:
+        for k, x in values.items():
+            if math.isfinite(x):
+                self.sums[k] = self.sums.get(k, 0.0) + x
+                self.squares[k] = self.squares.get(k, 0.0) + x * x
+                self.counts[k] = self.counts.get(k, 0) + 1
+
+    def mean_std(self, name: str) -> tuple[float, float]:
+        n = self.counts.get(name, 0)
+        if n < 2:
+            return float("nan"), float("nan")
+        mean = self.sums[name] / n
+        var = max(self.squares[name] / n - mean * mean, 0.0) * n / (n - 1)
+        return mean, math.sqrt(var)
+
+
+class _Samples:
+    """A uniformly sampled signal arriving in blocks; a gap restarts it."""
+
+    def __init__(self) -> None:
+        self.t0 = math.nan
+        self.rate = math.nan
+        self.parts: list[Array] = []
+        self.count = 0
+        self.gaps = 0
+
+    def add(self, t: Array, x: Array) -> bool:
+        """Append a block; False when it does not continue the last one (a restart)."""
+        if t.size == 0:
+            return True
+        if not math.isfinite(self.rate) and t.size > 1:
+            self.rate = float((t.size - 1) / (t[-1] - t[0]))
+        restarted = False
+        if self.count and math.isfinite(self.rate):
+            expected = self.t0 + self.count / self.rate
+            if abs(t[0] - expected) * self.rate > 0.25:
+                self.gaps += 1
+                self.parts, self.count, restarted = [], 0, True
+        if self.count == 0:
+            self.t0 = float(t[0])
+        self.parts.append(np.asarray(x, dtype=np.float64))
+        self.count += t.size
+        return not restarted
+
+    def end_s(self) -> float:
+        return self.t0 + (self.count - 1) / self.rate if self.count else -math.inf
+
+    def values(self) -> Array:
+        if len(self.parts) > 1:
+            self.parts = [np.concatenate(self.parts)]
+        return self.parts[0] if self.parts else np.empty(0)
+
+    def span(self, start_s: float, end_s: float) -> tuple[float, Array]:
+        """(time of the first sample, samples) covering [start_s, end_s] with a margin."""
+        x = self.values()
+        i0 = max(0, math.floor((start_s - self.t0) * self.rate) - MARGIN)
+        i1 = min(x.size, math.ceil((end_s - self.t0) * self.rate) + MARGIN + 1)
+        return self.t0 + i0 / self.rate, x[i0:i1]
+
+    def trim_before(self, time_s: float) -> None:
+        x = self.values()
+        drop = min(max(0, int((time_s - self.t0) * self.rate) - 2 * MARGIN), x.size)
+        if drop:
+            self.parts = [x[drop:]]
+            self.t0 += drop / self.rate
+            self.count -= drop
+
+
+class IndicatorStream:
+    """Synchronous averages and indicators of both shafts from streamed blocks."""
+
+    def __init__(self, settings: IndicatorSettings, gearbox: GearboxView) -> None:
+        self.settings, self.gearbox = settings, gearbox
+        for z in gearbox.teeth:
+            if 2 * z >= settings.points:
+                raise GearSimError(f"tsa_points = {settings.points} cannot hold mesh order "
+                                   f"{z}: it must be more than {2 * z}")
+        self.ratios = {s: shaft_ratio(s, gearbox.tacho_shaft, gearbox.teeth) for s in (1, 2)}
+        self.bands = {s: OrderBands(gearbox.teeth[s - 1], settings.shaft_orders,
+                                    settings.sidebands) for s in (1, 2)}
+        self.signal = _Samples()
+        self.tacho_rate = math.nan
+        self._last_tacho: tuple[float, float] | None = None
+        self.pulses = np.empty(0)
+        self.first_pulse = 0          # global index of pulses[0]
+        self.next_window = {1: 0, 2: 0}
+        self.ensembles = {1: _Ensemble(), 2: _Ensemble()}
+        self.start_s = math.nan       # start of the first window: the baseline begins here
+        self.restarts = 0             # the tacho or the signal broke off and started again
+        self.skipped = 0              # windows lost to a break
+
+    # -- input ---------------------------------------------------------------------------
+    def add_tacho(self, t: Array, level: Array) -> None:
+        if t.size == 0:
+            return
+        if not math.isfinite(self.tacho_rate) and t.size > 1:
+            self.tacho_rate = float((t.size - 1) / (t[-1] - t[0]))
+        if self._last_tacho is not None:
+            last_t, last_level = self._last_tacho
+            if abs((t[0] - last_t) * self.tacho_rate - 1.0) > 0.25:
+                self._restart()         # tacho samples lost: the pulse count is unknown
+            else:
+                t = np.concatenate(([last_t], t))
+                level = np.concatenate(([last_level], level))
+        self._last_tacho = (float(t[-1]), float(level[-1]))
+        self.pulses = np.concatenate((self.pulses, rising_edges(t, level, TRIGGER_V)))
+
+    def add_signal(self, t: Array, x: Array) -> None:
+        if not self.signal.add(t, x):
+            self.restarts += 1
+
+    def _restart(self) -> None:
+        """The tacho broke off: the pulse count (the angle reference) starts again."""
+        self.restarts += 1
+        self.pulses, self.first_pulse = np.empty(0), 0
+        self.next_window = {1: 0, 2: 0}
+        self._last_tacho = None
+
+    # -- angles ----------------------------------------------------------------------------
+    def _pulse_rev(self, shaft: int, k: NDArray[np.int64] | int) -> Any:
+        return np.asarray(k, dtype=np.float64) / self.gearbox.ppr * self.ratios[shaft]
+
+    def _revs_known(self, shaft: int) -> float:
+        """Angle of the shaft at the last pulse (revolutions since the first pulse)."""
+        if self.pulses.size == 0:
+            return -math.inf
+        return float(self._pulse_rev(shaft, self.first_pulse + self.pulses.size - 1))
+
+    def _times(self, shaft: int, angles: Array) -> Array:
+        per_pulse = self.ratios[shaft] / self.gearbox.ppr
+        lo = math.floor(angles[0] / per_pulse) - SPLINE_PULSES - self.first_pulse
+        hi = math.ceil(angles[-1] / per_pulse) + SPLINE_PULSES + 1 - self.first_pulse
+        lo, hi = max(lo, 0), min(hi, self.pulses.size)
+        return times_at_angles(self.pulses[lo:hi], float(self._pulse_rev(
+            shaft, lo + self.first_pulse)), per_pulse, angles)
+
+    # -- windows ---------------------------------------------------------------------------
+    def _window(self, shaft: int, first_rev: int, lookahead: int) -> WindowResult | str:
+        """The window of revolutions first_rev .. first_rev + M - 1, or why not: "wait"
+        (the data do not reach its end, and ``lookahead`` pulses beyond, yet) or "lost"
+        (its start is gone)."""
+        m, n = self.settings.revolutions, self.settings.points
+        per_pulse = self.ratios[shaft] / self.gearbox.ppr
+        if first_rev < 0 or first_rev + m + lookahead * per_pulse > self._revs_known(shaft):
+            return "wait"
+        if self._pulse_rev(shaft, self.first_pulse) > first_rev:
+            return "lost"
+        sig = self.signal
+        after_end = math.ceil((first_rev + m) / per_pulse - 1e-9) - self.first_pulse
+        if sig.count == 0 or (after_end < self.pulses.size and
+                              self.pulses[after_end] > sig.end_s() - MARGIN / sig.rate):
+            return "wait"           # (cheaply) the signal does not reach the window's end yet
+        angles = first_rev + np.arange(m * n + 1) / n
+        times = self._times(shaft, angles)
+        if sig.count == 0 or times[-1] > sig.end_s() - MARGIN / sig.rate:
+            return "wait"
+        if times[0] < sig.t0:
+            return "lost"
+        t0, x = sig.span(float(times[0]), float(times[-1]))
+        revs = sample_at(t0, sig.rate, x, times[:-1]).reshape(m, n)
+        raw = x[math.ceil((times[0] - t0) * sig.rate):math.floor((times[-1] - t0) * sig.rate) + 1]
+        return self._indicators(shaft, revs, times, raw)
+
+    def _indicators(self, shaft: int, revs: Array, times: Array, raw: Array) -> WindowResult:
+        s = self.settings
+        z = self.bands[shaft].mesh_order
+        dec = decompose(synchronous_average(revs), self.bands[shaft])
+        residual = ind.Stats.of(dec.residual)
+        envelope = ind.Stats.of(ind.mesh_envelope(dec, z, s.ser_sidebands))
+        start, end = float(times[0]), float(times[-1])
+        if math.isnan(self.start_s):
+            self.start_s = start
+        ens = self.ensembles[shaft]
+        in_baseline = end <= self.start_s + s.baseline_s or ens.records == 0
+        if in_baseline:
+            ens.add_record(residual.m2, envelope.m2)
+        values = ind.average_indicators(dec, z, s.ser_sidebands, residual, envelope,
+                                        ens.residual_var / ens.records,
+                                        ens.envelope_var / ens.records)
+        other = 2 if shaft == 1 else 1
+        orders = {shaft: 1.0, other: self.ratios[other] / self.ratios[shaft]}
+        values["env_shaft1"], values["env_shaft2"] = ind.envelope_order_levels(
+            revs, z, s.ser_sidebands, (orders[1], orders[2]))
+        values.update(ind.raw_indicators(raw))
+        values = {k: values[k] for k in ind.INDICATORS}
+        if in_baseline:
+            ens.add_values(values)
+        rpm = 60.0 * s.revolutions / (end - start) if end > start else float("nan")
+        return WindowResult(shaft, start, end, rpm, values, dec.average, in_baseline)
+
+    def windows(self) -> list[WindowResult]:
+        """Every window now covered, in order, each sample in one window per shaft."""
+        out: list[WindowResult] = []
+        m = self.settings.revolutions
+        for shaft in (1, 2):
+            while True:
+                # SPLINE_PULSES beyond the end: the spline, and so every window, is
+                # then the same however the stream was cut into blocks
+                w = self._window(shaft, self.next_window[shaft] * m, SPLINE_PULSES)
+                if w == "wait":
+                    break
+                if isinstance(w, WindowResult):
+                    out.append(w)
+                else:
+                    self.skipped += 1
+                self.next_window[shaft] += 1
+        self._trim({s: self.next_window[s] * m for s in (1, 2)})
+        out.sort(key=lambda w: (w.time_s, w.shaft))
+        return out
+
+    def latest(self) -> list[WindowResult]:
+        """For each shaft, the latest window the data cover (live use)."""
+        out: list[WindowResult] = []
+        m = self.settings.revolutions
+        keep = {}
+        for shaft in (1, 2):
+            last = math.floor(self._revs_known(shaft))
+            keep[shaft] = max(last - m - 1, 0)
+            for end in (last, last - 1):
+                w = self._window(shaft, end - m, 0)
+                if isinstance(w, WindowResult):
+                    out.append(w)
+                    break
+        self._trim(keep)
+        return out
+
+    def _trim(self, first_needed: Mapping[int, int]) -> None:
+        """Drop pulses and samples no window from ``first_needed`` revolutions needs."""
+        if self.pulses.size < 2 * SPLINE_PULSES + 4:
+            return
+        pulse_idx = min(math.floor(first_needed[s] / (self.ratios[s] / self.gearbox.ppr))
+                        for s in (1, 2)) - SPLINE_PULSES - 1 - self.first_pulse
+        if pulse_idx > 0:
+            pulse_idx = min(pulse_idx, self.pulses.size - 2)
+            self.pulses = self.pulses[pulse_idx:]
+            self.first_pulse += pulse_idx
+        if self.signal.count and self.pulses.size:
+            self.signal.trim_before(float(self.pulses[0]))
+
+    # -- alarms ------------------------------------------------------------------------------
+    def thresholds(self, shaft: int, warn_sigma: float, error_sigma: float,
+                   user: Mapping[str, tuple[float, float]] | None = None) -> dict[
+                       str, tuple[float, float]]:
+        """(warn, error) per indicator: the user's where set (> 0), else baseline mean + k sd."""
+        out = {}
+        for name in ind.INDICATORS:
+            mean, sd = self.ensembles[shaft].mean_std(name)
+            warn, error = mean + warn_sigma * sd, mean + error_sigma * sd
+            u = (user or {}).get(name, (0.0, 0.0))
+            out[name] = (u[0] if u[0] > 0 else warn, u[1] if u[1] > 0 else error)
+        return out
+
+
+def exceeded(values: Mapping[str, float], limits: Mapping[str, tuple[float, float]]) -> tuple[
+        int, list[str]]:
+    """(level 0/1/2, the indicators at or above their threshold, worst first)."""
+    level, names = 0, list[str]()
+    for name, x in values.items():
+        warn, error = limits.get(name, (math.nan, math.nan))
+        if math.isfinite(error) and x >= error:
+            level = 2
+            names.insert(0, name)
+        elif math.isfinite(warn) and x >= warn:
+            level = max(level, 1)
+            names.append(name)
+    return level, names

@@ -1,0 +1,210 @@
+"""Gear condition indicators, as Lebold et al. (2000) define them, on arrays.
+
+With x a shaft's synchronous average (N points, one revolution), y its regular,
+d its difference and r its residual signal (gear_sim_ros/analysis/tsa.py), and
+every deviation taken from the signal's own mean:
+
+  rms, kurtosis, crest_factor, peak_to_peak   of x (raw_*: of the raw window)
+  fm0  = (max x - min x) / sum_n P_n,  P_n the amplitude of the n-th mesh harmonic
+  fm4  = N sum d^4 / (sum d^2)^2       m6a = N^2 sum d^6 / (sum d^2)^3
+  m8a  = N^3 sum d^8 / (sum d^2)^4
+  na4  = N sum r^4 / (mean over the baseline records of sum r^2)^2
+  nb4  = as na4, on the envelope of x band-passed to the first mesh harmonic +- its
+         ser_sidebands sidebands
+  er   = rms(d) / rms(y)
+  ser  = sum of the amplitudes of the ser_sidebands sidebands on each side of the
+         first mesh harmonic / that harmonic's amplitude
+  env_shaft1, env_shaft2: amplitude, at each shaft's rotation order, of the envelope
+         spectrum of the resampled revolutions band-passed to the first mesh harmonic
+         +- ser_sidebands sidebands (order tracked, so a ramp does not smear it)
+
+na4's and nb4's denominators are supplied by the caller: the mean variance of the
+records of the baseline period (gear_sim_ros/analysis/condition.py).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+from scipy import fft as sfft
+
+from gear_sim_ros.analysis.tsa import Decomposition, band_envelope
+
+Array = NDArray[np.float64]
+
+# Every indicator, in the order of the CSV columns and of gear/indicators.
+INDICATORS = ("rms", "kurtosis", "crest_factor", "peak_to_peak", "fm0", "fm4", "m6a", "m8a",
+              "na4", "nb4", "er", "ser", "env_shaft1", "env_shaft2",
+              "raw_rms", "raw_kurtosis", "raw_crest_factor", "raw_peak_to_peak")
+# What each measures, for the docs, the CSV header comment and diagnostic statuses.
+MEANING = {
+    "rms": "RMS of the synchronous average",
+    "kurtosis": "kurtosis of the synchronous average",
+    "crest_factor": "peak over RMS of the synchronous average",
+    "peak_to_peak": "peak to peak of the synchronous average",
+    "fm0": "peak to peak of the average over the sum of its mesh harmonics' amplitudes",
+    "fm4": "kurtosis of the difference signal",
+    "m6a": "sixth normalised moment of the difference signal",
+    "m8a": "eighth normalised moment of the difference signal",
+    "na4": "fourth moment of the residual over the baseline residual variance squared",
+    "nb4": "fourth moment of the mesh-band envelope over its baseline variance squared",
+    "er": "energy ratio: RMS of the difference over RMS of the regular signal",
+    "ser": "sideband energy ratio around the first mesh harmonic",
+    "env_shaft1": "envelope spectrum of the mesh band at shaft 1's order",
+    "env_shaft2": "envelope spectrum of the mesh band at shaft 2's order",
+    "raw_rms": "RMS of the raw window",
+    "raw_kurtosis": "kurtosis of the raw window",
+    "raw_crest_factor": "peak over RMS of the raw window",
+    "raw_peak_to_peak": "peak to peak of the raw window",
+}
+
+
+@dataclass(frozen=True)
+class Stats:
+    """Central moments and extremes of one signal, from one pass over it."""
+
+    mean: float
+    m2: float          # mean (x - mean)^2: the variance
+    m4: float
+    m6: float
+    m8: float
+    low: float
+    high: float
+    peak: float        # max |x - mean|
+
+    @classmethod
+    def of(cls, x: Array) -> Stats:
+        return cls(*_stats(np.ascontiguousarray(x, dtype=np.float64)))
+
+    def moment(self, order: int, variance: float | None = None) -> float:
+        """mean((x - mean)^order) / variance^(order/2) (own variance unless given):
+        N^(k/2-1) sum dev^k / (sum dev^2)^(k/2)."""
+        var = self.m2 if variance is None else variance
+        if not var > 0.0:
+            return float("nan")
+        return {4: self.m4, 6: self.m6, 8: self.m8}[order] / var ** (order / 2)
+
+    @property
+    def rms(self) -> float:
+        return math.sqrt(self.m2)
+
+    @property
+    def crest_factor(self) -> float:
+        return self.peak / self.rms if self.m2 > 0 else float("nan")
+
+    @property
+    def peak_to_peak(self) -> float:
+        return self.high - self.low
+
+
+@numba.njit(cache=True)
+def _stats(x: Array) -> tuple[float, ...]:  # pragma: no cover - compiled
+    n = x.size
+    mean = 0.0
+    low, high = math.inf, -math.inf
+    for v in x:
+        mean += v
+        low, high = min(low, v), max(high, v)
+    mean /= n
+    s2 = s4 = s6 = s8 = peak = 0.0
+    for v in x:
+        d = v - mean
+        d2 = d * d
+        d4 = d2 * d2
+        s2 += d2
+        s4 += d4
+        s6 += d4 * d2
+        s8 += d4 * d4
+        peak = max(peak, abs(d))
+    return mean, s2 / n, s4 / n, s6 / n, s8 / n, low, high, peak
+
+
+def normalised_moment(x: Array, order: int, variance: float | None = None) -> float:
+    """mean((x - mean x)^order) / variance^(order/2), order 4, 6 or 8 (see Stats)."""
+    return Stats.of(x).moment(order, variance)
+
+
+def fm0(dec: Decomposition, mesh_order: int) -> float:
+    harmonics = dec.amplitude[mesh_order::mesh_order]
+    total = float(harmonics.sum())
+    return float(np.ptp(dec.average) / total) if total > 0 else float("nan")
+
+
+def sideband_ratio(dec: Decomposition, mesh_order: int, sidebands: int) -> float:
+    centre = dec.order_amplitude(mesh_order)
+    if centre <= 0:
+        return float("nan")
+    side = sum(dec.order_amplitude(mesh_order - j) + dec.order_amplitude(mesh_order + j)
+               for j in range(1, sidebands + 1) if mesh_order - j >= 1)
+    return float(side / centre)
+
+
+def mesh_envelope(dec: Decomposition, mesh_order: int, sidebands: int) -> Array:
+    """The envelope NB4 uses: x band-passed to mesh_order +- sidebands."""
+    return band_envelope(dec.spectrum, dec.average.size, mesh_order, sidebands)
+
+
+def envelope_order_levels(revolutions: Array, mesh_order: int, sidebands: int,
+                          orders: tuple[float, float]) -> tuple[float, float]:
+    """Envelope spectrum amplitude at two shaft orders, over M resampled revolutions.
+
+    The M revolutions, end to end, are band-passed to the first mesh harmonic +-
+    ``sidebands`` sidebands and enveloped; the envelope is Hann-windowed and
+    transformed, so order o of the analysed shaft falls on bin M o (the nearest bin
+    for a non-integer order). The band is shifted to zero before the inverse
+    transform: the envelope is the same, on a coarser grid that still holds all of
+    it (a band 2 s + 1 orders wide has no envelope content above 2 s orders).
+    """
+    m, n = revolutions.shape
+    spec = sfft.rfft(revolutions.reshape(-1))
+    lo = max(1, m * (mesh_order - sidebands))
+    hi = min(spec.size - 1, m * (mesh_order + sidebands))
+    size = 1 << int(np.ceil(np.log2(4 * (hi - lo + 1))))
+    base = np.zeros(size, dtype=np.complex128)
+    base[:hi - lo + 1] = spec[lo:hi + 1]
+    env = np.abs(sfft.ifft(base)) * (2.0 * size / (m * n))
+    win = np.hanning(size + 1)[:-1]       # periodic Hann: the record is one period
+    amp = np.abs(sfft.rfft((env - env.mean()) * win)) * (2.0 / win.sum())
+    out = []
+    for o in orders:
+        k = round(m * o)
+        out.append(float(amp[k]) if 0 < k < amp.size else 0.0)
+    return out[0], out[1]
+
+
+def raw_indicators(x: Array) -> dict[str, float]:
+    st = Stats.of(x)
+    return {"raw_rms": st.rms, "raw_kurtosis": st.moment(4),
+            "raw_crest_factor": st.crest_factor, "raw_peak_to_peak": st.peak_to_peak}
+
+
+def average_indicators(dec: Decomposition, mesh_order: int, ser_sidebands: int,
+                       residual: Stats, envelope: Stats, residual_var: float,
+                       envelope_var: float) -> dict[str, float]:
+    """Every indicator of one average but the envelope-spectrum and raw ones.
+
+    ``residual`` and ``envelope`` are the Stats of dec.residual and of its
+    mesh_envelope; the variances are NA4's and NB4's baseline denominators."""
+    x, d = Stats.of(dec.average), Stats.of(dec.difference)
+    reg = Stats.of(dec.regular).rms
+    return {
+        "rms": x.rms, "kurtosis": x.moment(4), "crest_factor": x.crest_factor,
+        "peak_to_peak": x.peak_to_peak, "fm0": fm0(dec, mesh_order),
+        "fm4": d.moment(4), "m6a": d.moment(6), "m8a": d.moment(8),
+        "na4": residual.moment(4, residual_var),
+        "nb4": envelope.moment(4, envelope_var),
+        "er": d.rms / reg if reg > 0 else float("nan"),
+        "ser": sideband_ratio(dec, mesh_order, ser_sidebands),
+    }
+
+
+def one_record(dec: Decomposition, mesh_order: int, ser_sidebands: int = 6) -> dict[str, float]:
+    """average_indicators of an average that is its own baseline (NA4 is then the
+    residual's kurtosis, NB4 the envelope's)."""
+    res = Stats.of(dec.residual)
+    env = Stats.of(mesh_envelope(dec, mesh_order, ser_sidebands))
+    return average_indicators(dec, mesh_order, ser_sidebands, res, env, res.m2, env.m2)

@@ -1,0 +1,249 @@
+"""Condition indicators of a recording, per window, with the ground truth in force.
+
+    gear_sim indicators REC [--signal acceleration|p] -o out.csv
+    gear_sim report --trend REC -o trend.png
+
+One pass over the recording: the gearbox (tooth counts, tachometer) comes from
+its gear/parameters, the pulses from gear/tacho, the signal from gear/acceleration
+or gear/p, the labels from gear/condition. Memory stays constant in the length
+of the recording: blocks are analysed as they are read.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from gear_sim_ros.analysis.condition import (
+    GearboxView,
+    IndicatorSettings,
+    IndicatorStream,
+    WindowResult,
+)
+from gear_sim_ros.analysis.indicators import INDICATORS
+from gear_sim_ros.errors import GearSimError, RecordingError
+from gear_sim_ros.io.reader import Recording
+from gear_sim_ros.model.faults import KINDS, SEVERITY
+from gear_sim_ros.model.runner import WEAR
+from gear_sim_ros.model.schema import ParamValue, defaults
+
+SIGNAL_TOPICS = {"acceleration": "gear/acceleration", "p": "gear/p"}
+# The ground truth in force at each window's time: every fault's severity parameter,
+# the wear parameters and the scenario step.
+LABELS = (*(f"{k}{g}_{SEVERITY[k]}" for g in (1, 2) for k in KINDS), *WEAR, "scenario_step")
+COLUMNS = ("time_s", "shaft", "start_s", "speed_rpm", *INDICATORS, "baseline", *LABELS)
+
+
+@dataclass
+class Extraction:
+    path: str
+    signal: str
+    rows: list[dict[str, Any]] = field(default_factory=list)
+    conditions: list[dict[str, Any]] = field(default_factory=list)
+    params: dict[str, Any] = field(default_factory=dict)
+    problems: list[str] = field(default_factory=list)
+
+    def column(self, name: str, shaft: int) -> np.ndarray:
+        return np.array([r[name] for r in self.rows if r["shaft"] == shaft], dtype=float)
+
+
+def _prefix(rec: Recording, namespace: str, topic: str) -> str:
+    if namespace:
+        return "/" + namespace.strip("/") + "/"
+    found = [t for t in rec.topics() if t.endswith("/" + topic)]
+    if not found:
+        raise RecordingError(f"{rec.path}: no {topic} topic in this recording")
+    if len(found) > 1:
+        raise RecordingError(f"{rec.path}: several gearboxes ({', '.join(sorted(found))}); "
+                             "choose one with --namespace")
+    return found[0][: -len(topic)]
+
+
+def labels_at(time_s: float, conditions: list[dict[str, Any]]) -> dict[str, Any]:
+    """The LABELS in force at ``time_s`` (NaN and '' before the first condition)."""
+    current = None
+    for c in conditions:
+        if float(c["time_s"]) <= time_s:
+            current = c
+    out: dict[str, Any] = {k: math.nan for k in LABELS}
+    out["scenario_step"] = ""
+    if current is None:
+        return out
+    for k in LABELS[: 2 * len(KINDS)]:
+        out[k] = 0.0
+    for f in current.get("faults", []):
+        out[f"{f['type']}{f['gear']}_{SEVERITY[f['type']]}"] = float(f["severity"])
+    out.update({k: float(v) for k, v in current.get("wear", {}).items() if k in WEAR})
+    out["scenario_step"] = str(current.get("scenario_step", ""))
+    return out
+
+
+def extract(path: str | Path, signal: str = "acceleration", namespace: str = "",
+            overrides: Mapping[str, ParamValue] | None = None) -> Extraction:
+    """Every indicator window of a recording; RecordingError if it cannot give any."""
+    if signal not in SIGNAL_TOPICS:
+        raise GearSimError(f"--signal {signal!r}: expected one of {', '.join(SIGNAL_TOPICS)}")
+    rec = Recording(path)
+    prefix = _prefix(rec, namespace, "gear/tacho")
+    topics = {prefix + "gear/parameters": "params", prefix + "gear/condition": "condition",
+              prefix + "gear/tacho": "tacho", prefix + SIGNAL_TOPICS[signal]: "signal"}
+    out = Extraction(str(path), signal)
+    analysis = {**defaults(["diagnostics"]), **(overrides or {})}
+    settings = IndicatorSettings.from_params(analysis)
+    stream: IndicatorStream | None = None
+    waiting: list[tuple[str, Any]] = []     # blocks read before the gearbox is known
+    gear: dict[str, Any] = dict(defaults())
+
+    def start() -> IndicatorStream:
+        s = IndicatorStream(settings, GearboxView.from_params(gear))
+        for kind, msg in waiting:
+            feed(s, kind, msg)
+        waiting.clear()
+        return s
+
+    def feed(s: IndicatorStream, kind: str, msg: Any) -> None:
+        first, second = rec._columns(kind, msg)
+        (s.add_tacho if kind == "tacho" else s.add_signal)(first, second)
+
+    for raw, msg in rec.decoded(topics):
+        kind = topics[raw.topic]
+        if kind == "params":
+            data = yaml.safe_load(msg.data)
+            if isinstance(data, dict) and not out.params:
+                gear.update(data)
+                out.params = dict(gear)
+                stream = start()
+        elif kind == "condition":
+            data = yaml.safe_load(msg.data)
+            if isinstance(data, dict):
+                out.conditions.append(data)
+        elif stream is None:
+            waiting.append((kind, msg))
+            if len(waiting) > 2000:     # no gear/parameters ahead of the data: use defaults
+                out.problems.append("no gear/parameters before the data; assuming the "
+                                    "default gearbox")
+                stream = start()
+        else:
+            feed(stream, kind, msg)
+            out.rows.extend(_rows(stream.windows()))
+    if stream is None:
+        stream = start()
+        out.rows.extend(_rows(stream.windows()))
+    out.problems.extend(rec.problems())
+    if stream.restarts or stream.skipped:
+        out.problems.append(f"{stream.restarts} break(s) in the tacho or signal, "
+                            f"{stream.skipped} window(s) lost to them")
+    if not out.rows:
+        raise RecordingError(f"{path}: no complete window of {settings.revolutions} "
+                             "revolutions (with tacho pulses) in this recording")
+    for row in out.rows:
+        row.update(labels_at(row["time_s"], out.conditions))
+    return out
+
+
+def _rows(windows: list[WindowResult]) -> Iterator[dict[str, Any]]:
+    for w in windows:
+        yield {**w.row(), "baseline": int(w.baseline)}
+
+
+def write_csv(ex: Extraction, output: str | Path) -> None:
+    out = Path(output)
+    if not out.parent.is_dir():
+        raise GearSimError(f"{out}: directory {out.parent} does not exist")
+    tmp = out.with_name(out.name + ".part")
+    with open(tmp, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=COLUMNS, extrasaction="ignore")
+        w.writeheader()
+        for row in ex.rows:
+            w.writerow({k: (f"{v:.9g}" if isinstance(v, float) else v) for k, v in row.items()})
+    tmp.replace(out)
+
+
+TREND_PANELS = ("fm0", "fm4", "m6a", "m8a", "na4", "nb4", "er", "ser", "env_shaft1",
+                "env_shaft2", "rms", "kurtosis", "crest_factor", "raw_rms", "raw_kurtosis",
+                "raw_crest_factor")
+
+
+def thresholds(ex: Extraction, shaft: int, sigma: float) -> dict[str, float]:
+    """Baseline mean + sigma sd of each indicator, from the rows marked baseline."""
+    out = {}
+    for name in INDICATORS:
+        x = np.array([r[name] for r in ex.rows if r["shaft"] == shaft and r["baseline"]])
+        x = x[np.isfinite(x)]
+        out[name] = float(x.mean() + sigma * x.std(ddof=1)) if x.size > 1 else math.nan
+    return out
+
+
+def plot_trend(ex: Extraction, output: str | Path, warn_sigma: float) -> None:
+    """Each indicator against time (both shafts), its derived WARN threshold, and the
+    ground truth under them: every fault's severity and the wear, with the onsets."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from gear_sim_ros.report import check_figure_path
+
+    out = check_figure_path(output)
+    cols = 4
+    rows = math.ceil(len(TREND_PANELS) / cols) + 1
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 2.3 * rows), sharex=True,
+                             squeeze=False)
+    for i, name in enumerate(TREND_PANELS):
+        ax = axes[i // cols][i % cols]
+        for shaft, colour in ((1, "C0"), (2, "C1")):
+            ax.plot(ex.column("time_s", shaft), ex.column(name, shaft), lw=0.8, color=colour,
+                    label=f"shaft {shaft}")
+            limit = thresholds(ex, shaft, warn_sigma)[name]
+            if math.isfinite(limit):
+                ax.axhline(limit, color=colour, lw=0.6, ls="--")
+        values = np.concatenate([ex.column(name, 1), ex.column(name, 2)])
+        values = values[np.isfinite(values) & (values > 0)]
+        if values.size and values.max() > 100 * np.median(values):
+            ax.set_yscale("log")        # NB4 grows by orders of magnitude
+        ax.set_title(name, fontsize=9)
+        ax.tick_params(labelsize=7)
+    axes[0][0].legend(fontsize=7, loc="upper left")
+    t = np.array([r["time_s"] for r in ex.rows if r["shaft"] == 1])
+    def series(k: str) -> np.ndarray:
+        return np.array([r[k] for r in ex.rows if r["shaft"] == 1], dtype=float)
+
+    faults = [k for k in LABELS[:2 * len(KINDS)] if np.nanmax(np.abs(series(k)), initial=0) > 0]
+    wear = [k for k in WEAR if np.nanmax(series(k), initial=0) > np.nanmin(series(k), initial=0)]
+    onsets = sorted({float(f["onset_s"]) for c in ex.conditions for f in c.get("faults", [])})
+    for j in range(cols):
+        ax = axes[-1][j]
+        if j == 0:
+            for k in faults:
+                ax.plot(t, series(k), label=k, drawstyle="steps-post")
+            ax.set_title("ground truth: fault severity" + ("" if faults else ": healthy"),
+                         fontsize=9)
+        elif j == 1:
+            for k in wear:
+                ax.plot(t, series(k), label=k, drawstyle="steps-post")
+            ax.set_title("ground truth: wear" + ("" if wear else ": constant"), fontsize=9)
+        else:
+            ax.axis("off")
+            continue
+        if ax.lines:
+            ax.legend(fontsize=7, loc="upper left")
+        ax.set_xlabel("simulation time (s)", fontsize=8)
+        ax.tick_params(labelsize=7)
+    for ax in axes.flat:
+        if not ax.axison:
+            continue
+        for onset in onsets:
+            ax.axvline(onset, color="red", lw=0.6, alpha=0.6)
+    fig.suptitle(f"{Path(ex.path).name}: condition indicators of {ex.signal} per "
+                 f"window (dashed: baseline mean + {warn_sigma:g} sd; red: fault onsets)",
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
