@@ -238,6 +238,7 @@ def cmd_indicators(args: argparse.Namespace) -> int:
     if args.output:
         write_csv(ex, args.output)
         print(f"gear_sim: wrote {len(ex.rows)} windows to {args.output}", file=sys.stderr)
+        _print_first_alarms(ex, args)
     else:
         import csv
 
@@ -247,6 +248,23 @@ def cmd_indicators(args: argparse.Namespace) -> int:
         w.writeheader()
         w.writerows(ex.rows)
     return 0
+
+
+def _print_first_alarms(ex: Any, args: argparse.Namespace) -> None:
+    """Which indicator reached its derived WARN threshold first, and the ground truth then."""
+    from gear_sim_ros.model.schema import defaults
+    from gear_sim_ros.trend import first_alarms
+
+    sigma = float({**defaults(["diagnostics"]), **_analysis_overrides(args)}[
+        "indicator_warn_sigma"])
+    alarms = first_alarms(ex, sigma)
+    if not alarms:
+        print(f"gear_sim: no indicator of shaft 1 reached baseline mean + {sigma:g} sd",
+              file=sys.stderr)
+    for a in alarms:
+        truth = ", ".join(f"{k} {v:g}" for k, v in a["faults"].items()) or "no fault recorded"
+        print(f"gear_sim: first WARN of {a['indicator']:<16} at {a['time_s']:9.3f} s "
+              f"({a['value']:.4g} >= {a['threshold']:.4g}); {truth}", file=sys.stderr)
 
 
 def cmd_report(args: argparse.Namespace) -> int:

@@ -247,3 +247,19 @@ def plot_trend(ex: Extraction, output: str | Path, warn_sigma: float) -> None:
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)
+
+
+def first_alarms(ex: Extraction, warn_sigma: float, shaft: int = 1) -> list[dict[str, Any]]:
+    """For each indicator, the first window after the baseline at or above its derived
+    WARN threshold, with the ground truth then: earliest first."""
+    limits = thresholds(ex, shaft, warn_sigma)
+    out = []
+    for name in INDICATORS:
+        hit = next((r for r in ex.rows if r["shaft"] == shaft and not r["baseline"]
+                    and r[name] >= limits[name]), None)
+        if hit is not None:
+            faults = {k: hit[k] for k in LABELS[:2 * len(KINDS)] if hit[k]}
+            out.append({"indicator": name, "time_s": hit["time_s"], "value": hit[name],
+                        "threshold": limits[name], "faults": faults,
+                        "scenario_step": hit["scenario_step"]})
+    return sorted(out, key=lambda a: a["time_s"])

@@ -185,3 +185,60 @@ def test_replay_gives_the_same_diagnosis_as_offline_analysis(probe: Node,
     assert float(live["dominant_frequency_hz"]) == pytest.approx(off.dominant_frequency_hz)
     assert float(live["rms"]) == pytest.approx(off.rms, rel=1e-3)
     assert float(live["peak_to_peak"]) == pytest.approx(off.peak_to_peak, rel=1e-2)
+
+
+CRACK_LIVE = """seed: 1
+initial: {configure_by: physical}
+events:
+  - {at_s: 3.0, set: {crack1_tooth: 5, crack1_severity: 0.3}, label: crack}
+"""
+
+
+def test_condition_indicators_live_rise_on_a_crack_and_raise_the_status(
+        probe: Node, tmp_path: Path) -> None:
+    """gear_node runs a scenario (healthy, then a 30 % crack at 3 s); diagnostics_node
+    learns the baseline over the first 1.5 s, publishes a row per shaft on
+    gear/indicators and each shaft's average, and turns its shaft status to ERROR."""
+    from gear_sim_ros.analysis.indicators import INDICATORS
+    from gear_sim_ros.io.layout import TSA_LABELS, unpack_table
+
+    scenario = tmp_path / "crack.yaml"
+    scenario.write_text(CRACK_LIVE)
+    ns = "/cond"
+    tables: list[Float64MultiArray] = []
+    tsa: list[Float64MultiArray] = []
+    status: list[DiagnosticStatus] = []
+    subs = [probe.create_subscription(Float64MultiArray, f"{ns}/gear/indicators",
+                                      tables.append, 50),
+            probe.create_subscription(Float64MultiArray, f"{ns}/gear/shaft1_tsa",
+                                      tsa.append, 50),
+            probe.create_subscription(
+                DiagnosticArray, "/diagnostics",
+                lambda m: status.extend(s for s in m.status if s.hardware_id == ns
+                                        and "shaft 1 condition" in s.name), 50)]
+    try:
+        with NodeProcess("gear_node", "--ros-args", "-r", f"__ns:={ns}", "-p",
+                         f"scenario_file:={scenario}"), \
+                NodeProcess("diagnostics_node", "--ros-args", "-r", f"__ns:={ns}",
+                            "-p", "indicator_baseline_s:=1.5"):
+            spin_until(probe, lambda: any(s.level == DiagnosticStatus.ERROR for s in status)
+                       and tables and unpack_table(tables[-1])["time_s"].min() > 3.8,
+                       90, "an ERROR condition status and 0.8 s of indicators after the crack")
+    finally:
+        for s in subs:
+            probe.destroy_subscription(s)
+    rows = [unpack_table(m) for m in tables]
+    assert set(rows[-1]) == {"time_s", "shaft", "speed_rpm", *INDICATORS, "level"}
+    s1 = [(float(r["time_s"][i]), float(r["ser"][i]), int(r["level"][i]))
+          for r in rows for i in range(r["shaft"].size) if r["shaft"][i] == 1]
+    healthy = [ser for t, ser, _ in s1 if t < 2.9]
+    cracked = [ser for t, ser, _ in s1 if t > 3.4]
+    assert healthy and cracked and min(cracked) > 5 * max(healthy)
+    assert all(level == 0 for t, _, level in s1 if t < 1.5)       # learning the baseline
+    assert float(np.median(np.diff([t for t, _, _ in s1]))) <= 0.15   # ~ every 0.1 s
+    first_error = next(s for s in status if s.level == DiagnosticStatus.ERROR)
+    v = {kv.key: kv.value for kv in first_error.values}
+    assert float(v["time_s"]) > 3.0 and "ser" in first_error.message
+    assert float(v["ser"]) >= float(v["ser_error"])
+    avg = unpack_pairs(tsa[-1], TSA_LABELS)
+    assert avg.first.size == 1024 and avg.first[0] == 0 and avg.first[-1] < 360

@@ -320,6 +320,8 @@ class IndicatorStream:
     def latest(self) -> list[WindowResult]:
         """For each shaft, the latest window the data cover (live use)."""
         out: list[WindowResult] = []
+        if self.pulses.size < 2:
+            return out
         m = self.settings.revolutions
         keep = {}
         for shaft in (1, 2):

@@ -32,10 +32,14 @@ PARAMETERS_TOPIC = "gear/parameters"  # std_msgs/String, YAML of every parameter
 CONDITION_TOPIC = "gear/condition"    # std_msgs/String, YAML of the ground truth, latched
 SPECTRUM_TOPIC = "gear/spectrum"
 POINCARE_TOPIC = "gear/poincare"
+INDICATORS_TOPIC = "gear/indicators"  # one row per shaft of labelled indicator values
+TSA_TOPICS = {1: "gear/shaft1_tsa", 2: "gear/shaft2_tsa"}  # each shaft's synchronous average
 
 BLOCK_LABELS = ("sample", "time_s,value")
 SPECTRUM_LABELS = ("bin", "frequency_hz,amplitude")
 POINCARE_LABELS = ("point", "p,velocity")
+TSA_LABELS = ("point", "angle_deg,value")
+INDICATOR_ROWS = "shaft"        # dim[0] label of gear/indicators; dim[1]'s is its columns
 
 
 class LayoutError(GearSimError):
@@ -98,3 +102,36 @@ def unpack_pairs(msg: Float64MultiArray, labels: tuple[str, str] = BLOCK_LABELS)
         raise LayoutError(f"data has {data.shape[0]} values, layout needs {off + 2 * n}")
     body = data[off:off + 2 * n]
     return Pairs(body[0::2].copy(), body[1::2].copy())
+
+
+def pack_table(rows: NDArray[np.float64], columns: tuple[str, ...],
+               row_label: str = INDICATOR_ROWS) -> Float64MultiArray:
+    """A rows x columns table: dim[0] = (row_label, rows, rows * cols), dim[1] =
+    (the column names joined by commas, cols, cols), data row by row."""
+    rows = np.ascontiguousarray(rows, dtype=np.float64).reshape(-1, len(columns))
+    msg = Float64MultiArray()
+    msg.layout = MultiArrayLayout(dim=[
+        MultiArrayDimension(label=row_label, size=rows.shape[0], stride=rows.size),
+        MultiArrayDimension(label=",".join(columns), size=len(columns), stride=len(columns))],
+        data_offset=0)
+    data = array.array("d")
+    data.frombytes(rows.tobytes())
+    msg.data = data
+    return msg
+
+
+def unpack_table(msg: Float64MultiArray, row_label: str = INDICATOR_ROWS) -> dict[
+        str, NDArray[np.float64]]:
+    """Column name -> values (one per row) of a pack_table message; LayoutError if not one."""
+    dims = msg.layout.dim
+    if len(dims) != 2 or dims[0].label != row_label:
+        raise LayoutError(f"expected a table with rows labelled {row_label!r}")
+    columns = dims[1].label.split(",")
+    n, c = int(dims[0].size), int(dims[1].size)
+    if c != len(columns) or dims[0].stride != n * c or dims[1].stride != c:
+        raise LayoutError(f"layout sizes/strides do not describe {n} x {len(columns)} values")
+    data = np.asarray(msg.data, dtype=np.float64)[int(msg.layout.data_offset):]
+    if data.shape[0] < n * c:
+        raise LayoutError(f"data has {data.shape[0]} values, layout needs {n * c}")
+    table = data[:n * c].reshape(n, c)
+    return {name: table[:, i].copy() for i, name in enumerate(columns)}

@@ -6,6 +6,9 @@
 Subscribes to gear/p, gear/velocity, gear/mesh_force, gear/backlash and the latched
 gear/parameters of its namespace (so it follows Omega_h and f_n live), and at
 update_rate_hz publishes gear/spectrum, gear/poincare and a status on /diagnostics.
+From gear/tacho and gear/acceleration (or gear/p: indicator_signal) it publishes the
+condition indicators (gear/indicators, gear/shaft1_tsa, gear/shaft2_tsa and a status
+per shaft on /diagnostics: gear_sim_ros/nodes/condition_monitor.py).
 """
 
 from __future__ import annotations
@@ -39,6 +42,7 @@ from gear_sim_ros.io.layout import (
 from gear_sim_ros.model.gear_pair import BACKLASH_MODELS
 from gear_sim_ros.model.schema import NODE_SCOPES, SCHEMA, ParamValue, Scope, defaults
 from gear_sim_ros.nodes import lifecycle
+from gear_sim_ros.nodes.condition_monitor import ConditionMonitor
 from gear_sim_ros.nodes.gear_node import telemetry_qos
 from gear_sim_ros.nodes.ros_params import coerce_integers, declare_schema, validate_update
 
@@ -73,6 +77,8 @@ class DiagnosticsNode(Node):
         self.spectrum_pub = self.create_publisher(Float64MultiArray, SPECTRUM_TOPIC, 10)
         self.poincare_pub = self.create_publisher(Float64MultiArray, POINCARE_TOPIC, 10)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.monitor = ConditionMonitor(self, self.values, qos, self.diag_pub)
+        self.monitor.set_gearbox(self.gear)
         # Updates follow ROS time: with use_sim_time they pace with /clock (a replay at
         # --rate 2 is analysed twice as often) and pause when /clock stops.
         self.create_timer(1.0 / float(self.values["update_rate_hz"]), self._update)
@@ -114,6 +120,7 @@ class DiagnosticsNode(Node):
             self.get_logger().info("gearbox parameters: " + ", ".join(
                 f"{k}={self.gear[k]}" for k in GEAR_KEYS))
         self.gear_known = True
+        self.monitor.set_gearbox(self.gear)
 
     def _on_block(self, key: str) -> Any:
         def cb(msg: Float64MultiArray) -> None:
@@ -127,6 +134,11 @@ class DiagnosticsNode(Node):
         return cb
 
     def _update(self) -> None:
+        try:
+            self.monitor.update(self.get_fully_qualified_name(), self.get_namespace())
+        except Exception as exc:  # a bug in the indicators must not stop the spectrum
+            self.get_logger().error(f"condition indicators failed: {exc!r}",
+                                    throttle_duration_sec=10.0)
         n = int(self.values["window_samples"])
         resets = self.window.stats.resets
         if self.window.available() < n:

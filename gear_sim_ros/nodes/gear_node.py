@@ -115,7 +115,7 @@ class GearNode(Node):
                 "(publish_clock); only the stamps of its /diagnostics follow /clock")
         self.get_logger().info(
             f"streaming {fs:g} Hz in blocks of {self.block_samples} at f_n = "
-            f"{self.values['natural_frequency_hz']:g} Hz, real_time_factor = "
+            f"{self.box.params['natural_frequency_hz']:g} Hz, real_time_factor = "
             f"{self.values['real_time_factor']:g}")
 
     @property
@@ -166,13 +166,19 @@ class GearNode(Node):
             f"; {k} follows: {v:.6g}" for k, v in partners.items() if isinstance(v, float)))
 
     def _publish_conditions(self) -> None:
-        """The ground truth on gear/condition: at start and at every change."""
-        for condition in self.box.pop_conditions():
+        """The ground truth on gear/condition: at start and at every change (and then the
+        parameters in force, which a scenario's step has changed)."""
+        conditions = self.box.pop_conditions()
+        for condition in conditions:
             self.condition_pub.publish(String(data=yaml.safe_dump(condition, sort_keys=False)))
+        if conditions and self.box.scenario is not None:
+            self._publish_parameters()
 
     def _publish_parameters(self) -> None:
-        """Every current value on gear/parameters (latched), so recordings carry them."""
-        self.params_pub.publish(String(data=yaml.safe_dump(self.values, sort_keys=False)))
+        """Every value in force on gear/parameters (latched), so recordings carry them: the
+        node's parameters, updated with what a scenario has set."""
+        values = {**self.values, **self.box.params}
+        self.params_pub.publish(String(data=yaml.safe_dump(values, sort_keys=False)))
 
     # Streaming.
     def _on_timer(self) -> None:

@@ -1,0 +1,155 @@
+"""The condition indicators live, inside diagnostics_node.
+
+Subscribes to gear/tacho and the analysed signal (gear/acceleration or gear/p),
+and on each of the node's updates in which a shaft has completed a new revolution
+(so at most update_rate_hz, and once per revolution when the shafts turn slower)
+publishes
+  gear/indicators    std_msgs/Float64MultiArray, one row per shaft: dim[0] =
+                     ("shaft", 2, 2 c), dim[1] = (INDICATOR_COLUMNS joined by commas, c, c)
+  gear/shaft1_tsa, gear/shaft2_tsa   each shaft's synchronous average, pairs
+                     (angle_deg, value) over one revolution
+  /diagnostics       a status per shaft: OK while learning the baseline, then WARN or
+                     ERROR when an indicator reaches its threshold (the user's
+                     <name>_warn / <name>_error, else baseline mean + k sd)
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.node import Node
+from std_msgs.msg import Float64MultiArray
+
+from gear_sim_ros.analysis.condition import (
+    GearboxView,
+    IndicatorSettings,
+    IndicatorStream,
+    WindowResult,
+    exceeded,
+)
+from gear_sim_ros.analysis.indicators import INDICATORS
+from gear_sim_ros.errors import GearSimError
+from gear_sim_ros.io.layout import (
+    ACCEL_TOPIC,
+    GEARBOX_TOPICS,
+    INDICATORS_TOPIC,
+    TELEMETRY_TOPICS,
+    TSA_LABELS,
+    TSA_TOPICS,
+    LayoutError,
+    pack_pairs,
+    pack_table,
+    unpack_pairs,
+)
+from gear_sim_ros.model.schema import ParamValue
+
+INDICATOR_COLUMNS = ("time_s", "shaft", "speed_rpm", *INDICATORS, "level")
+SIGNAL_TOPICS = {"acceleration": ACCEL_TOPIC, "p": TELEMETRY_TOPICS["p"]}
+GEARBOX_KEYS = ("teeth1", "teeth2", "tacho_shaft", "tacho_ppr")
+LEVEL_NAMES = ("OK", "WARN", "ERROR")
+
+
+def user_thresholds(values: dict[str, ParamValue]) -> dict[str, tuple[float, float]]:
+    return {n: (float(values[f"{n}_warn"]), float(values[f"{n}_error"])) for n in INDICATORS}
+
+
+class ConditionMonitor:
+    """Feeds an IndicatorStream from the topics and publishes what it gives."""
+
+    def __init__(self, node: Node, values: dict[str, ParamValue], qos: Any,
+                 diag_pub: Any) -> None:
+        self.node, self.values, self.diag_pub = node, values, diag_pub
+        self.settings = IndicatorSettings.from_params(values)
+        self.gearbox: GearboxView | None = None
+        self.stream: IndicatorStream | None = None
+        self.revs_done = {1: -math.inf, 2: -math.inf}
+        self.problem = ""
+        self.table_pub = node.create_publisher(Float64MultiArray, INDICATORS_TOPIC, 10)
+        self.tsa_pubs = {s: node.create_publisher(Float64MultiArray, t, 10)
+                         for s, t in TSA_TOPICS.items()}
+        signal = SIGNAL_TOPICS[str(values["indicator_signal"])]
+        node.create_subscription(Float64MultiArray, GEARBOX_TOPICS["tacho_v"],
+                                 self._on(True), qos)
+        node.create_subscription(Float64MultiArray, signal, self._on(False), qos)
+
+    def set_gearbox(self, gear: dict[str, Any]) -> None:
+        """(Re)start on the gearbox gear/parameters describes, when it changes."""
+        view = GearboxView.from_params(gear)
+        if view == self.gearbox:
+            return
+        self.gearbox = view
+        try:
+            self.stream = IndicatorStream(self.settings, view)
+            self.problem = ""
+        except GearSimError as exc:
+            self.stream, self.problem = None, str(exc)
+        self.revs_done = {1: -math.inf, 2: -math.inf}
+
+    def _on(self, tacho: bool) -> Any:
+        def cb(msg: Float64MultiArray) -> None:
+            if self.stream is None:
+                return
+            try:
+                pairs = unpack_pairs(msg)
+            except LayoutError as exc:
+                self.problem = f"{'tacho' if tacho else 'signal'}: {exc}"
+                return
+            if tacho:
+                self.stream.add_tacho(pairs.first, pairs.second)
+            else:
+                self.stream.add_signal(pairs.first, pairs.second)
+        return cb
+
+    def update(self, name: str, namespace: str) -> None:
+        """Publish each shaft whose latest window is newer by a revolution or more."""
+        s = self.stream
+        if s is None:
+            return
+        fresh = [w for w in s.latest() if w.time_s > self.revs_done[w.shaft]]
+        if not fresh:
+            return
+        rows, statuses = [], []
+        warn_k = float(self.values["indicator_warn_sigma"])
+        error_k = float(self.values["indicator_error_sigma"])
+        user = user_thresholds(self.values)
+        for w in fresh:
+            # a revolution later, or more, before this shaft is published again
+            self.revs_done[w.shaft] = w.time_s + 0.9 * 60.0 / max(w.speed_rpm, 1e-9)
+            limits = s.thresholds(w.shaft, warn_k, error_k, user)
+            level, names = exceeded(w.values, limits) if not w.baseline else (0, list[str]())
+            rows.append([w.time_s, w.shaft, w.speed_rpm, *(w.values[k] for k in INDICATORS),
+                         level])
+            statuses.append(self._status(w, level, names, limits, name, namespace))
+            angle = np.arange(w.average.size, dtype=np.float64) * (360.0 / w.average.size)
+            self.tsa_pubs[w.shaft].publish(pack_pairs(angle, w.average, TSA_LABELS))
+        self.table_pub.publish(pack_table(np.array(rows), INDICATOR_COLUMNS))
+        msg = DiagnosticArray(status=statuses)
+        msg.header.stamp = self.node.get_clock().now().to_msg()
+        self.diag_pub.publish(msg)
+
+    def _status(self, w: WindowResult, level: int, names: list[str],
+                limits: dict[str, tuple[float, float]], name: str,
+                namespace: str) -> DiagnosticStatus:
+        st = DiagnosticStatus(name=f"{name}: shaft {w.shaft} condition", hardware_id=namespace)
+        st.level = bytes([level])
+        signal = self.values["indicator_signal"]
+        if w.baseline:
+            st.message = (f"learning the healthy baseline of {signal}: "
+                          f"{self.settings.baseline_s:g} s from the first window")
+        elif names:
+            st.message = ", ".join(
+                f"{n} {w.values[n]:.4g} >= {limits[n][1 if w.values[n] >= limits[n][1] else 0]:.4g}"
+                for n in names[:4]) + (f" (+{len(names) - 4} more)" if len(names) > 4 else "")
+        else:
+            st.message = f"{signal}: every indicator below its threshold"
+        kv = {"time_s": f"{w.time_s:.6f}", "speed_rpm": f"{w.speed_rpm:.6g}",
+              "signal": str(signal), "level_name": LEVEL_NAMES[level],
+              "baseline": str(w.baseline).lower()}
+        for n in INDICATORS:
+            kv[n] = f"{w.values[n]:.6g}"
+            kv[f"{n}_warn"], kv[f"{n}_error"] = (f"{x:.6g}" for x in limits[n])
+        st.values = [KeyValue(key=k, value=v) for k, v in kv.items()]
+        return st
