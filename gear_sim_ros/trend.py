@@ -216,7 +216,12 @@ def plot_trend(ex: Extraction, output: str | Path, warn_sigma: float) -> None:
         return np.array([r[k] for r in ex.rows if r["shaft"] == 1], dtype=float)
 
     faults = [k for k in LABELS[:2 * len(KINDS)] if np.nanmax(np.abs(series(k)), initial=0) > 0]
-    wear = [k for k in WEAR if np.nanmax(series(k), initial=0) > np.nanmin(series(k), initial=0)]
+    def varies(k: str) -> bool:
+        x = series(k)
+        x = x[np.isfinite(x)]
+        return bool(x.size and np.ptp(x) > 0)
+
+    wear = [k for k in WEAR if varies(k)]
     onsets = sorted({float(f["onset_s"]) for c in ex.conditions for f in c.get("faults", [])})
     for j in range(cols):
         ax = axes[-1][j]
