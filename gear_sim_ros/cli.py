@@ -324,6 +324,33 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_dataset(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from gear_sim_ros.dataset import generate, unit_name
+    from gear_sim_ros.model.population import Population
+
+    if args.jobs is not None and args.jobs < 1:
+        raise GearSimError(f"--jobs {args.jobs}: expected 1 or more")
+    pop = Population.load(args.spec)        # every unit checked before any runs
+    out = Path(args.output)
+    total = 1 if args.unit is not None else pop.units
+    with tqdm(total=total, unit="unit", desc=f"dataset {Path(args.spec).name}",
+              file=sys.stderr, disable=args.quiet) as bar:
+        manifest = generate(pop, out, args.jobs or 1, args.scheduler, args.unit, bar.update)
+    failed = manifest["failed"]
+    for f in failed:
+        print(f"gear_sim: dataset: unit {f['unit']} (seed {f['seed']}) failed: {f['error']}",
+              file=sys.stderr)
+    if args.unit is not None:
+        print(f"gear_sim: unit {args.unit}: {out / 'units' / unit_name(args.unit)}.mcap "
+              f"(scenario {out / 'units' / unit_name(args.unit)}.yaml)", file=sys.stderr)
+    print(f"gear_sim: {manifest['finished']} of {pop.units} units in {out} "
+          f"({len(failed)} failed){'' if manifest['complete'] else '; run again to finish'}",
+          file=sys.stderr)
+    return 0
+
+
 def cmd_params(args: argparse.Namespace) -> int:
     if args.yaml:
         from gear_sim_ros.io.paramfile import config_yaml
@@ -429,6 +456,19 @@ def build_parser() -> argparse.ArgumentParser:
     swp.add_argument("--csv", help="results table (default: beside the figure, same name)")
     swp.add_argument("--quiet", action="store_true", help="no progress bar")
     swp.set_defaults(func=cmd_sweep)
+    ds = sub.add_parser("dataset", help="a labelled population of gearboxes: one recording "
+                        "per unit, index.parquet, features.parquet, manifest.json")
+    ds.add_argument("spec", help="population spec (YAML): units, seed, duration_s, parameters, "
+                    "faults, operating, channels")
+    ds.add_argument("-o", "--output", required=True, metavar="DIR", help="data set directory "
+                    "(a rerun resumes it)")
+    ds.add_argument("--jobs", type=int, help="local worker processes (default 1)")
+    ds.add_argument("--scheduler", metavar="ADDRESS",
+                    help="run the units on this Dask scheduler (tcp://host:port)")
+    ds.add_argument("--unit", type=int, metavar="K", help="run unit K alone (the same files as "
+                    "in the whole run)")
+    ds.add_argument("--quiet", action="store_true", help="no progress bar")
+    ds.set_defaults(func=cmd_dataset)
     par = sub.add_parser("params", help="print the parameter schema")
     par.add_argument("--yaml", action="store_true", help="as config/gear_sim.yaml")
     par.add_argument("--markdown", action="store_true", help="as a Markdown table (default)")

@@ -86,7 +86,9 @@ class Stats:
         var = self.m2 if variance is None else variance
         if not var > 0.0:
             return float("nan")
-        return {4: self.m4, 6: self.m6, 8: self.m8}[order] / var ** (order / 2)
+        with np.errstate(over="ignore", invalid="ignore"):   # a diverging run: inf, not a raise
+            return float(np.float64({4: self.m4, 6: self.m6, 8: self.m8}[order])
+                         / np.float64(var) ** (order / 2))
 
     @property
     def rms(self) -> float:

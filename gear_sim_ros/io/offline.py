@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Collection, Iterable, Mapping
 from dataclasses import fields
 from pathlib import Path
 from typing import Any
@@ -79,7 +79,8 @@ def _slice(run: Block, lo: int, hi: int) -> Block:
 
 def write_blocks(path: str | Path, blocks: Iterable[Block], params: Mapping[str, Any],
                  namespace: str = "", start_ns: int | None = None,
-                 conditions: Callable[[], list[dict[str, Any]]] | None = None) -> int:
+                 conditions: Callable[[], list[dict[str, Any]]] | None = None,
+                 channels: Collection[str] | None = None) -> int:
     """Write blocks as gear_node publishes them: every block topic, /clock, gear/parameters.
 
     One message per topic per block, in the node's layout and QoS; the stream is
@@ -87,16 +88,20 @@ def write_blocks(path: str | Path, blocks: Iterable[Block], params: Mapping[str,
     now) plus the simulation time, so a replay plays at the live pace. Returns the
     number of messages written. ``conditions`` (a GearboxRun's pop_conditions) is asked
     after each block for the gear/condition messages to write, at their own times.
+    ``channels`` (topic names without gear/: "acceleration", "tacho", "p", ...) keeps
+    those block topics only; /clock, gear/parameters and gear/condition always go in.
     """
     values = resolve(params)
     rate = float(values["publish_rate_hz"])
     start = time.time_ns() if start_ns is None else start_ns
     prefix = f"/{namespace.strip('/')}/" if namespace.strip("/") else "/"
     depth = max(10, math.ceil(2 * rate))
-    grid = {key: prefix + name for key, name in {**TELEMETRY_TOPICS, **GEARBOX_TOPICS}.items()}
+    grid = {key: prefix + name for key, name in {**TELEMETRY_TOPICS, **GEARBOX_TOPICS}.items()
+            if channels is None or name.split("/", 1)[1] in channels}
     accel_topic = prefix + ACCEL_TOPIC
+    keep_accel = channels is None or "acceleration" in channels
     with BagWriter(path) as bag:
-        for name in (*grid.values(), accel_topic):
+        for name in (*grid.values(), *([accel_topic] if keep_accel else [])):
             bag.add_topic(name, FLOAT64_MULTI_ARRAY, [qos_profile(depth=depth)])
         bag.add_topic("/clock", CLOCK, [qos_profile(depth=10)])
         params_topic = prefix + PARAMETERS_TOPIC
@@ -121,7 +126,8 @@ def write_blocks(path: str | Path, blocks: Iterable[Block], params: Mapping[str,
             t_ns = start + round(t_end * 1e9)
             for key, name in grid.items():
                 bag.write(name, block_cdr(blk.time_s, getattr(blk, key)), t_ns)
-            bag.write(accel_topic, block_cdr(blk.accel_time_s, blk.acceleration), t_ns)
+            if keep_accel:
+                bag.write(accel_topic, block_cdr(blk.accel_time_s, blk.acceleration), t_ns)
             bag.write("/clock", clock_cdr(t_end), t_ns)
             write_conditions()
         return sum(t.count for t in bag.topics.values())
