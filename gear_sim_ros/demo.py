@@ -94,6 +94,11 @@ def main(argv: list[str] | None = None) -> int:
                       f" contact={gb.get('contact_state', '-')} "
                       f"f_dom={gb.get('dominant_frequency_hz', '-')} Hz | "
                       f"{levels.get('/diagnostics_node: gearbox', 'waiting')}", flush=True)
+                cond = latest.get("/diagnostics_node: shaft 1 condition")
+                if cond:
+                    print(f"[demo]   shaft 1 condition ({cond['signal']}): fm4={cond['fm4']} "
+                          f"ser={cond['ser']} nb4={cond['nb4']} er={cond['er']} | "
+                          f"{levels['/diagnostics_node: shaft 1 condition']}", flush=True)
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
@@ -111,6 +116,11 @@ def main(argv: list[str] | None = None) -> int:
                          check=False)
     if res.returncode == 0:
         print(f"[demo] report figure: {report}")
+    indicators = out / "indicators.csv"
+    res = subprocess.run([exe("gear_sim"), "indicators", str(bag), "-o", str(indicators)],
+                         check=False)
+    if res.returncode == 0:
+        print(f"[demo] condition indicators per window: {indicators}")
     print(f"[demo] recording: {bag}  (open it in Foxglove, or `ros2 bag info` on ROS 2)")
     return 0 if all(p.returncode == 0 for p in procs.values()) else 1
 

@@ -204,3 +204,22 @@ def test_unwritable_output_is_refused(tmp_path: Path) -> None:
     blocker.write_text("")
     res = run_cli("dataset", str(make(tmp_path)), "-o", str(blocker / "out"))
     assert res.returncode == 2 and "cannot write the data set there" in res.stderr
+
+
+def test_the_readme_spec_and_the_issue_form_are_accepted(tmp_path: Path) -> None:
+    from gear_sim_ros.model.population import Population
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    start = readme.index("    units: 1000\n")
+    block = readme[start:readme.index("\n\n", start)]
+    text = "\n".join(line[4:] for line in block.splitlines())
+    pop = Population.load(make(tmp_path, text, "readme.yaml"))
+    assert pop.units == 1000 and len(pop.faults) == 1 and len(pop.operating) == 1
+    draws = [pop.draw(k) for k in range(200)]
+    assert 0.15 < np.mean([d["faults"][0]["occurs"] for d in draws]) < 0.45
+    k = pop.draw(17)
+    assert k == pop.draw(17) and k != pop.draw(18)
+    issue = "units: 20\nseed: 7\nduration_s: 2.0\nparameters:\n" \
+            "  input_speed_rpm: {uniform: [1500, 3000]}\n  ra1: {normal: [0.8, 0.1]}\n" \
+            "  zeta: {value: 0.08}\n  crack1_severity: {choice: [0.0, 0.2, 0.4]}\n"
+    assert Population.load(make(tmp_path, issue, "issue.yaml")).units == 20

@@ -274,6 +274,18 @@ def _high(d: Distribution) -> float:
     return float(max(d.args)) if support is None or d.kind == "value" else support[1]
 
 
+def _yaml_numbers(x: Any) -> Any:
+    """YAML 1.1 reads 3.8e8 (no sign after the e) as a string: take it as the number."""
+    if isinstance(x, list):
+        return [_yaml_numbers(v) for v in x]
+    if isinstance(x, str):
+        try:
+            return float(x)
+        except ValueError:
+            return x
+    return x
+
+
 def _whole(x: Any) -> bool:
     return isinstance(x, int) and not isinstance(x, bool)
 
@@ -300,8 +312,8 @@ def _distribution(raw: Any, s: ParamSpec | None, fail: Any, where: str) -> Distr
         raise fail(where, "expected exactly one of " + ", ".join(DISTRIBUTIONS)
                    + " (and optionally clip, or weights for choice)")
     kind = kinds[0]
-    arg = raw[kind]
-    clip = raw.get("clip")
+    arg = _yaml_numbers(raw[kind]) if kind != "value" or (s and s.kind != "str") else raw[kind]
+    clip = _yaml_numbers(raw.get("clip"))
     if clip is not None and not (isinstance(clip, list) and len(clip) == 2
                                  and all(_number(c) for c in clip) and clip[0] <= clip[1]):
         raise fail(where, f"clip: {clip!r} is not [lo, hi]")

@@ -211,7 +211,7 @@ class DiagnosticsNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return lifecycle.run(DiagnosticsNode, NODE_NAME, args)
+    return lifecycle.run(DiagnosticsNode, NODE_NAME, args, events=True)
 
 
 if __name__ == "__main__":

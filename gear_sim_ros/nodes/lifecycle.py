@@ -23,7 +23,8 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.exceptions import InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.signals import SignalHandlerOptions
@@ -50,9 +51,18 @@ def wall_timer(node: Node, period_s: float, callback: Callable[[], None]) -> Tim
     return node.create_timer(period_s, callback, clock=_STEADY)
 
 
-def spin_until_stopped(node: Node) -> None:
-    """Run the node's callbacks until a stop is requested (or the context shuts down)."""
-    executor = SingleThreadedExecutor(context=node.context)
+def spin_until_stopped(node: Node, events: bool = False) -> None:
+    """Run the node's callbacks until a stop is requested (or the context shuts down).
+
+    ``events`` uses rclpy's events executor (C++, rclpy.experimental): for nodes that
+    take many messages a second it costs a fraction of the single-threaded executor,
+    which rebuilds its wait set from Python at every wake-up (diagnostics_node with the
+    accelerometer: 16 % of a core instead of 26 %, bench/bench_indicators.py). It does not
+    take raw (serialized) subscriptions ("SystemError: null argument to internal
+    routine" in rclpy 7.1.6), so recorder_node keeps the single-threaded one.
+    """
+    executor: Executor = (EventsExecutor(context=node.context) if events
+                          else SingleThreadedExecutor(context=node.context))
     executor.add_node(node)
     try:
         while not stop.requested() and rclpy.ok(context=node.context):
@@ -76,13 +86,13 @@ def wait_for_acks(publishers: Iterable[Publisher], timeout_s: float = ACK_TIMEOU
 
 
 def run(make_node: Callable[[], N], name: str, args: list[str] | None = None,
-        on_exit: Callable[[N], None] | None = None) -> int:
+        on_exit: Callable[[N], None] | None = None, events: bool = False) -> int:
     """Init, spin until SIGINT/SIGTERM, clean up; 0 on a signal, 2 on a configuration error."""
     init(args)
     node: N | None = None
     try:
         node = make_node()
-        spin_until_stopped(node)
+        spin_until_stopped(node, events)
     except ExternalShutdownException:
         pass
     except (GearSimError, InvalidParameterValueException) as exc:

@@ -30,20 +30,24 @@ from gear_sim_ros.io.bag_writer import BagWriter, qos_profile
 from gear_sim_ros.io.layout import (
     BLOCK_TOPICS,
     CONDITION_TOPIC,
+    INDICATORS_TOPIC,
     PARAMETERS_TOPIC,
     POINCARE_TOPIC,
     SPECTRUM_TOPIC,
+    TSA_TOPICS,
 )
 from gear_sim_ros.nodes import lifecycle, stop
 
 DEFAULT_TOPICS = (*BLOCK_TOPICS, PARAMETERS_TOPIC, CONDITION_TOPIC, SPECTRUM_TOPIC, POINCARE_TOPIC,
-                  "/clock", "/diagnostics", "/parameter_events")
+                  INDICATORS_TOPIC, *TSA_TOPICS.values(), "/clock", "/diagnostics",
+                  "/parameter_events")
 
 # Topics of this package whose type is known before any publisher appears: they are
 # subscribed at start, so that the first message of a node started later is recorded.
 _ARRAY = "std_msgs/msg/Float64MultiArray"
 KNOWN_TYPES = {**{name: _ARRAY for name in BLOCK_TOPICS},
-               SPECTRUM_TOPIC: _ARRAY, POINCARE_TOPIC: _ARRAY,
+               SPECTRUM_TOPIC: _ARRAY, POINCARE_TOPIC: _ARRAY, INDICATORS_TOPIC: _ARRAY,
+               **{name: _ARRAY for name in TSA_TOPICS.values()},
                PARAMETERS_TOPIC: "std_msgs/msg/String", CONDITION_TOPIC: "std_msgs/msg/String",
                "clock": "rosgraph_msgs/msg/Clock",
                "diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
