@@ -1,7 +1,7 @@
 """Data sets: units per minute and samples per second on 1 and 2 local workers, and the
 peak memory of a worker against the length of its units.
 
-Run: bash tools/bench.sh dataset            (about 3 minutes)
+Run: bash tools/bench.sh dataset            (about 2 minutes)
 
 A population of the default physical gearbox with build scatter and a crack history
 (SPEC below), written by `gear_sim dataset` exactly as a user runs it, --jobs 1 then
@@ -29,7 +29,7 @@ parameters:
   ra1: {{normal: [0.8, 0.1]}}
   ra2: {{normal: [0.8, 0.1]}}
   zeta: {{uniform: [0.06, 0.12]}}
-  mesh_stiffness_n_per_m: {{normal: [3.8e8, 1.0e7]}}
+  mesh_stiffness_n_per_m: {{normal: [3.8e+8, 1.0e+7]}}
 faults:
   - {{fault: crack1, probability: 0.5, tooth: {{integer: [0, 15]}},
      onset_s: {{uniform: [0.5, 2.0]}}, initial: {{uniform: [0.02, 0.05]}},
@@ -57,7 +57,7 @@ def peak_rss_mb(spec: Path, out: Path) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--units", type=int, default=16)
-    ap.add_argument("--seconds", type=float, default=4.0, help="length of each unit")
+    ap.add_argument("--seconds", type=float, default=10.0, help="length of each unit")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)

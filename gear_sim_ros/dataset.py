@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import json
 import math
+import multiprocessing
 import os
 import time
 from collections.abc import Callable, Iterator
@@ -190,7 +191,10 @@ def _run_many(pop: Population, out: Path, units: list[int], jobs: int,
         for k in units:
             done(run_unit(pop, k, out))
     else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
+        # spawned, not forked: a fork of this process (numba, LLVM, the rclpy wheels
+        # loaded) ran each unit 1.5 times slower than a fresh process does
+        with ProcessPoolExecutor(max_workers=jobs,
+                                 mp_context=multiprocessing.get_context("spawn")) as pool:
             futures = [pool.submit(run_unit, pop, k, out) for k in units]
             for fut in futures:
                 done(fut.result())
