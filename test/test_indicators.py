@@ -314,3 +314,24 @@ def test_bad_indicator_requests_are_refused(cracked: Path, args: list[str],
     assert res.returncode == 2
     for w in words:
         assert w in res.stderr
+
+
+def test_equal_tooth_counts_give_shaft_two_the_windows_it_would_compute() -> None:
+    """16/16 teeth: shaft 2 is not recomputed; its rows equal a full computation of it."""
+    data = synthetic(2.0, (3000, 3200), {16: 1.0, 5: 0.1}, noise=0.05)
+    settings = IndicatorSettings(points=256, revolutions=5, baseline_s=0.5)
+    twin = IndicatorStream(settings, GearboxView((Z, Z)))
+    full = IndicatorStream(settings, GearboxView((Z, Z)))
+    full.twins = False
+    full.ensembles = {1: type(full.ensembles[1])(), 2: type(full.ensembles[1])()}
+    for s in (twin, full):
+        s.add_tacho(data[0], data[1])
+        s.add_signal(data[2], data[3])
+    a = sorted(twin.windows(), key=lambda w: (w.shaft, w.time_s))
+    b = sorted(full.windows(), key=lambda w: (w.shaft, w.time_s))
+    assert [w.shaft for w in a] == [w.shaft for w in b] and {w.shaft for w in a} == {1, 2}
+    for wa, wb in zip(a, b, strict=True):
+        assert wa.values == pytest.approx(wb.values, rel=1e-12, nan_ok=True)
+    ta, tb = twin.thresholds(2, 5, 10), full.thresholds(2, 5, 10)
+    for name, limits in ta.items():
+        assert limits == pytest.approx(tb[name], rel=1e-12, nan_ok=True)

@@ -16,6 +16,7 @@ the derived alarm thresholds (mean + k standard deviations).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -42,6 +43,7 @@ TRIGGER_V = TACHO_HIGH_V / 2   # the tacho's trigger level: half its TTL swing
 SPLINE_PULSES = 3              # pulses either side of a window that shape its spline
 SIGNALS = ("acceleration", "p")
 MARGIN = 16                    # samples beyond a window that its interpolation reads
+TRIM_SAMPLES = 16384           # the signal buffer is trimmed when this much can go
 
 
 @dataclass(frozen=True)
@@ -167,12 +169,16 @@ class _Samples:
         return self.t0 + i0 / self.rate, x[i0:i1]
 
     def trim_before(self, time_s: float) -> None:
+        """Forget the samples before ``time_s`` (less a margin), a whole block or more at a
+        time, so that a block's arrival does not copy the buffer."""
+        drop = max(0, int((time_s - self.t0) * self.rate) - 2 * MARGIN)
+        if drop < TRIM_SAMPLES:
+            return
         x = self.values()
-        drop = min(max(0, int((time_s - self.t0) * self.rate) - 2 * MARGIN), x.size)
-        if drop:
-            self.parts = [x[drop:]]
-            self.t0 += drop / self.rate
-            self.count -= drop
+        drop = min(drop, x.size)
+        self.parts = [x[drop:]]
+        self.t0 += drop / self.rate
+        self.count -= drop
 
 
 class IndicatorStream:
@@ -194,6 +200,11 @@ class IndicatorStream:
         self.first_pulse = 0          # global index of pulses[0]
         self.next_window = {1: 0, 2: 0}
         self.ensembles = {1: _Ensemble(), 2: _Ensemble()}
+        # Equal tooth counts: the shafts turn alike, so shaft 2's revolutions, average and
+        # indicators are shaft 1's exactly (the same angles, the same orders): computed once.
+        self.twins = gearbox.teeth[0] == gearbox.teeth[1]
+        if self.twins:
+            self.ensembles[2] = self.ensembles[1]
         self.start_s = math.nan       # start of the first window: the baseline begins here
         self.restarts = 0             # the tacho or the signal broke off and started again
         self.skipped = 0              # windows lost to a break
@@ -212,7 +223,9 @@ class IndicatorStream:
                 t = np.concatenate(([last_t], t))
                 level = np.concatenate(([last_level], level))
         self._last_tacho = (float(t[-1]), float(level[-1]))
-        self.pulses = np.concatenate((self.pulses, rising_edges(t, level, TRIGGER_V)))
+        edges = rising_edges(t, level, TRIGGER_V)
+        if edges.size:
+            self.pulses = np.concatenate((self.pulses, edges))
 
     def add_signal(self, t: Array, x: Array) -> None:
         if not self.signal.add(t, x):
@@ -301,7 +314,7 @@ class IndicatorStream:
         """Every window now covered, in order, each sample in one window per shaft."""
         out: list[WindowResult] = []
         m = self.settings.revolutions
-        for shaft in (1, 2):
+        for shaft in self._computed():
             while True:
                 # SPLINE_PULSES beyond the end: the spline, and so every window, is
                 # then the same however the stream was cut into blocks
@@ -309,10 +322,12 @@ class IndicatorStream:
                 if w == "wait":
                     break
                 if isinstance(w, WindowResult):
-                    out.append(w)
+                    out.extend(self._with_twin(w))
                 else:
                     self.skipped += 1
                 self.next_window[shaft] += 1
+        if self.twins:
+            self.next_window[2] = self.next_window[1]
         self._trim({s: self.next_window[s] * m for s in (1, 2)})
         out.sort(key=lambda w: (w.time_s, w.shaft))
         return out
@@ -324,16 +339,25 @@ class IndicatorStream:
             return out
         m = self.settings.revolutions
         keep = {}
-        for shaft in (1, 2):
+        for shaft in self._computed():
             last = math.floor(self._revs_known(shaft))
             keep[shaft] = max(last - m - 1, 0)
             for end in (last, last - 1):
                 w = self._window(shaft, end - m, 0)
                 if isinstance(w, WindowResult):
-                    out.append(w)
+                    out.extend(self._with_twin(w))
                     break
+        keep.setdefault(2, keep[1])
         self._trim(keep)
         return out
+
+    def _computed(self) -> tuple[int, ...]:
+        return (1,) if self.twins else (1, 2)
+
+    def _with_twin(self, w: WindowResult) -> list[WindowResult]:
+        if not self.twins:
+            return [w]
+        return [w, dataclasses.replace(w, shaft=2, values=dict(w.values))]
 
     def _trim(self, first_needed: Mapping[int, int]) -> None:
         """Drop pulses and samples no window from ``first_needed`` revolutions needs."""
