@@ -190,14 +190,15 @@ def test_replay_gives_the_same_diagnosis_as_offline_analysis(probe: Node,
 CRACK_LIVE = """seed: 1
 initial: {configure_by: physical}
 events:
-  - {at_s: 3.0, set: {crack1_tooth: 5, crack1_severity: 0.3}, label: crack}
+  - {at_s: 8.0, set: {crack1_tooth: 5, crack1_severity: 0.3}, label: crack}
 """
 
 
 def test_condition_indicators_live_rise_on_a_crack_and_raise_the_status(
         probe: Node, tmp_path: Path) -> None:
-    """gear_node runs a scenario (healthy, then a 30 % crack at 3 s); diagnostics_node
-    learns the baseline over the first 1.5 s, publishes a row per shaft on
+    """gear_node runs a scenario (healthy, then a 30 % crack at 8 s, late enough that a burst
+    of gear_node's start-up catch-up cannot carry it into the baseline); diagnostics_node
+    learns the baseline over the first 2 s, publishes a row per shaft on
     gear/indicators and each shaft's average, and turns its shaft status to ERROR."""
     from gear_sim_ros.analysis.indicators import INDICATORS
     from gear_sim_ros.io.layout import TSA_LABELS, unpack_table
@@ -208,22 +209,41 @@ def test_condition_indicators_live_rise_on_a_crack_and_raise_the_status(
     tables: list[Float64MultiArray] = []
     tsa: list[Float64MultiArray] = []
     status: list[DiagnosticStatus] = []
+    started: list[DiagnosticStatus] = []
+
+    def on_diag(m: DiagnosticArray) -> None:
+        mine = [s for s in m.status if s.hardware_id == ns]
+        status.extend(s for s in mine if "shaft 1 condition" in s.name)
+        started.extend(mine)
+
     subs = [probe.create_subscription(Float64MultiArray, f"{ns}/gear/indicators",
                                       tables.append, 50),
             probe.create_subscription(Float64MultiArray, f"{ns}/gear/shaft1_tsa",
                                       tsa.append, 50),
-            probe.create_subscription(
-                DiagnosticArray, "/diagnostics",
-                lambda m: status.extend(s for s in m.status if s.hardware_id == ns
-                                        and "shaft 1 condition" in s.name), 50)]
+            probe.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 50)]
     try:
-        with NodeProcess("gear_node", "--ros-args", "-r", f"__ns:={ns}", "-p",
-                         f"scenario_file:={scenario}"), \
-                NodeProcess("diagnostics_node", "--ros-args", "-r", f"__ns:={ns}",
-                            "-p", "indicator_baseline_s:=1.5"):
-            spin_until(probe, lambda: any(s.level == DiagnosticStatus.ERROR for s in status)
-                       and tables and unpack_table(tables[-1])["time_s"].min() > 3.8,
-                       90, "an ERROR condition status and 0.8 s of indicators after the crack")
+        # diagnostics_node first: the baseline is the first windows it sees, and they
+        # must come before the crack however slowly its start-up goes
+        with NodeProcess("diagnostics_node", "--ros-args", "-r", f"__ns:={ns}",
+                         "-p", "indicator_baseline_s:=2.0") as diag:
+            spin_until(probe, lambda: bool(started), 60, "diagnostics_node's first status")
+            with NodeProcess("gear_node", "--ros-args", "-r", f"__ns:={ns}", "-p",
+                             f"scenario_file:={scenario}") as gear:
+                try:
+                    spin_until(probe, lambda: any(s.level == DiagnosticStatus.ERROR for s in status)
+                               and tables and unpack_table(tables[-1])["time_s"].min() > 8.8,
+                               90, "an ERROR condition status and 0.8 s of indicators after the "
+                               "crack")
+                except AssertionError as exc:
+                    last = status[-1] if status else None
+                    _, _, err = diag.stop()
+                    _, _, gear_err = gear.stop()
+                    err += "\ngear_node stderr: " + gear_err[-2000:]
+                    raise AssertionError(
+                        f"{exc}; {len(tables)} tables, last times "
+                        f"{unpack_table(tables[-1])['time_s'] if tables else None}, last status "
+                        f"{last.level if last else None} {last.message if last else None}; "
+                        f"diagnostics_node stderr: {err[-3000:]}") from None
     finally:
         for s in subs:
             probe.destroy_subscription(s)
@@ -231,14 +251,19 @@ def test_condition_indicators_live_rise_on_a_crack_and_raise_the_status(
     assert set(rows[-1]) == {"time_s", "shaft", "speed_rpm", *INDICATORS, "level"}
     s1 = [(float(r["time_s"][i]), float(r["ser"][i]), int(r["level"][i]))
           for r in rows for i in range(r["shaft"].size) if r["shaft"][i] == 1]
-    healthy = [ser for t, ser, _ in s1 if t < 2.9]
-    cracked = [ser for t, ser, _ in s1 if t > 3.4]
+    healthy = [ser for t, ser, _ in s1 if t < 7.9]
+    cracked = [ser for t, ser, _ in s1 if t > 8.4]
     assert healthy and cracked and min(cracked) > 5 * max(healthy)
-    assert all(level == 0 for t, _, level in s1 if t < 1.5)       # learning the baseline
+    assert all(level == 0 for t, _, level in s1 if t < 2.0)       # learning the baseline
+    false = [s.message for s in status if s.level != DiagnosticStatus.OK
+             and float({kv.key: kv.value for kv in s.values}["time_s"]) < 7.9]
+    assert not false, false                                       # no false alarm
     assert float(np.median(np.diff([t for t, _, _ in s1]))) <= 0.15   # ~ every 0.1 s
     first_error = next(s for s in status if s.level == DiagnosticStatus.ERROR)
     v = {kv.key: kv.value for kv in first_error.values}
-    assert float(v["time_s"]) > 3.0 and "ser" in first_error.message
-    assert float(v["ser"]) >= float(v["ser_error"])
+    assert float(v["time_s"]) > 8.0 and "ser" in first_error.message, first_error.message
+    assert float(v["ser"]) >= float(v["ser_warn"])
+    worst = first_error.message.split()[0]                  # the indicator at ERROR comes first
+    assert float(v[worst]) >= float(v[f"{worst}_error"]) > float(v[f"{worst}_warn"])
     avg = unpack_pairs(tsa[-1], TSA_LABELS)
     assert avg.first.size == 1024 and avg.first[0] == 0 and avg.first[-1] < 360

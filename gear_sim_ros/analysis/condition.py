@@ -7,7 +7,8 @@ for each shaft either consecutive windows of ``revolutions`` revolutions
 window (``latest()``, live). A window's ``time_s`` is the time of its last
 angle, when it could first be computed live.
 
-The baseline period is the first ``baseline_s`` seconds of windows: its records
+The baseline period is the first ``baseline_s`` seconds of windows (and at least
+MIN_BASELINE windows, however few a live node got in that time): its records
 are NA4's and NB4's ensemble (the denominator is the mean variance over the
 records so far while the period lasts, then frozen, so a fault growing later
 raises them instead of being normalised away), and its indicator statistics set
@@ -44,6 +45,7 @@ SPLINE_PULSES = 3              # pulses either side of a window that shape its s
 SIGNALS = ("acceleration", "p")
 MARGIN = 16                    # samples beyond a window that its interpolation reads
 TRIM_SAMPLES = 16384           # the signal buffer is trimmed when this much can go
+MIN_BASELINE = 20              # windows the baseline holds however short indicator_baseline_s
 
 
 @dataclass(frozen=True)
@@ -293,7 +295,8 @@ class IndicatorStream:
         if math.isnan(self.start_s):
             self.start_s = start
         ens = self.ensembles[shaft]
-        in_baseline = end <= self.start_s + s.baseline_s or ens.records == 0
+        # the period, and at least MIN_BASELINE windows: a threshold needs a spread
+        in_baseline = end <= self.start_s + s.baseline_s or ens.records < MIN_BASELINE
         if in_baseline:
             ens.add_record(residual.m2, envelope.m2)
         values = ind.average_indicators(dec, z, s.ser_sidebands, residual, envelope,
