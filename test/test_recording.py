@@ -18,15 +18,17 @@ from mcap.reader import make_reader
 from rclpy.node import Node
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
+from std_msgs.msg import Float64MultiArray
 
 from gear_sim_ros.errors import RecordingError
 from gear_sim_ros.io.bag_writer import BagWriter
 from gear_sim_ros.io.layout import BLOCK_TOPICS
 from gear_sim_ros.io.reader import Recording
 from gear_sim_ros.model.integrator import simulate
+from gear_sim_ros.nodes.gear_node import telemetry_qos
 
 from conftest import run_cli
-from rosutil import NodeProcess, metadata_count, ros_node, wait_for
+from rosutil import NodeProcess, metadata_count, ros_node, spin_until, wait_for
 
 JAZZY = get_typestore(Stores.ROS2_JAZZY)
 TOPICS = ("/gear/p", "/gear/velocity", "/gear/mesh_force", "/gear/backlash")
@@ -142,10 +144,16 @@ def test_live_recording_is_finalized_by_signal_and_loses_nothing(tmp_path: Path,
                 f"{ns}/gear/backlash", f"{ns}/gear/parameters", "/diagnostics"]
     with NodeProcess("recorder_node", *rec_args) as recorder:
         recorder_ready(recorder, graph, rec_args[2:6])
+        seen: list[object] = []
+        sub = graph.create_subscription(Float64MultiArray, f"{ns}/gear/p", seen.append,
+                                        telemetry_qos(50.0))
         with NodeProcess("gear_node", "--ros-args", "-r", f"__ns:={ns}") as node:
+            # streaming first (a loaded machine can take seconds to start gear_node), then 4 s
+            spin_until(graph, lambda: bool(seen) or not node.alive(), 60, "gear_node streaming")
             time.sleep(4.0)
             code, _, node_err = node.stop(signal.SIGINT)
             assert code == 0, node_err
+        graph.destroy_subscription(sub)
         time.sleep(1.0)
         code, _, rec_err = recorder.stop(sig)
     assert code == 0, rec_err
