@@ -41,7 +41,7 @@ from gear_sim_ros.model.population import Population, as_plain
 from gear_sim_ros.model.runner import GearboxRun
 from gear_sim_ros.model.schema import defaults
 from gear_sim_ros.trend import COLUMNS as FEATURE_COLUMNS
-from gear_sim_ros.trend import labels_at
+from gear_sim_ros.trend import labels_at, window_rows
 
 START_NS = 1_767_225_600_000_000_000   # 2026-01-01T00:00:00Z: log times fixed, not "now"
 BLOCK_S = 0.02                         # the node's blocks
@@ -129,7 +129,7 @@ def run_unit(pop: Population, unit: int, out: Path) -> dict[str, Any]:
                     raise GearSimError(f"the state became non-finite at {blk.time_s[-1]:.4f} s")
                 stream.add_tacho(blk.time_s, blk.tacho_v)
                 stream.add_signal(blk.accel_time_s, blk.acceleration)
-                rows.extend(w.row() | {"baseline": int(w.baseline)} for w in stream.windows())
+                rows.extend(window_rows(stream.windows()))
                 yield blk
 
         def pop_conditions() -> list[dict[str, Any]]:

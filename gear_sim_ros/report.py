@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 
 from gear_sim_ros.analysis.diagnosis import Analysis, analyse
 from gear_sim_ros.errors import GearSimError, RecordingError
-from gear_sim_ros.io.reader import Recording
+from gear_sim_ros.io.reader import Recording, topic_prefix
 from gear_sim_ros.model.gear_pair import BACKLASH_MODELS
 from gear_sim_ros.model.schema import defaults
 
@@ -52,18 +52,6 @@ class RunData:
         return np.asarray(2 * math.pi * float(self.params["natural_frequency_hz"]) * self.time_s)
 
 
-def _topic_prefix(rec: Recording, namespace: str) -> str:
-    if namespace:
-        return "/" + namespace.strip("/") + "/"
-    topics = [t for t in rec.topics() if t.endswith("/gear/p")]
-    if not topics:
-        raise RecordingError(f"{rec.path}: no gear/p topic in this recording")
-    if len(topics) > 1:
-        raise RecordingError(f"{rec.path}: several gearboxes ({', '.join(sorted(topics))}); "
-                             "choose one with --namespace")
-    return topics[0][: -len("gear/p")]
-
-
 MIN_SEGMENT_SAMPLES = 1024
 
 
@@ -78,7 +66,7 @@ def load_segments(path: str | Path, window_s: float = 1.0, namespace: str = "",
     setting and the recorded condition (wear, faults: gear/condition) in force there.
     """
     rec = Recording(path)
-    prefix = _topic_prefix(rec, namespace)
+    prefix = topic_prefix(rec, namespace)
     settings: list[tuple[float, dict[str, Any]]] = []
     params: dict[str, Any] = dict(defaults())
     for raw, msg in rec.decoded(prefix + "gear/parameters"):

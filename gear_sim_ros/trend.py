@@ -29,7 +29,7 @@ from gear_sim_ros.analysis.condition import (
 )
 from gear_sim_ros.analysis.indicators import INDICATORS
 from gear_sim_ros.errors import GearSimError, RecordingError
-from gear_sim_ros.io.reader import Recording
+from gear_sim_ros.io.reader import Recording, topic_prefix
 from gear_sim_ros.model.faults import KINDS, SEVERITY
 from gear_sim_ros.model.runner import WEAR
 from gear_sim_ros.model.schema import ParamValue, defaults
@@ -52,18 +52,6 @@ class Extraction:
 
     def column(self, name: str, shaft: int) -> np.ndarray:
         return np.array([r[name] for r in self.rows if r["shaft"] == shaft], dtype=float)
-
-
-def _prefix(rec: Recording, namespace: str, topic: str) -> str:
-    if namespace:
-        return "/" + namespace.strip("/") + "/"
-    found = [t for t in rec.topics() if t.endswith("/" + topic)]
-    if not found:
-        raise RecordingError(f"{rec.path}: no {topic} topic in this recording")
-    if len(found) > 1:
-        raise RecordingError(f"{rec.path}: several gearboxes ({', '.join(sorted(found))}); "
-                             "choose one with --namespace")
-    return found[0][: -len(topic)]
 
 
 def labels_at(time_s: float, conditions: list[dict[str, Any]]) -> dict[str, Any]:
@@ -91,7 +79,7 @@ def extract(path: str | Path, signal: str = "acceleration", namespace: str = "",
     if signal not in SIGNAL_TOPICS:
         raise GearSimError(f"--signal {signal!r}: expected one of {', '.join(SIGNAL_TOPICS)}")
     rec = Recording(path)
-    prefix = _prefix(rec, namespace, "gear/tacho")
+    prefix = topic_prefix(rec, namespace, "gear/tacho")
     topics = {prefix + "gear/parameters": "params", prefix + "gear/condition": "condition",
               prefix + "gear/tacho": "tacho", prefix + SIGNAL_TOPICS[signal]: "signal"}
     out = Extraction(str(path), signal)
@@ -132,10 +120,10 @@ def extract(path: str | Path, signal: str = "acceleration", namespace: str = "",
                 stream = start()
         else:
             feed(stream, kind, msg)
-            out.rows.extend(_rows(stream.windows()))
+            out.rows.extend(window_rows(stream.windows()))
     if stream is None:
         stream = start()
-        out.rows.extend(_rows(stream.windows()))
+        out.rows.extend(window_rows(stream.windows()))
     out.problems.extend(rec.problems())
     if stream.restarts or stream.skipped:
         out.problems.append(f"{stream.restarts} break(s) in the tacho or signal, "
@@ -148,7 +136,8 @@ def extract(path: str | Path, signal: str = "acceleration", namespace: str = "",
     return out
 
 
-def _rows(windows: list[WindowResult]) -> Iterator[dict[str, Any]]:
+def window_rows(windows: list[WindowResult]) -> Iterator[dict[str, Any]]:
+    """Each window as a row of COLUMNS' indicator part (labels are added later)."""
     for w in windows:
         yield {**w.row(), "baseline": int(w.baseline)}
 

@@ -214,3 +214,17 @@ class Recording:
     def series(self, topic: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """All blocks of ``topic`` joined: (time_s, value). RecordingError if there are none."""
         return self.series_of([topic])[topic]
+
+
+def topic_prefix(rec: Recording, namespace: str, topic: str = "gear/p") -> str:
+    """The namespace prefix of the one gearbox in ``rec`` that has ``topic`` (or the one
+    named); RecordingError naming the choices when there are several."""
+    if namespace:
+        return "/" + namespace.strip("/") + "/"
+    topics = [t for t in rec.topics() if t.endswith("/" + topic)]
+    if not topics:
+        raise RecordingError(f"{rec.path}: no {topic} topic in this recording")
+    if len(topics) > 1:
+        raise RecordingError(f"{rec.path}: several gearboxes ({', '.join(sorted(topics))}); "
+                             "choose one with --namespace")
+    return topics[0][: -len(topic)]
