@@ -28,6 +28,7 @@ setup(
             "gear_node = gear_sim_ros.nodes.entry:gear_node",
             "recorder_node = gear_sim_ros.nodes.entry:recorder_node",
             "diagnostics_node = gear_sim_ros.nodes.entry:diagnostics_node",
+            "foxglove_node = gear_sim_ros.nodes.entry:foxglove_node",
         ],
     },
 )

@@ -64,6 +64,7 @@
     natural_frequency_hz: 1000.0  # natural frequency f_n = w_n/(2 pi); tau = 2 pi f_n t [Hz]; a number in [1, 100000] Hz (read-only)
     sample_rate_hz: 20000.0  # output sample rate [Hz]; a number in [10, 1e+06] Hz (read-only)
     publish_rate_hz: 50.0  # blocks published per second [Hz]; a number in [1, 1000] Hz (read-only)
+    plot_rate_hz: 1000.0  # rate of the stamped, anti-aliased streams gear/plot/signals and gear/plot/acceleration (one message per sample, for plotting tools); at most half sample_rate_hz and accel_rate_hz; 0: off [Hz]; a number in [0, 100000] Hz (read-only)
     real_time_factor: 1.0  # simulated seconds per wall-clock second; 0 runs as fast as possible; a number in [0, 1000]
     scenario_file: ''  # a scenario (YAML timeline of steps and ramps, gear_sim_ros/model/scenario.py) that gear_node runs from its start; a file path ('' for none) (read-only)
     scenario_running: true  # false pauses the scenario's clock (the gearbox runs on at the values in force); true resumes it; true or false
@@ -119,3 +120,10 @@
     raw_crest_factor_error: 0.0  # ERROR when raw_crest_factor (peak over RMS of the raw window) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
     raw_peak_to_peak_warn: 0.0  # WARN when raw_peak_to_peak (peak to peak of the raw window) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
     raw_peak_to_peak_error: 0.0  # ERROR when raw_peak_to_peak (peak to peak of the raw window) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+/**/foxglove_node:
+  ros__parameters:
+    address: 127.0.0.1  # address the Foxglove WebSocket server binds to: 127.0.0.1 serves this machine only; 0.0.0.0 or a LAN address lets anyone who can reach it read every forwarded topic and set gear_node's parameters (no authentication); an IP address or host name (read-only)
+    port: 8765  # TCP port of the Foxglove WebSocket server; 0 picks a free port and logs it; an integer in [0, 65535] (read-only)
+    topics: ''  # topics to forward besides the package's own, comma-separated (relative names resolve in the node's namespace); comma-separated topic names ('' for none) (read-only)
+    topic_pattern: ''  # also forward every topic whose full name matches this regular expression (e.g. /box[0-9]+/gear/.*); a Python regular expression ('' for none) (read-only)
+    parameter_node: gear_node  # the node whose parameters Foxglove's Parameters panel reads and sets, named '<node>.<parameter>' there (relative names resolve in the node's namespace); a node name (read-only)

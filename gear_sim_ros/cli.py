@@ -5,6 +5,7 @@
     gear_sim report --trend REC.mcap -o trend.png
     gear_sim params --markdown        # the parameter table of the README
     gear_sim params --yaml            # config/gear_sim.yaml
+    gear_sim layout -o docs/foxglove/gear_sim.json   # the Foxglove layout
 """
 
 from __future__ import annotations
@@ -373,6 +374,21 @@ def cmd_params(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_layout(args: argparse.Namespace) -> int:
+    from gear_sim_ros.foxglove_layout import to_json
+
+    text = to_json(args.namespace)
+    if args.output in (None, "-"):
+        sys.stdout.write(text)
+        return 0
+    try:
+        Path(args.output).write_text(text)
+    except OSError as exc:
+        raise GearSimError(f"{args.output}: cannot write the layout: {exc.strerror}") from None
+    print(f"gear_sim: wrote {args.output}", file=sys.stderr)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="gear_sim", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -473,6 +489,10 @@ def build_parser() -> argparse.ArgumentParser:
     par.add_argument("--yaml", action="store_true", help="as config/gear_sim.yaml")
     par.add_argument("--markdown", action="store_true", help="as a Markdown table (default)")
     par.set_defaults(func=cmd_params)
+    lay = sub.add_parser("layout", help="the Foxglove layout (JSON) of a gearbox's live view")
+    lay.add_argument("--namespace", default="/", help="the gearbox's namespace (default /)")
+    lay.add_argument("-o", "--output", help="file to write (default: standard output)")
+    lay.set_defaults(func=cmd_layout)
     return parser
 
 

@@ -2,23 +2,29 @@
 
     python -m gear_sim_ros.demo [--seconds 16] [--out demo_output]
 
-Runs gear_node, diagnostics_node and recorder_node as separate processes on a
-private DDS domain (localhost only), prints what /diagnostics says once a second,
-raises the roughness half-way through (as `ros2 param set` would), stops them
-with SIGINT, then summarises the recording and writes its report figure.
+Runs gear_node, diagnostics_node, recorder_node and foxglove_node as separate
+processes on a private DDS domain (localhost only), prints what /diagnostics says
+once a second, watches the stamped plot stream through foxglove_node as a Foxglove
+client would, raises the roughness half-way through from that client (as Foxglove's
+Parameters panel would), stops them with SIGINT, then summarises the recording and
+writes its report figure.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import re
 import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 from datetime import datetime
 from pathlib import Path
+from typing import Any
 
 
 def exe(name: str) -> str:
@@ -27,6 +33,67 @@ def exe(name: str) -> str:
     if found is None:
         raise SystemExit(f"demo: {name} is not on PATH; run tools/demo.sh, which sets it up")
     return found
+
+
+class Foxglove:
+    """foxglove_node on a free port, and a WebSocket client of it watching one topic."""
+
+    def __init__(self, topic: str) -> None:
+        self.proc = subprocess.Popen([exe("foxglove_node"), "--ros-args", "-p", "port:=0"],
+                                     stderr=subprocess.PIPE, text=True)
+        self.lines: list[str] = []
+        self._port: int | None = None
+        self.topic, self.received, self.sub_id = topic, 0, 1
+        self.ws: Any = None
+        threading.Thread(target=self._read, daemon=True).start()
+
+    def _read(self) -> None:
+        assert self.proc.stderr is not None
+        for line in self.proc.stderr:
+            self.lines.append(line)
+            found = re.search(r"Foxglove WebSocket server on ws://[^:]+:(\d+)", line)
+            if found:
+                self._port = int(found.group(1))
+
+    def poll(self) -> None:
+        """Connect once the port is known, subscribe, and count what arrives."""
+        from websockets.sync.client import connect
+        from websockets.typing import Subprotocol
+
+        if self.ws is None and self._port is not None:
+            self.ws = connect(f"ws://127.0.0.1:{self._port}",
+                              subprotocols=[Subprotocol("foxglove.sdk.v1")], max_size=None)
+            print(f"[demo] Foxglove client connected to ws://127.0.0.1:{self._port}",
+                  flush=True)
+        while self.ws is not None:
+            try:
+                msg = self.ws.recv(timeout=0)
+            except TimeoutError:
+                return
+            if isinstance(msg, bytes):
+                self.received += msg[0] == 1
+                continue
+            body = json.loads(msg)
+            if body["op"] == "advertise" and self.sub_id:
+                ids = [c["id"] for c in body["channels"] if c["topic"] == self.topic]
+                if ids:
+                    self.ws.send(json.dumps({"op": "subscribe", "subscriptions": [
+                        {"id": self.sub_id, "channelId": ids[0]}]}))
+                    self.sub_id = 0
+            elif body["op"] in ("status", "parameterValues"):
+                print(f"[demo] Foxglove {body['op']}: " + (body.get("message") or ", ".join(
+                    f"{p['name']} = {p['value']}" for p in body["parameters"])), flush=True)
+
+    def set_parameters(self, values: dict[str, Any]) -> bool:
+        if self.ws is None:
+            return False
+        self.ws.send(json.dumps({"op": "setParameters", "id": "demo", "parameters": [
+            {"name": f"/gear_node.{k}", "value": v} for k, v in values.items()]}))
+        return True
+
+    def close(self) -> None:
+        if self.ws is not None:
+            self.ws.close()
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -52,6 +119,7 @@ def main(argv: list[str] | None = None) -> int:
     procs["gear_node"] = subprocess.Popen([exe("gear_node")], stderr=subprocess.PIPE, text=True)
     procs["diagnostics_node"] = subprocess.Popen([exe("diagnostics_node")],
                                                  stderr=subprocess.PIPE, text=True)
+    fox = Foxglove("/gear/plot/signals")
     rclpy.init()
     node = Node("gear_sim_demo")
     latest: dict[str, dict[str, str]] = {}
@@ -63,11 +131,6 @@ def main(argv: list[str] | None = None) -> int:
             levels[s.name] = ["OK", "WARN", "ERROR", "STALE"][s.level[0]] + ": " + s.message
 
     node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 10)
-    from rcl_interfaces.msg import Parameter as ParameterMsg
-    from rcl_interfaces.srv import SetParameters
-    from rclpy.parameter import Parameter
-
-    client = node.create_client(SetParameters, "/gear_node/set_parameters")
     print(f"[demo] domain {os.environ['ROS_DOMAIN_ID']}, recording to {bag}", flush=True)
     start = time.monotonic()
     changed = False
@@ -75,14 +138,12 @@ def main(argv: list[str] | None = None) -> int:
     try:
         while time.monotonic() - start < args.seconds:
             rclpy.spin_once(node, timeout_sec=0.05)
+            fox.poll()
             now = time.monotonic()
-            if not changed and now - start > args.seconds / 2 and client.service_is_ready():
-                req = SetParameters.Request(parameters=[
-                    ParameterMsg(name=n, value=Parameter(n, value=v).get_parameter_value())
-                    for n, v in (("ra1", 12.5), ("ra2", 12.5))])
-                client.call_async(req)
-                print("[demo] live change: ros2 param set /gear_node ra1 12.5 (and ra2)",
-                      flush=True)
+            if not changed and now - start > args.seconds / 2 and fox.set_parameters(
+                    {"ra1": 12.5, "ra2": 12.5}):
+                print("[demo] live change from the Foxglove client (as its Parameters panel "
+                      "does): /gear_node.ra1 = 12.5, /gear_node.ra2 = 12.5", flush=True)
                 changed = True
             if now >= next_print:
                 next_print += 1.0
@@ -94,18 +155,23 @@ def main(argv: list[str] | None = None) -> int:
                       f" contact={gb.get('contact_state', '-')} "
                       f"f_dom={gb.get('dominant_frequency_hz', '-')} Hz | "
                       f"{levels.get('/diagnostics_node: gearbox', 'waiting')}", flush=True)
+                print(f"[demo]   Foxglove client: {fox.received} stamped samples of "
+                      f"{fox.topic} so far", flush=True)
                 cond = latest.get("/diagnostics_node: shaft 1 condition")
                 if cond:
                     print(f"[demo]   shaft 1 condition ({cond['signal']}): fm4={cond['fm4']} "
                           f"ser={cond['ser']} nb4={cond['nb4']} er={cond['er']} | "
                           f"{levels['/diagnostics_node: shaft 1 condition']}", flush=True)
     finally:
+        fox.close()
+        procs["foxglove_node"] = fox.proc
         node.destroy_node()
         rclpy.try_shutdown()
-        for name in ("diagnostics_node", "gear_node", "recorder_node"):
+        for name in ("foxglove_node", "diagnostics_node", "gear_node", "recorder_node"):
             p = procs[name]
             p.send_signal(signal.SIGINT)
             _, err = p.communicate(timeout=30)
+            err = "".join(fox.lines) if name == "foxglove_node" else err
             tail = [ln for ln in err.splitlines() if not ln.startswith("[INFO]")]
             print(f"[demo] {name} exited {p.returncode}" + (f": {tail[-1]}" if tail else ""),
                   flush=True)

@@ -4,6 +4,7 @@
     ros2 launch gear_sim_ros gear_sim.launch.py namespace:=box1
     ros2 launch gear_sim_ros gear_sim.launch.py gearboxes:=box1,box2   # /box1 and /box2
     ros2 launch gear_sim_ros gear_sim.launch.py count:=3               # /box1 .. /box3
+    ros2 launch gear_sim_ros gear_sim.launch.py foxglove:=true         # and foxglove_node
 
 With several boxes only the first publishes /clock (gear_sim_ros/nodes/fleet.py).
 """
@@ -36,6 +37,11 @@ def _gearboxes(context: LaunchContext) -> list[Node]:
         nodes.append(Node(package=PACKAGE, executable="diagnostics_node",
                           name="diagnostics_node", namespace=box.namespace,
                           parameters=[params], output="screen", emulate_tty=True))
+    if LaunchConfiguration("foxglove").perform(context).lower() in ("true", "1", "yes"):
+        # In the first box's namespace: its topics and its gear_node's parameters.
+        nodes.append(Node(package=PACKAGE, executable="foxglove_node", name="foxglove_node",
+                          namespace=boxes[0].namespace, parameters=[params], output="screen",
+                          emulate_tty=True))
     return nodes
 
 
@@ -48,5 +54,8 @@ def generate_launch_description() -> LaunchDescription:
                                           "the first publishes /clock"),
         DeclareLaunchArgument("count", default_value="",
                               description="N gearboxes in /box1 .. /boxN; /box1 publishes /clock"),
+        DeclareLaunchArgument("foxglove", default_value="false",
+                              description="also start foxglove_node (ws://127.0.0.1:8765) for "
+                                          "the first gearbox"),
         OpaqueFunction(function=_gearboxes),
     ])

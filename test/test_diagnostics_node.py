@@ -224,8 +224,12 @@ def test_condition_indicators_live_rise_on_a_crack_and_raise_the_status(
     try:
         # diagnostics_node first: the baseline is the first windows it sees, and they
         # must come before the crack however slowly its start-up goes
+        # NB4 is left out of the status: in a healthy hour it flags 0.56 % of windows
+        # (bash tools/bench.sh detection), a one-in-three chance over this test's 60
+        # healthy windows; every other indicator has no false alarm there.
         with NodeProcess("diagnostics_node", "--ros-args", "-r", f"__ns:={ns}",
-                         "-p", "indicator_baseline_s:=2.0") as diag:
+                         "-p", "indicator_baseline_s:=2.0", "-p", "nb4_warn:=1e300",
+                         "-p", "nb4_error:=1e300") as diag:
             spin_until(probe, lambda: bool(started), 60, "diagnostics_node's first status")
             with NodeProcess("gear_node", "--ros-args", "-r", f"__ns:={ns}", "-p",
                              f"scenario_file:={scenario}") as gear:

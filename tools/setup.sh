@@ -39,6 +39,8 @@ StreamingIntegrator({'crack1_severity': 0.1, 'ramp_s': 0.001}).step(50)
 import numpy as np
 from gear_sim_ros.analysis import indicators, tsa
 tsa.sample_at(0.0, 1.0, np.zeros(64), np.arange(10.0))
+from gear_sim_ros.analysis.resample import StreamResampler
+StreamResampler(20000.0, 1000.0, 1).push(np.zeros((1, 4000)))
 indicators.Stats.of(np.zeros(8))
 ") >&2
 fi

@@ -19,7 +19,7 @@ from gear_sim_ros.model.gearbox import PAIRS, derive
 
 Kind = Literal["float", "int", "str", "bool"]
 Scope = Literal["model", "gearbox", "faults", "sensor", "numerics", "pacing", "node",
-                "diagnostics"]
+                "diagnostics", "foxglove"]
 
 ParamValue = float | int | str | bool
 
@@ -39,6 +39,7 @@ class ParamSpec:
     scope: Scope = "model"
     read_only: bool = False
     derived_in: str = ""    # the configure_by mode in which this value is derived, not set
+    text: str = ""          # what a free-text string holds (a str without choices)
 
     def allowed(self) -> str:
         """Human-readable statement of the allowed values."""
@@ -49,7 +50,7 @@ class ParamSpec:
             return f"{kind} in [{fmt(self.minimum)}, {fmt(self.maximum)}]{unit}"
         if self.kind == "str":
             if not self.choices:
-                return "a file path ('' for none)"
+                return self.text or "a file path ('' for none)"
             return "one of " + ", ".join(repr(c) for c in self.choices)
         return "true or false"
 
@@ -247,6 +248,10 @@ SCHEMA: tuple[ParamSpec, ...] = (
     # Node-only settings.
     _f("publish_rate_hz", 50.0, 1.0, 1000.0, "Hz", "blocks published per second",
        scope="node", read_only=True),
+    _f("plot_rate_hz", 1000.0, 0.0, 100000.0, "Hz", "rate of the stamped, anti-aliased "
+       "streams gear/plot/signals and gear/plot/acceleration (one message per sample, for "
+       "plotting tools); at most half sample_rate_hz and accel_rate_hz; 0: off",
+       scope="node", read_only=True),
     _f("real_time_factor", 1.0, 0.0, 1000.0, "",
        "simulated seconds per wall-clock second; 0 runs as fast as possible", scope="node"),
     ParamSpec("scenario_file", "str", "", "a scenario (YAML timeline of steps and ramps, "
@@ -296,9 +301,31 @@ SCHEMA: tuple[ParamSpec, ...] = (
       for name, meaning in MEANING.items() for level in ("warn", "error")),
 )
 
+FOXGLOVE = (
+    ParamSpec("address", "str", "127.0.0.1", "address the Foxglove WebSocket server binds to: "
+              "127.0.0.1 serves this machine only; 0.0.0.0 or a LAN address lets anyone who can "
+              "reach it read every forwarded topic and set gear_node's parameters (no "
+              "authentication)", scope="foxglove", read_only=True,
+              text="an IP address or host name"),
+    _i("port", 8765, 0, 65535, "", "TCP port of the Foxglove WebSocket server; 0 picks a free "
+       "port and logs it", "foxglove", read_only=True),
+    ParamSpec("topics", "str", "", "topics to forward besides the package's own, comma-separated "
+              "(relative names resolve in the node's namespace)", scope="foxglove",
+              read_only=True, text="comma-separated topic names ('' for none)"),
+    ParamSpec("topic_pattern", "str", "", "also forward every topic whose full name matches this "
+              "regular expression (e.g. /box[0-9]+/gear/.*)", scope="foxglove", read_only=True,
+              text="a Python regular expression ('' for none)"),
+    ParamSpec("parameter_node", "str", "gear_node", "the node whose parameters Foxglove's "
+              "Parameters panel reads and sets, named '<node>.<parameter>' there (relative names "
+              "resolve in the node's namespace)", scope="foxglove", read_only=True,
+              text="a node name"),
+)
+SCHEMA = (*SCHEMA, *FOXGLOVE)
+
 NODE_SCOPES: dict[str, tuple[Scope, ...]] = {
     "gear_node": ("model", "gearbox", "faults", "sensor", "numerics", "pacing", "node"),
     "diagnostics_node": ("diagnostics",),
+    "foxglove_node": ("foxglove",),
 }
 
 SPECS: dict[str, ParamSpec] = {spec.name: spec for spec in SCHEMA}

@@ -5,7 +5,9 @@
 
 Subscribes to gear/p, gear/velocity, gear/mesh_force, gear/backlash and the latched
 gear/parameters of its namespace (so it follows Omega_h and f_n live), and at
-update_rate_hz publishes gear/spectrum, gear/poincare and a status on /diagnostics.
+update_rate_hz publishes gear/spectrum, gear/poincare and a status on /diagnostics,
+and the spectrum and map with x and y apart for XY plots: gear/spectrum_xy and
+gear/poincare_xy (geometry_msgs/PolygonStamped, gear_sim_ros/io/stamped.py).
 From gear/tacho and gear/acceleration (or gear/p: indicator_signal) it publishes the
 condition indicators (gear/indicators, gear/shaft1_tsa, gear/shaft2_tsa and a status
 per shaft on /diagnostics: gear_sim_ros/nodes/condition_monitor.py).
@@ -19,6 +21,7 @@ from typing import Any
 import numpy as np
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import PolygonStamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -39,6 +42,7 @@ from gear_sim_ros.io.layout import (
     pack_pairs,
     unpack_pairs,
 )
+from gear_sim_ros.io.stamped import POINCARE_XY_TOPIC, SPECTRUM_XY_TOPIC, polygon_cdr
 from gear_sim_ros.model.gear_pair import BACKLASH_MODELS
 from gear_sim_ros.model.schema import NODE_SCOPES, SCHEMA, ParamValue, Scope, defaults
 from gear_sim_ros.nodes import lifecycle
@@ -76,6 +80,8 @@ class DiagnosticsNode(Node):
                                                   latched))
         self.spectrum_pub = self.create_publisher(Float64MultiArray, SPECTRUM_TOPIC, 10)
         self.poincare_pub = self.create_publisher(Float64MultiArray, POINCARE_TOPIC, 10)
+        self.spectrum_xy_pub = self.create_publisher(PolygonStamped, SPECTRUM_XY_TOPIC, 10)
+        self.poincare_xy_pub = self.create_publisher(PolygonStamped, POINCARE_XY_TOPIC, 10)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.monitor = ConditionMonitor(self, self.values, qos, self.diag_pub)
         self.monitor.set_gearbox(self.gear)
@@ -164,6 +170,10 @@ class DiagnosticsNode(Node):
         m = int(self.values["poincare_points"])
         sec = result.section
         self.poincare_pub.publish(pack_pairs(sec.p[-m:], sec.velocity[-m:], POINCARE_LABELS))
+        # The same, x and y apart, stamped with the window's last sample (simulation time).
+        stamp = round(float(time_s[-1]) * 1e9)
+        self.spectrum_xy_pub.publish(polygon_cdr(stamp, spec.frequency_hz, spec.amplitude))
+        self.poincare_xy_pub.publish(polygon_cdr(stamp, sec.p[-m:], sec.velocity[-m:]))
         self._publish_status(result, resets)
 
     def _status(self) -> DiagnosticStatus:

@@ -33,3 +33,10 @@ def recorder_node() -> int:
     from gear_sim_ros.nodes.recorder_node import main
 
     return _finish(main())
+
+
+def foxglove_node() -> int:
+    stop.install()
+    from gear_sim_ros.nodes.foxglove_node import main
+
+    return _finish(main())

@@ -7,7 +7,9 @@
 Publishes gear/p, gear/velocity, gear/mesh_force, gear/backlash, the gearbox in units
 (gear/dte_um, gear/mesh_force_n, gear/shaft{1,2}_angle, gear/shaft{1,2}_speed, gear/tacho),
 gear/acceleration on its own grid
-(std_msgs/Float64MultiArray, see gear_sim_ros/io/layout.py), /clock and /diagnostics.
+(std_msgs/Float64MultiArray, see gear_sim_ros/io/layout.py), /clock and /diagnostics,
+and for plotting tools one stamped message per sample at plot_rate_hz: gear/plot/signals
+(sensor_msgs/JointState) and gear/plot/acceleration (sensor_msgs/Imu), io/stamped.py.
 """
 
 from __future__ import annotations
@@ -42,6 +44,7 @@ from gear_sim_ros.model.scenario import Scenario
 from gear_sim_ros.model.schema import NODE_SCOPES, SCHEMA, ParamValue, Scope, resolve
 from gear_sim_ros.nodes import lifecycle
 from gear_sim_ros.nodes.pacing import Pacer
+from gear_sim_ros.nodes.plot_streams import PlotStreams
 from gear_sim_ros.nodes.ros_params import coerce_integers, declare_schema, validate_update
 
 NODE_NAME = "gear_node"
@@ -82,6 +85,9 @@ class GearNode(Node):
         self.pubs = {key: self.create_publisher(Float64MultiArray, topic, qos)
                      for key, topic in {**TELEMETRY_TOPICS, **GEARBOX_TOPICS}.items()}
         self.accel_pub = self.create_publisher(Float64MultiArray, ACCEL_TOPIC, qos)
+        plot_rate = float(self.values["plot_rate_hz"])
+        self.plot = (PlotStreams(self, fs, float(self.values["accel_rate_hz"]), plot_rate)
+                     if plot_rate > 0 else None)
         self._syncing = False  # True while this node sets the partner of a coupled pair
         self.clock_pub = (self.create_publisher(Clock, "/clock", 10)
                           if self.values["publish_clock"] else None)
@@ -211,6 +217,8 @@ class GearNode(Node):
         # Signals never interrupt this (they only set a flag): all four topics carry every block.
         for pub, msg in msgs:
             pub.publish(msg)
+        if self.plot is not None:
+            self.plot.publish(block)
         self.samples_published += len(block)
         self.last_speed_rpm = float(block.shaft1_speed_rpm[-1])
         self.last_omega_h = float(block.omega_h[-1])
@@ -222,7 +230,8 @@ class GearNode(Node):
 
     def drain(self) -> None:
         """At shutdown: give reliable subscribers the chance to acknowledge the last blocks."""
-        lifecycle.wait_for_acks([*self.pubs.values(), self.accel_pub])
+        plot = self.plot.publishers if self.plot is not None else []
+        lifecycle.wait_for_acks([*self.pubs.values(), self.accel_pub, *plot])
 
     def _publish_diagnostics(self) -> None:
         now = time.monotonic()

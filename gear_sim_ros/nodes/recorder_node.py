@@ -12,7 +12,6 @@ publishers' QoS, as `ros2 bag record` does. SIGINT/SIGTERM finalize the file.
 from __future__ import annotations
 
 import argparse
-import importlib
 import re
 import sys
 from datetime import datetime
@@ -22,51 +21,18 @@ from typing import Any
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.utilities import remove_ros_args
 
 from gear_sim_ros.errors import RecordingError
-from gear_sim_ros.io.bag_writer import BagWriter, qos_profile
-from gear_sim_ros.io.layout import (
-    BLOCK_TOPICS,
-    CONDITION_TOPIC,
-    INDICATORS_TOPIC,
-    PARAMETERS_TOPIC,
-    POINCARE_TOPIC,
-    SPECTRUM_TOPIC,
-    TSA_TOPICS,
-)
+from gear_sim_ros.io.bag_writer import BagWriter
 from gear_sim_ros.nodes import lifecycle, stop
-
-DEFAULT_TOPICS = (*BLOCK_TOPICS, PARAMETERS_TOPIC, CONDITION_TOPIC, SPECTRUM_TOPIC, POINCARE_TOPIC,
-                  INDICATORS_TOPIC, *TSA_TOPICS.values(), "/clock", "/diagnostics",
-                  "/parameter_events")
-
-# Topics of this package whose type is known before any publisher appears: they are
-# subscribed at start, so that the first message of a node started later is recorded.
-_ARRAY = "std_msgs/msg/Float64MultiArray"
-KNOWN_TYPES = {**{name: _ARRAY for name in BLOCK_TOPICS},
-               SPECTRUM_TOPIC: _ARRAY, POINCARE_TOPIC: _ARRAY, INDICATORS_TOPIC: _ARRAY,
-               **{name: _ARRAY for name in TSA_TOPICS.values()},
-               PARAMETERS_TOPIC: "std_msgs/msg/String", CONDITION_TOPIC: "std_msgs/msg/String",
-               "clock": "rosgraph_msgs/msg/Clock",
-               "diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
-               "parameter_events": "rcl_interfaces/msg/ParameterEvent"}
-LATCHED = {PARAMETERS_TOPIC, CONDITION_TOPIC}
-
-
-def known_type(topic: str) -> str | None:
-    """The type of a topic of this package, by the end of its name; None if not one."""
-    for suffix, msgtype in KNOWN_TYPES.items():
-        if topic == f"/{suffix}" or topic.endswith(f"/{suffix}"):
-            return msgtype
-    return None
-
-
-def message_class(msgtype: str) -> Any:
-    """The generated Python class of 'pkg/msg/Type'."""
-    pkg, kind, name = msgtype.split("/")
-    return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
+from gear_sim_ros.nodes.topics import (
+    DEFAULT_TOPICS,
+    is_latched,
+    known_type,
+    matching_qos,
+    message_class,
+)
 
 
 def default_output() -> Path:
@@ -94,8 +60,7 @@ class RecorderNode(Node):
         for topic in sorted(self.wanted):
             msgtype = known_type(topic)
             if msgtype is not None:
-                latched = any(topic.endswith(s) for s in LATCHED)
-                self._subscribe(topic, msgtype, assumed=(True, latched))
+                self._subscribe(topic, msgtype, assumed=(True, is_latched(topic)))
         self._discover()
         self.get_logger().info(f"recording to {bag.path}")
 
@@ -113,25 +78,10 @@ class RecorderNode(Node):
     def _subscribe(self, topic: str, msgtype: str,
                    assumed: tuple[bool, bool] | None = None) -> None:
         """Subscribe raw, matching the publishers' QoS (or ``assumed`` (reliable, latched))."""
-        if assumed is not None:
-            reliable, latched = assumed
-            offered = [qos_profile(reliable, latched, 1 if latched else 100)]
-        else:
-            infos = self.get_publishers_info_by_topic(topic)
-            reliable = bool(infos) and all(
-                i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
-            latched = bool(infos) and all(
-                i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
-            offered = [qos_profile(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE,
-                                   i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL,
-                                   int(i.qos_profile.depth)) for i in infos]
-        qos = QoSProfile(
-            history=HistoryPolicy.KEEP_LAST, depth=1000,
-            reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+        qos, offered = matching_qos(self, topic, assumed)
         try:
             cls = message_class(msgtype)
-            self.bag.add_topic(topic, msgtype, offered or [qos_profile()])
+            self.bag.add_topic(topic, msgtype, offered)
         except (ImportError, AttributeError, ValueError, RecordingError) as exc:
             self.get_logger().warning(f"not recording {topic} ({msgtype}): {exc}")
             self.subs[topic] = None

@@ -25,7 +25,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from gear_sim_ros.errors import RecordingError
 from gear_sim_ros.io.reader import Recording
 from gear_sim_ros.nodes import lifecycle, stop
-from gear_sim_ros.nodes.recorder_node import message_class
+from gear_sim_ros.nodes.topics import message_class
 
 
 @dataclass

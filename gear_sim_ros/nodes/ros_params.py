@@ -35,7 +35,8 @@ def descriptor(s: ParamSpec) -> ParameterDescriptor:
         d.integer_range = [IntegerRange(from_value=int(s.minimum), to_value=int(s.maximum),
                                         step=1)]
     elif s.kind == "str":
-        d.additional_constraints = "one of: " + ", ".join(s.choices)
+        d.additional_constraints = ("one of: " + ", ".join(s.choices)) if s.choices else (
+            s.allowed())
     return d
 
 

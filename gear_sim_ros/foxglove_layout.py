@@ -1,0 +1,95 @@
+"""The Foxglove layout of one gearbox, built with the SDK's typed layout classes.
+
+    gear_sim layout -o docs/foxglove/gear_sim.json           # the shipped layout
+    gear_sim layout --namespace /box1 -o box1.json           # a gearbox in a namespace
+
+It reads only topics that both foxglove_node and a recording made by recorder_node
+carry, so the same file serves the live server and a recording:
+p' and the casing accelerometer against simulation time (header stamps of the plot
+streams), the spectrum and the Poincaré map as XY plots, the condition indicators,
+/diagnostics and the Parameters panel.
+"""
+
+from __future__ import annotations
+
+import foxglove.layouts as fl
+
+from gear_sim_ros.io.layout import INDICATORS_TOPIC
+from gear_sim_ros.io.stamped import (
+    PLOT_ACCEL_TOPIC,
+    PLOT_SIGNALS,
+    PLOT_SIGNALS_TOPIC,
+    POINCARE_XY_TOPIC,
+    SPECTRUM_XY_TOPIC,
+)
+
+WINDOW_S = 2.0   # the sliding time window of the time plots
+
+
+def topic(namespace: str, name: str) -> str:
+    ns = "/" + namespace.strip("/")
+    return f"{ns.rstrip('/')}/{name}"
+
+
+def _signal(namespace: str, key: str) -> str:
+    return f"{topic(namespace, PLOT_SIGNALS_TOPIC)}.position[{list(PLOT_SIGNALS).index(key)}]"
+
+
+def _time_plot(title: str, series: list[tuple[str, str]], y_label: str) -> fl.PlotPanel:
+    return fl.PlotPanel(title=title, config=fl.PlotConfig(
+        paths=[fl.PlotSeries(value=path, label=label, timestamp_method="headerStamp")
+               for path, label in series],
+        x_axis_val="timestamp", time_window_mode="sliding", following_view_width=WINDOW_S,
+        is_synced=True, show_legend=True, x_axis_label="simulation time (s)",
+        y_axis_label=y_label))
+
+
+def _xy_plot(title: str, xy_topic: str, x_label: str, y_label: str, line: bool) -> fl.PlotPanel:
+    points = f"{xy_topic}.polygon.points[:]"
+    return fl.PlotPanel(title=title, config=fl.PlotConfig(
+        paths=[fl.PlotSeries(value=f"{points}.y", label=y_label, show_line=line,
+                             x_value_path=f"{points}.x")],
+        x_axis_val="custom", time_range="latest",
+        x_axis_path=fl.PlotXAxisPath(value=f"{points}.x"),
+        x_axis_label=x_label, y_axis_label=y_label, show_legend=False))
+
+
+def build(namespace: str = "/") -> fl.Layout:
+    """The layout for the gearbox in ``namespace``."""
+    ns = namespace
+    signals = fl.SplitContainer(direction="column", items=[
+        fl.SplitItem(content=_time_plot("p' (dynamic transmission error)",
+                                        [(_signal(ns, "p"), "p'")], "p' = x / b_c")),
+        fl.SplitItem(content=_time_plot(
+            "Casing accelerometer",
+            [(f"{topic(ns, PLOT_ACCEL_TOPIC)}.linear_acceleration.x", "acceleration")],
+            "m/s^2")),
+        fl.SplitItem(content=_time_plot("Mesh force",
+                                        [(_signal(ns, "mesh_force_n"), "mesh force (N)")], "N")),
+    ])
+    maps = fl.SplitContainer(direction="column", items=[
+        fl.SplitItem(content=_xy_plot("Spectrum of p'", topic(ns, SPECTRUM_XY_TOPIC),
+                                      "frequency (Hz)", "amplitude", line=True)),
+        fl.SplitItem(content=_xy_plot("Poincaré map", topic(ns, POINCARE_XY_TOPIC), "p'",
+                                      "dp'/dtau", line=False)),
+    ])
+    side = fl.SplitContainer(direction="column", items=[
+        fl.SplitItem(content=fl.DiagnosticsSummaryPanel(
+            title="Diagnostics", config=fl.DiagnosticsSummaryConfig(
+                topic_to_render="/diagnostics", sort_by_level=True))),
+        fl.SplitItem(content=fl.RawMessagesPanel(
+            title="Condition indicators",
+            config=fl.RawMessagesConfig(topic_path=topic(ns, INDICATORS_TOPIC)))),
+        fl.SplitItem(content=fl.ParametersPanel(title="gear_node parameters")),
+    ])
+    return fl.Layout(content=fl.SplitContainer(direction="row", items=[
+        fl.SplitItem(proportion=2, content=signals),
+        fl.SplitItem(proportion=2, content=maps),
+        fl.SplitItem(proportion=1, content=side),
+    ]))
+
+
+def to_json(namespace: str = "/") -> str:
+    import json
+
+    return json.dumps(json.loads(build(namespace).to_json()), indent=2) + "\n"

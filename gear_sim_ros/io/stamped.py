@@ -1,0 +1,121 @@
+"""The plot-friendly stamped streams: one standard message per sample, built as CDR.
+
+- gear/plot/signals, sensor_msgs/msg/JointState: ``name`` lists the signals
+  (PLOT_SIGNALS), ``position[i]`` is signal i at header.stamp (simulation time);
+  ``velocity`` and ``effort`` are empty. PlotJuggler names the series
+  /gear/plot/signals/<name>/position; Foxglove plots ``.position[i]``.
+- gear/plot/acceleration, sensor_msgs/msg/Imu: the casing accelerometer along its axis
+  in ``linear_acceleration.x`` (m/s^2); orientation and angular velocity are absent
+  (their covariance[0] = -1, as REP 145 says for a sensor that does not give them).
+
+Thousands of messages a second cost 49 us each through rclpy's message classes and
+4 us as serialized bytes (bench/bench_foxglove.py), so a message is rclpy's own
+serialization of a template with its stamp and values written in at fixed offsets.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from rclpy.serialization import serialize_message
+from sensor_msgs.msg import Imu, JointState
+
+PLOT_SIGNALS_TOPIC = "gear/plot/signals"
+PLOT_ACCEL_TOPIC = "gear/plot/acceleration"
+# Block field -> the name in JointState.name (in this order: position[0], [1], ...).
+PLOT_SIGNALS = {"p": "p", "velocity": "velocity", "mesh_force": "mesh_force",
+                "backlash": "backlash", "dte_um": "dte_um", "mesh_force_n": "mesh_force_n",
+                "shaft1_speed_rpm": "shaft1_speed_rpm", "shaft2_speed_rpm": "shaft2_speed_rpm"}
+PLOT_UNITS = {"p": "1 (p' = x / b_c)", "velocity": "1 (dp'/dtau)", "mesh_force": "1",
+              "backlash": "1", "dte_um": "um", "mesh_force_n": "N", "shaft1_speed_rpm": "rpm",
+              "shaft2_speed_rpm": "rpm"}
+PLOT_TYPES = {PLOT_SIGNALS_TOPIC: "sensor_msgs/msg/JointState",
+              PLOT_ACCEL_TOPIC: "sensor_msgs/msg/Imu"}
+
+_STAMP = 4   # CDR: 4-byte encapsulation header, then header.stamp.sec (int32), .nanosec (uint32)
+_MARK = 1.2345678901234567e-301
+
+
+class CdrTemplate:
+    """Serialized copies of one message differing only in stamp and some float64 fields."""
+
+    def __init__(self, msg: Any, marked: int) -> None:
+        """``msg`` has its varying float64 values set to _MARK * (1, 2, ...) (``marked`` of
+        them, consecutive in its serialization) and its stamp zero."""
+        raw = np.frombuffer(serialize_message(msg), dtype=np.uint8)
+        first = np.array([_MARK], dtype="<f8").view(np.uint8)
+        hits = [i for i in range(raw.shape[0] - 7) if np.array_equal(raw[i:i + 8], first)]
+        if len(hits) != 1:
+            raise RuntimeError("template: the marked values are not where expected")
+        self.offset = hits[0]
+        marks = np.frombuffer(raw[self.offset:self.offset + 8 * marked].tobytes(), dtype="<f8")
+        if not np.array_equal(marks, _MARK * np.arange(1, marked + 1)):
+            raise RuntimeError("template: the marked values are not consecutive")
+        self.template = raw.copy()
+        self.count = marked
+
+    def build(self, stamps_ns: NDArray[np.int64], values: NDArray[np.float64]) -> list[bytes]:
+        """One serialized message per row of ``values`` (m x count) stamped ``stamps_ns``."""
+        m = int(stamps_ns.shape[0])
+        rows = np.tile(self.template, (m, 1))
+        sec, nsec = np.divmod(np.asarray(stamps_ns, dtype=np.int64), 1_000_000_000)
+        rows[:, _STAMP:_STAMP + 4] = sec.astype("<i4").view(np.uint8).reshape(m, 4)
+        rows[:, _STAMP + 4:_STAMP + 8] = nsec.astype("<u4").view(np.uint8).reshape(m, 4)
+        vals = np.ascontiguousarray(values, dtype="<f8").reshape(m, self.count)
+        rows[:, self.offset:self.offset + 8 * self.count] = vals.view(np.uint8).reshape(m, -1)
+        return [row.tobytes() for row in rows]
+
+
+def signals_template(frame_id: str = "") -> CdrTemplate:
+    msg = JointState()
+    msg.header.frame_id = frame_id
+    msg.name = list(PLOT_SIGNALS.values())
+    msg.position = [_MARK * (i + 1) for i in range(len(PLOT_SIGNALS))]
+    return CdrTemplate(msg, len(PLOT_SIGNALS))
+
+
+def accel_template(frame_id: str = "accelerometer") -> CdrTemplate:
+    msg = Imu()
+    msg.header.frame_id = frame_id
+    msg.orientation_covariance[0] = -1.0
+    msg.angular_velocity_covariance[0] = -1.0
+    msg.linear_acceleration.x = _MARK
+    msg.orientation.w = 1.0
+    return CdrTemplate(msg, 1)
+
+
+def stamps_ns(first: int, count: int, rate_hz: float) -> NDArray[np.int64]:
+    """Stamps of samples first .. first + count - 1 at ``rate_hz``, in integer nanoseconds
+    (exact for any rate dividing 1e9 ns; otherwise rounded to the nearest ns)."""
+    k = np.arange(first, first + count, dtype=np.int64)
+    per = 1e9 / rate_hz
+    if float(per).is_integer():
+        return k * int(per)
+    return np.rint(k * per).astype(np.int64)
+
+
+# The XY forms of the spectrum and the Poincare map: geometry_msgs/msg/PolygonStamped,
+# the curve as planar points (x, y, z = 0), which Foxglove's XY plot reads as
+# .polygon.points[:].x against .polygon.points[:].y.
+SPECTRUM_XY_TOPIC = "gear/spectrum_xy"    # x: frequency (Hz), y: amplitude
+POINCARE_XY_TOPIC = "gear/poincare_xy"    # x: p', y: velocity at each section crossing
+XY_TYPE = "geometry_msgs/msg/PolygonStamped"
+
+
+def polygon_cdr(stamp_ns: int, x: NDArray[np.float64], y: NDArray[np.float64],
+                frame_id: str = "") -> bytes:
+    """A serialized PolygonStamped of the points (x, y, 0), float32 as the type has them.
+
+    Written directly because building thousands of Point32 objects takes milliseconds
+    per message; test/test_foxglove.py checks it against rclpy's deserialization."""
+    sec, nsec = divmod(int(stamp_ns), 1_000_000_000)
+    name = frame_id.encode() + b"\0"
+    head = (b"\x00\x01\x00\x00" + np.array([sec], "<i4").tobytes()
+            + np.array([nsec, len(name)], "<u4").tobytes() + name)
+    head += b"\0" * (-(len(head) - 4) % 4)   # CDR alignment counts from after the 4-byte header
+    n = int(x.shape[0])
+    points = np.zeros((n, 3), dtype="<f4")
+    points[:, 0], points[:, 1] = x, y
+    return head + np.array([n], "<u4").tobytes() + points.tobytes()

@@ -1,0 +1,64 @@
+"""gear_node's plot-friendly streams: each block resampled (anti-aliased) to plot_rate_hz
+and published as one stamped message per sample (gear_sim_ros/io/stamped.py)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from rclpy.node import Node
+from rclpy.publisher import Publisher
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import Imu, JointState
+
+from gear_sim_ros.analysis.resample import ResampleError, StreamResampler
+from gear_sim_ros.errors import GearSimError
+from gear_sim_ros.io.stamped import (
+    PLOT_ACCEL_TOPIC,
+    PLOT_SIGNALS,
+    PLOT_SIGNALS_TOPIC,
+    accel_template,
+    signals_template,
+    stamps_ns,
+)
+from gear_sim_ros.model.integrator import Block
+
+
+class PlotStreams:
+    """The two stamped streams of one gear_node."""
+
+    def __init__(self, node: Node, sample_rate_hz: float, accel_rate_hz: float,
+                 rate_hz: float) -> None:
+        try:
+            self.signals = StreamResampler(sample_rate_hz, rate_hz, len(PLOT_SIGNALS))
+            self.accel = StreamResampler(accel_rate_hz, rate_hz, 1)
+        except ResampleError as exc:
+            raise GearSimError(f"plot_rate_hz = {rate_hz:g}: {exc}; or set plot_rate_hz "
+                               "to 0 to turn the plot streams off") from None
+        self.rate_hz = rate_hz
+        qos = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
+                         depth=max(100, math.ceil(2 * rate_hz)),
+                         durability=DurabilityPolicy.VOLATILE)
+        self.signals_pub = node.create_publisher(JointState, PLOT_SIGNALS_TOPIC, qos)
+        self.accel_pub = node.create_publisher(Imu, PLOT_ACCEL_TOPIC, qos)
+        self._signals_cdr = signals_template()
+        self._accel_cdr = accel_template()
+        self.published = 0
+
+    @property
+    def publishers(self) -> list[Publisher]:
+        return [self.signals_pub, self.accel_pub]
+
+    def publish(self, block: Block) -> None:
+        k0, values = self.signals.push(np.vstack([getattr(block, f) for f in PLOT_SIGNALS]))
+        if values.shape[1]:
+            stamps = stamps_ns(k0, values.shape[1], self.rate_hz)
+            for msg in self._signals_cdr.build(stamps, values.T):
+                self.signals_pub.publish(msg)
+            self.published += values.shape[1]
+        if block.acceleration.shape[0]:
+            k0, accel = self.accel.push(block.acceleration[np.newaxis, :])
+            if accel.shape[1]:
+                stamps = stamps_ns(k0, accel.shape[1], self.rate_hz)
+                for msg in self._accel_cdr.build(stamps, accel.T):
+                    self.accel_pub.publish(msg)

@@ -1,0 +1,86 @@
+"""The package's topics as other tools take them: their types, and subscriptions that match
+the publishers' QoS (recorder_node and foxglove_node forward them as received)."""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from gear_sim_ros.io.bag_writer import qos_profile
+from gear_sim_ros.io.layout import (
+    BLOCK_TOPICS,
+    CONDITION_TOPIC,
+    INDICATORS_TOPIC,
+    PARAMETERS_TOPIC,
+    POINCARE_TOPIC,
+    SPECTRUM_TOPIC,
+    TSA_TOPICS,
+)
+from gear_sim_ros.io.stamped import (
+    PLOT_TYPES,
+    POINCARE_XY_TOPIC,
+    SPECTRUM_XY_TOPIC,
+    XY_TYPE,
+)
+
+DEFAULT_TOPICS = (*BLOCK_TOPICS, PARAMETERS_TOPIC, CONDITION_TOPIC, SPECTRUM_TOPIC, POINCARE_TOPIC,
+                  INDICATORS_TOPIC, *TSA_TOPICS.values(), *PLOT_TYPES, SPECTRUM_XY_TOPIC,
+                  POINCARE_XY_TOPIC, "/clock", "/diagnostics", "/parameter_events")
+
+# Topics of this package whose type is known before any publisher appears: they are
+# subscribed (or advertised) at start, so that the first message of a node started later
+# is not missed.
+_ARRAY = "std_msgs/msg/Float64MultiArray"
+KNOWN_TYPES = {**{name: _ARRAY for name in BLOCK_TOPICS},
+               SPECTRUM_TOPIC: _ARRAY, POINCARE_TOPIC: _ARRAY, INDICATORS_TOPIC: _ARRAY,
+               **{name: _ARRAY for name in TSA_TOPICS.values()},
+               **PLOT_TYPES, SPECTRUM_XY_TOPIC: XY_TYPE, POINCARE_XY_TOPIC: XY_TYPE,
+               PARAMETERS_TOPIC: "std_msgs/msg/String", CONDITION_TOPIC: "std_msgs/msg/String",
+               "clock": "rosgraph_msgs/msg/Clock",
+               "diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
+               "parameter_events": "rcl_interfaces/msg/ParameterEvent"}
+LATCHED = {PARAMETERS_TOPIC, CONDITION_TOPIC}
+
+
+def known_type(topic: str) -> str | None:
+    """The type of a topic of this package, by the end of its name; None if not one."""
+    for suffix, msgtype in KNOWN_TYPES.items():
+        if topic == f"/{suffix}" or topic.endswith(f"/{suffix}"):
+            return msgtype
+    return None
+
+
+def is_latched(topic: str) -> bool:
+    return any(topic.endswith(f"/{s}") for s in LATCHED)
+
+
+def message_class(msgtype: str) -> Any:
+    """The generated Python class of 'pkg/msg/Type'."""
+    pkg, kind, name = msgtype.split("/")
+    return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
+
+
+def matching_qos(node: Node, topic: str, assumed: tuple[bool, bool] | None = None) -> tuple[
+        QoSProfile, list[dict[str, Any]]]:
+    """A subscription QoS that matches every publisher of ``topic`` (or ``assumed`` (reliable,
+    latched) when none is known yet), and the publishers' profiles in the rosbag2 form."""
+    if assumed is not None:
+        reliable, latched = assumed
+        offered = [qos_profile(reliable, latched, 1 if latched else 100)]
+    else:
+        infos = node.get_publishers_info_by_topic(topic)
+        reliable = bool(infos) and all(
+            i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
+        latched = bool(infos) and all(
+            i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
+        offered = [qos_profile(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE,
+                               i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL,
+                               int(i.qos_profile.depth)) for i in infos]
+    qos = QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=1000,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+    return qos, offered or [qos_profile()]
