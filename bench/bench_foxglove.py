@@ -64,9 +64,11 @@ while rclpy.ok():
 """
 
 BARE = """
-import sys, rclpy
+import importlib, sys, rclpy
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from rclpy.utilities import get_message
+def get_message(t):
+    pkg, kind, name = t.split("/")
+    return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
 rclpy.init()
 n = rclpy.create_node("bare_subscriber")
 qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)

@@ -51,6 +51,7 @@ NODE_NAME = "foxglove_node"
 SCOPES: set[Scope] = set(NODE_SCOPES[NODE_NAME])
 SUBPROTOCOL = "foxglove.sdk.v1"
 DISCOVERY_S = 1.0
+DRAIN_MAX = 1000      # messages forwarded per executor callback at most (others get a turn)
 
 
 @dataclass
@@ -208,9 +209,30 @@ class FoxgloveNode(Node):
         log = fwd.channel.log
 
         def cb(data: bytes) -> None:
-            fwd.count += 1
             log(data, log_time=self._log_time())
+            fwd.count += 1
+            self._drain()
         return cb
+
+    def _drain(self) -> None:
+        """Forward every message already queued on any watched topic: rclpy's executor costs
+        about 0.2 ms per callback it dispatches (the plot streams' 2000 messages a second
+        would take 40 % of a core, bench/bench_foxglove.py); taking the queues here costs a
+        few microseconds a message, and the executor then finds them empty."""
+        log_time = self._log_time()
+        for fwd in self.forwarded.values():
+            sub = fwd.subscription
+            if sub is None:
+                continue
+            n = 0
+            with sub.handle:
+                while n < DRAIN_MAX:
+                    taken = sub.handle.take_message(sub.msg_type, True)
+                    if taken is None:
+                        break
+                    fwd.channel.log(taken[0], log_time=log_time)
+                    n += 1
+            fwd.count += n
 
     def _log_time(self) -> int:
         """Simulation time (the last /clock); 0 until the first /clock of an existing
