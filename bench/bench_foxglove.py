@@ -214,10 +214,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=15.0)
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--part", type=int, choices=(1, 2), help="only part 1 or 2")
     args = ap.parse_args()
     private_domain(60)
-    forwarding(args.seconds, args.rounds)
-    plot_streams(args.seconds, args.rounds)
+    if args.part in (None, 1):
+        forwarding(args.seconds, args.rounds)
+    if args.part in (None, 2):
+        plot_streams(args.seconds, args.rounds)
 
 
 if __name__ == "__main__":

@@ -29,6 +29,7 @@ from typing import Any
 import foxglove
 from foxglove import Channel, Schema
 from foxglove.websocket import Capability, ChannelView, Client, ServerListener, StatusLevel
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -201,8 +202,12 @@ class FoxgloveNode(Node):
         if not self.get_publishers_info_by_topic(fwd.topic):
             assumed = (True, is_latched(fwd.topic))
         qos, _ = matching_qos(self, fwd.topic, assumed)
+        # No QoS event handlers: the QoS is matched to the publishers already, and each
+        # handler is one more entity rclpy's executor rebuilds its wait set with at every
+        # wake-up (a quarter of this node's CPU at 20 kHz telemetry, by cProfile).
         fwd.subscription = self.create_subscription(
-            message_class(fwd.msgtype), fwd.topic, self._forward(fwd), qos, raw=True)
+            message_class(fwd.msgtype), fwd.topic, self._forward(fwd), qos, raw=True,
+            event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
         self.get_logger().info(f"a client watches {fwd.topic}: subscribed [{fwd.msgtype}]")
 
     def _forward(self, fwd: Forwarded) -> Any:
