@@ -61,12 +61,13 @@ def offline(tmp: Path, data: list[bytes], repeats: int) -> tuple[float, float, f
     return mb, msgs, statistics.median(raw_rates) / 1e6
 
 
-def live(tmp: Path, seconds: float) -> dict[str, float]:
+def live(tmp: Path, seconds: float, plot: bool = True) -> dict[str, float]:
     out = tmp / "live"
     rec = subprocess.Popen([str(LIB / "recorder_node"), "-o", str(out)],
                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     time.sleep(3.0)
-    node = subprocess.Popen([str(LIB / "gear_node")], stdout=subprocess.DEVNULL,
+    args = [] if plot else ["--ros-args", "-p", "plot_rate_hz:=0"]
+    node = subprocess.Popen([str(LIB / "gear_node"), *args], stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True)
     time.sleep(5.0)
     c0, w0 = cpu_seconds(rec.pid), time.monotonic()
@@ -91,6 +92,8 @@ def main() -> None:
     ap.add_argument("--blocks", type=int, default=20000, help="offline messages per repeat")
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--live", type=float, default=60.0, help="seconds of live recording")
+    ap.add_argument("--no-plot", action="store_true", help="gear_node without its plot streams "
+                    "(plot_rate_hz 0): the default topics as they were before them")
     args = ap.parse_args()
     private_domain(20)
     data = payloads(args.blocks)
@@ -100,8 +103,9 @@ def main() -> None:
         print(f"offline, {args.blocks} blocks of {len(data[0])} B, median of {args.repeats}:")
         print(f"  BagWriter (zstd MCAP)   {mb:8.1f} MB/s  {msgs:9.0f} msg/s   (target >= 50 MB/s)")
         print(f"  plain file write        {raw:8.1f} MB/s                    (same bytes, ceiling)")
-        res = live(tmp, args.live)
-    print(f"live, gear_node defaults, {args.live:g} s:")
+        res = live(tmp, args.live, plot=not args.no_plot)
+    what = "plot_rate_hz 0" if args.no_plot else "defaults (with the 1 kHz plot streams)"
+    print(f"live, gear_node {what}, {args.live:g} s:")
     print(f"  recorder CPU            {100 * res['cpu']:.1f} % of one core   (target <= 15 %)")
     print(f"  blocks recorded/published since the first recorded: {res['recorded']:.0f} / "
           f"{res['published']:.0f}   (target: equal)")

@@ -282,6 +282,16 @@ def test_params_file_sets_the_values(listener: Node, tmp_path: Path) -> None:
         assert proc.stop(signal.SIGINT)[0] == 0
 
 
+def test_a_whole_number_given_for_a_double_parameter_is_that_double(listener: Node) -> None:
+    """-p ra1:=3 at start means 3.0, as `ros2 param set /gear_node ra1 3` does (rclpy alone
+    refuses the integer with a traceback)."""
+    with NodeProcess("gear_node", "--ros-args", "-r", "__ns:=/whole", "-p", "ra1:=3",
+                     "-p", "plot_rate_hz:=0") as proc:
+        assert ParamClient(listener, "/whole/gear_node").get("ra1", "plot_rate_hz") == [3.0, 0.0]
+        code, _, err = proc.stop(signal.SIGINT)
+    assert code == 0 and "Traceback" not in err
+
+
 def test_best_effort_and_stalled_subscribers(listener: Node) -> None:
     # A subscriber that never takes its messages must not slow the simulation down.
     stalled = subprocess.Popen([sys.executable, "-c", STALLED], env=ros_env())

@@ -23,6 +23,7 @@ from gear_sim_ros.errors import RecordingError
 
 STORE = get_typestore(Stores.ROS2_JAZZY)
 METADATA_VERSION = 9
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 _NEVER = {"sec": 9223372036, "nsec": 854775807}
 
 
@@ -231,6 +232,6 @@ class BagWriter:
             return
         target = self.path / "metadata.yaml"
         tmp = self.path / ".metadata.yaml.tmp"
-        with open(tmp, "w") as fh:
-            yaml.safe_dump(self.metadata(), fh, sort_keys=False)
+        with open(tmp, "w") as fh:  # libyaml's emitter: this runs once a chunk, live
+            yaml.dump(self.metadata(), fh, Dumper=_DUMPER, sort_keys=False)
         os.replace(tmp, target)

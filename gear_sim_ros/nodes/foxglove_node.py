@@ -29,7 +29,6 @@ from typing import Any
 import foxglove
 from foxglove import Channel, Schema
 from foxglove.websocket import Capability, ChannelView, Client, ServerListener, StatusLevel
-from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -46,13 +45,14 @@ from gear_sim_ros.nodes.topics import (
     known_type,
     matching_qos,
     message_class,
+    queued,
+    raw_subscription,
 )
 
 NODE_NAME = "foxglove_node"
 SCOPES: set[Scope] = set(NODE_SCOPES[NODE_NAME])
 SUBPROTOCOL = "foxglove.sdk.v1"
 DISCOVERY_S = 1.0
-DRAIN_MAX = 1000      # messages forwarded per executor callback at most (others get a turn)
 
 
 @dataclass
@@ -202,12 +202,8 @@ class FoxgloveNode(Node):
         if not self.get_publishers_info_by_topic(fwd.topic):
             assumed = (True, is_latched(fwd.topic))
         qos, _ = matching_qos(self, fwd.topic, assumed)
-        # No QoS event handlers: the QoS is matched to the publishers already, and each
-        # handler is one more entity rclpy's executor rebuilds its wait set with at every
-        # wake-up (a quarter of this node's CPU at 20 kHz telemetry, by cProfile).
-        fwd.subscription = self.create_subscription(
-            message_class(fwd.msgtype), fwd.topic, self._forward(fwd), qos, raw=True,
-            event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
+        fwd.subscription = raw_subscription(self, fwd.msgtype, fwd.topic, self._forward(fwd),
+                                            qos)
         self.get_logger().info(f"a client watches {fwd.topic}: subscribed [{fwd.msgtype}]")
 
     def _forward(self, fwd: Forwarded) -> Any:
@@ -220,24 +216,14 @@ class FoxgloveNode(Node):
         return cb
 
     def _drain(self) -> None:
-        """Forward every message already queued on any watched topic: rclpy's executor costs
-        about 0.2 ms per callback it dispatches (the plot streams' 2000 messages a second
-        would take 40 % of a core, bench/bench_foxglove.py); taking the queues here costs a
-        few microseconds a message, and the executor then finds them empty."""
+        """Forward every message already queued on any watched topic (topics.queued)."""
         log_time = self._log_time()
         for fwd in self.forwarded.values():
-            sub = fwd.subscription
-            if sub is None:
-                continue
-            n = 0
-            with sub.handle:
-                while n < DRAIN_MAX:
-                    taken = sub.handle.take_message(sub.msg_type, True)
-                    if taken is None:
-                        break
-                    fwd.channel.log(taken[0], log_time=log_time)
-                    n += 1
-            fwd.count += n
+            if fwd.subscription is not None:
+                taken = queued(fwd.subscription)
+                for data, _ in taken:
+                    fwd.channel.log(data, log_time=log_time)
+                fwd.count += len(taken)
 
     def _log_time(self) -> int:
         """Simulation time (the last /clock); 0 until the first /clock of an existing

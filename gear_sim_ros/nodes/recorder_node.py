@@ -32,6 +32,8 @@ from gear_sim_ros.nodes.topics import (
     known_type,
     matching_qos,
     message_class,
+    queued,
+    raw_subscription,
 )
 
 
@@ -80,13 +82,13 @@ class RecorderNode(Node):
         """Subscribe raw, matching the publishers' QoS (or ``assumed`` (reliable, latched))."""
         qos, offered = matching_qos(self, topic, assumed)
         try:
-            cls = message_class(msgtype)
+            message_class(msgtype)             # its Python type must import, or it is skipped
             self.bag.add_topic(topic, msgtype, offered)
         except (ImportError, AttributeError, ValueError, RecordingError) as exc:
             self.get_logger().warning(f"not recording {topic} ({msgtype}): {exc}")
             self.subs[topic] = None
             return
-        self.subs[topic] = self.create_subscription(cls, topic, self._store(topic), qos, raw=True)
+        self.subs[topic] = raw_subscription(self, msgtype, topic, self._store(topic), qos)
         self.get_logger().info(f"subscribed to {topic} [{msgtype}]")
 
     def _store(self, topic: str) -> Any:
@@ -95,9 +97,19 @@ class RecorderNode(Node):
                 return
             try:  # signals only set a flag, so an append is never interrupted half-way
                 self.bag.write(topic, data, info["received_timestamp"], info["source_timestamp"])
+                self._drain()
             except RecordingError as exc:
                 self._fail(exc)
         return cb
+
+    def _drain(self) -> None:
+        """Write every message already queued on any topic (topics.queued): one executor
+        dispatch per burst instead of one per message."""
+        for name, sub in self.subs.items():
+            if sub is not None:
+                for data, info in queued(sub):
+                    self.bag.write(name, data, info["received_timestamp"],
+                                   info["source_timestamp"])
 
     def _tick(self) -> None:
         if self.failed is None:

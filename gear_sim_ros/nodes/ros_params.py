@@ -50,6 +50,10 @@ def declare_schema(node: Node, specs: Iterable[ParamSpec]) -> dict[str, ParamVal
     """
     specs = list(specs)
     given_msgs = getattr(node, "_parameter_overrides", {})  # rclpy keeps them by name
+    for s in specs:  # -p ra1:=3 means 3.0, as `ros2 param set` takes it (coerce_integers)
+        given = given_msgs.get(s.name)
+        if s.kind == "float" and given is not None and given.type_ == Parameter.Type.INTEGER:
+            given_msgs[s.name] = Parameter(s.name, Parameter.Type.DOUBLE, float(given.value))
     given = {s.name: s.validate(given_msgs[s.name].value) for s in specs if s.name in given_msgs}
     values = resolve(given)
     out: dict[str, ParamValue] = {}

@@ -6,8 +6,10 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.subscription import Subscription
 
 from gear_sim_ros.io.bag_writer import qos_profile
 from gear_sim_ros.io.layout import (
@@ -84,3 +86,33 @@ def matching_qos(node: Node, topic: str, assumed: tuple[bool, bool] | None = Non
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
     return qos, offered or [qos_profile()]
+
+
+DRAIN_MAX = 1000   # messages taken per executor callback at most (others get a turn)
+
+
+def raw_subscription(node: Node, msgtype: str, topic: str, callback: Any,
+                     qos: QoSProfile) -> Subscription:
+    """A raw (serialized) subscription without QoS event handlers: the QoS is matched to the
+    publishers already, and each handler is one more entity that rclpy's executor rebuilds
+    its wait set with at every wake-up (a quarter of foxglove_node's CPU, by cProfile)."""
+    return node.create_subscription(
+        message_class(msgtype), topic, callback, qos, raw=True,
+        event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
+
+
+def queued(sub: Subscription, limit: int = DRAIN_MAX) -> list[tuple[bytes, dict[str, int]]]:
+    """The messages already waiting on a raw subscription, with their info.
+
+    rclpy's executor costs about 0.2 ms for each callback it dispatches (2000 messages a
+    second of the plot streams would take 40 % of a core); a callback that takes what is
+    queued behind its message costs a few microseconds a message, and the executor then
+    finds the queues empty (bench/bench_foxglove.py, bench/bench_recorder.py)."""
+    out: list[tuple[bytes, dict[str, int]]] = []
+    with sub.handle:
+        while len(out) < limit:
+            taken = sub.handle.take_message(sub.msg_type, True)
+            if taken is None:
+                break
+            out.append(taken)
+    return out
