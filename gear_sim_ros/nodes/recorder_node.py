@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import re
 import sys
+import time
 from datetime import datetime
 from pathlib import Path
 from typing import Any
@@ -35,6 +36,8 @@ from gear_sim_ros.nodes.topics import (
     queued,
     raw_subscription,
 )
+
+COALESCE_S = 0.005
 
 
 def default_output() -> Path:
@@ -97,6 +100,9 @@ class RecorderNode(Node):
                 return
             try:  # signals only set a flag, so an append is never interrupted half-way
                 self.bag.write(topic, data, info["received_timestamp"], info["source_timestamp"])
+                # A recording is not latency-bound: let the rest of a publisher's burst
+                # arrive, so that one wake-up of the executor takes it all.
+                time.sleep(COALESCE_S)
                 self._drain()
             except RecordingError as exc:
                 self._fail(exc)
