@@ -12,12 +12,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import ParameterType
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Float64MultiArray, String
 
 from gear_sim_ros.io.layout import TELEMETRY_TOPICS, unpack_pairs
 from gear_sim_ros.model.integrator import StreamingIntegrator
@@ -285,10 +286,21 @@ def test_params_file_sets_the_values(listener: Node, tmp_path: Path) -> None:
 def test_a_whole_number_given_for_a_double_parameter_is_that_double(listener: Node) -> None:
     """-p ra1:=3 at start means 3.0, as `ros2 param set /gear_node ra1 3` does (rclpy alone
     refuses the integer with a traceback)."""
-    with NodeProcess("gear_node", "--ros-args", "-r", "__ns:=/whole", "-p", "ra1:=3",
-                     "-p", "plot_rate_hz:=0") as proc:
-        assert ParamClient(listener, "/whole/gear_node").get("ra1", "plot_rate_hz") == [3.0, 0.0]
-        code, _, err = proc.stop(signal.SIGINT)
+    got: list[String] = []
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    sub = listener.create_subscription(String, "/whole/gear/parameters", got.append, latched)
+    try:
+        with NodeProcess("gear_node", "--ros-args", "-r", "__ns:=/whole", "-p", "ra1:=3",
+                         "-p", "plot_rate_hz:=0") as proc:
+            # The latched gear/parameters: no service-discovery race on a loaded machine.
+            spin_until(listener, lambda: bool(got), 60, "gear_node's parameters")
+            values = yaml.safe_load(got[-1].data)
+            code, _, err = proc.stop(signal.SIGINT)
+    finally:
+        listener.destroy_subscription(sub)
+    assert values["ra1"] == 3.0 and isinstance(values["ra1"], float)
+    assert values["plot_rate_hz"] == 0.0
     assert code == 0 and "Traceback" not in err
 
 
