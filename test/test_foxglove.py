@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 import pytest
 import websockets
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PolygonStamped
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -183,10 +184,14 @@ def test_server_advertises_the_package_topics_with_their_ros2msg_schemas(
 def test_forwarded_bytes_are_the_published_ones_and_subscribed_only_while_watched(
         rig: dict[str, Any], probe: Node) -> None:
     published: set[bytes] = set()
+    status: list[dict[str, str]] = []
     sub = probe.create_subscription(Float64MultiArray, "/gear/p",
                                     lambda data: published.add(bytes(data)),
                                     QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE),
                                     raw=True)
+    diag = probe.create_subscription(DiagnosticArray, "/diagnostics", lambda m: status.extend(
+        {kv.key: kv.value for kv in s.values} for s in m.status
+        if s.name == "/foxglove_node: server"), 50)
     spinner = Spinner(probe)
     try:
         # The probe matched first, so that it has every message the client gets.
@@ -219,6 +224,13 @@ def test_forwarded_bytes_are_the_published_ones_and_subscribed_only_while_watche
                 clocks = [STORE.deserialize_cdr(f[2], "rosgraph_msgs/msg/Clock").clock
                           for f in got if subs[f[0]] == "/clock"]
                 assert clocks and all(c.sec >= 0 for c in clocks)
+                # foxglove_node says on /diagnostics where it serves and what it forwards.
+                await asyncio.to_thread(wait_for, lambda: any(
+                    v.get("watched_topics", "").split(",").count("/gear/p") for v in status),
+                    10, "foxglove_node's status naming /gear/p")
+                last = [v for v in status if "/gear/p" in v["watched_topics"]][-1]
+                assert last["url"] == url(rig) and last["subscribing_clients"] == "2"
+                assert float(last["messages_per_s"]) > 0
                 await ws.send(json.dumps({"op": "unsubscribe", "subscriptionIds": [1]}))
                 await ws2.send(json.dumps({"op": "unsubscribe", "subscriptionIds": [40]}))
                 await asyncio.to_thread(wait_for, lambda: not foxglove_subscribes(
@@ -227,6 +239,7 @@ def test_forwarded_bytes_are_the_published_ones_and_subscribed_only_while_watche
     finally:
         spinner.close()
         probe.destroy_subscription(sub)
+        probe.destroy_subscription(diag)
 
 
 async def _time_frames(ws: Any, count: int) -> list[int]:

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import foxglove
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from foxglove import Channel, Schema
 from foxglove.websocket import Capability, ChannelView, Client, ServerListener, StatusLevel
 from rclpy.node import Node
@@ -146,6 +147,10 @@ class FoxgloveNode(Node):
                 self._advertise(topic, msgtype)
         lifecycle.wall_timer(self, DISCOVERY_S, self._discover)
         self._discover()
+        self.url = f"ws://{address}:{self.server.port}"
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self._diag_last = (time.monotonic(), 0)
+        lifecycle.wall_timer(self, 1.0, self._publish_diagnostics)
         self.get_logger().info(
             f"Foxglove WebSocket server on ws://{address}:{self.server.port} (subprotocol "
             f"{SUBPROTOCOL}), {len(self.forwarded)} topics advertised; parameters of {remote}")
@@ -245,6 +250,23 @@ class FoxgloveNode(Node):
         """An error status to every client (Foxglove shows it in its problems list)."""
         self.get_logger().warning(text)
         self.server.publish_status(text, StatusLevel.Error)
+
+    def _publish_diagnostics(self) -> None:
+        """`foxglove_node: server` on /diagnostics: where it listens, who watches what."""
+        now, total = time.monotonic(), sum(f.count for f in self.forwarded.values())
+        rate = (total - self._diag_last[1]) / max(now - self._diag_last[0], 1e-9)
+        self._diag_last = (now, total)
+        watched = sorted(f.topic for f in self.forwarded.values() if f.subscription is not None)
+        clients = {c for f in self.forwarded.values() for c in f.clients}
+        status = DiagnosticStatus(name=f"{self.get_fully_qualified_name()}: server",
+                                  hardware_id=self.get_fully_qualified_name(),
+                                  level=DiagnosticStatus.OK, message=f"serving {self.url}")
+        lifecycle.publish_status(self, self.diag_pub, status, {
+            "url": self.url, "subprotocol": SUBPROTOCOL,
+            "channels_advertised": str(len(self.forwarded)),
+            "subscribing_clients": str(len(clients)),
+            "watched_topics": ",".join(watched),
+            "messages_forwarded": str(total), "messages_per_s": f"{rate:.1f}"})
 
     def stop(self) -> None:
         self.server.stop()
