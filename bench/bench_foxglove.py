@@ -20,7 +20,6 @@ from __future__ import annotations
 import argparse
 import asyncio
 import json
-import re
 import signal
 import statistics
 import subprocess
@@ -29,6 +28,9 @@ import time
 from pathlib import Path
 
 import websockets
+
+from gear_sim_ros.io.bag_writer import STORE
+from gear_sim_ros.nodes.foxglove_node import serving_port
 
 from benchutil import cpu_seconds, private_domain
 
@@ -99,9 +101,9 @@ def stop(*procs: subprocess.Popen[str]) -> None:
 def fox_port(proc: subprocess.Popen[str]) -> int:
     assert proc.stderr is not None
     for line in proc.stderr:
-        found = re.search(r"Foxglove WebSocket server on ws://[^:]+:(\d+)", line)
-        if found:
-            return int(found.group(1))
+        port = serving_port(line)
+        if port is not None:
+            return port
     raise RuntimeError("foxglove_node did not start")
 
 
@@ -136,15 +138,7 @@ async def client(port: int, topics: list[str], seconds: float, delays: list[floa
 
 
 def _first_value(payload: bytes) -> float:
-    from rosbags.typesys import Stores, get_typestore
-
-    global _STORE
-    if _STORE is None:
-        _STORE = get_typestore(Stores.ROS2_JAZZY)
-    return float(_STORE.deserialize_cdr(payload, "std_msgs/msg/Float64MultiArray").data[0])
-
-
-_STORE = None
+    return float(STORE.deserialize_cdr(payload, "std_msgs/msg/Float64MultiArray").data[0])
 
 
 def idle_cpu(pid: int, seconds: float) -> float:

@@ -15,7 +15,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import re
 import shutil
 import signal
 import subprocess
@@ -48,12 +47,12 @@ class Foxglove:
         threading.Thread(target=self._read, daemon=True).start()
 
     def _read(self) -> None:
+        from gear_sim_ros.nodes.foxglove_node import serving_port
+
         assert self.proc.stderr is not None
         for line in self.proc.stderr:
             self.lines.append(line)
-            found = re.search(r"Foxglove WebSocket server on ws://[^:]+:(\d+)", line)
-            if found:
-                self._port = int(found.group(1))
+            self._port = self._port or serving_port(line)
 
     def poll(self) -> None:
         """Connect once the port is known, subscribe, and count what arrives."""

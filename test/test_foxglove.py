@@ -31,6 +31,7 @@ from gear_sim_ros.analysis.resample import design
 from gear_sim_ros.io.bag_writer import STORE, message_definition
 from gear_sim_ros.io.layout import SPECTRUM_LABELS, unpack_pairs
 from gear_sim_ros.io.stamped import PLOT_SIGNALS
+from gear_sim_ros.nodes.foxglove_node import serving_port
 from gear_sim_ros.nodes.topics import DEFAULT_TOPICS, known_type
 
 from conftest import ROOT, run_cli
@@ -64,12 +65,9 @@ class Logged(NodeProcess):
         return code, "", "".join(self.lines)
 
     def port(self) -> int:
-        wait_for(lambda: any("Foxglove WebSocket server on" in x for x in self.lines), 60,
+        wait_for(lambda: any(serving_port(x) for x in self.lines), 60,
                  "foxglove_node to log its port")
-        line = next(x for x in self.lines if "Foxglove WebSocket server on" in x)
-        found = re.search(r"ws://[^:]+:(\d+)", line)
-        assert found, line
-        return int(found.group(1))
+        return next(p for p in map(serving_port, self.lines) if p)
 
 
 class Spinner:

@@ -54,11 +54,6 @@ class Design:
         _, h = signal.freqz(self.taps[phase], worN=2 * np.pi * f / self.fs_in)
         return np.abs(h)
 
-    @property
-    def delay_s(self) -> float:
-        """How far the newest output lags the newest input (the half-length of the filter)."""
-        return (self.half + 1) / self.fs_in
-
 
 def design(fs_in: float, rate_out: float, stop_db: float = STOP_DB) -> Design:
     """The filter for ``fs_in`` -> ``rate_out``; ResampleError if the rates do not allow it."""

@@ -28,9 +28,6 @@ PLOT_ACCEL_TOPIC = "gear/plot/acceleration"
 PLOT_SIGNALS = {"p": "p", "velocity": "velocity", "mesh_force": "mesh_force",
                 "backlash": "backlash", "dte_um": "dte_um", "mesh_force_n": "mesh_force_n",
                 "shaft1_speed_rpm": "shaft1_speed_rpm", "shaft2_speed_rpm": "shaft2_speed_rpm"}
-PLOT_UNITS = {"p": "1 (p' = x / b_c)", "velocity": "1 (dp'/dtau)", "mesh_force": "1",
-              "backlash": "1", "dte_um": "um", "mesh_force_n": "N", "shaft1_speed_rpm": "rpm",
-              "shaft2_speed_rpm": "rpm"}
 PLOT_TYPES = {PLOT_SIGNALS_TOPIC: "sensor_msgs/msg/JointState",
               PLOT_ACCEL_TOPIC: "sensor_msgs/msg/Imu"}
 

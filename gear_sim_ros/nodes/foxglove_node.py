@@ -53,6 +53,7 @@ from gear_sim_ros.nodes.topics import (
 NODE_NAME = "foxglove_node"
 SCOPES: set[Scope] = set(NODE_SCOPES[NODE_NAME])
 SUBPROTOCOL = "foxglove.sdk.v1"
+SERVING = "Foxglove WebSocket server on"   # starts the log line that gives the port
 DISCOVERY_S = 1.0
 
 
@@ -152,7 +153,7 @@ class FoxgloveNode(Node):
         self._diag_last = (time.monotonic(), 0)
         lifecycle.wall_timer(self, 1.0, self._publish_diagnostics)
         self.get_logger().info(
-            f"Foxglove WebSocket server on ws://{address}:{self.server.port} (subprotocol "
+            f"{SERVING} ws://{address}:{self.server.port} (subprotocol "
             f"{SUBPROTOCOL}), {len(self.forwarded)} topics advertised; parameters of {remote}")
 
     # Channels.
@@ -270,6 +271,13 @@ class FoxgloveNode(Node):
 
     def stop(self) -> None:
         self.server.stop()
+
+
+def serving_port(line: str) -> int | None:
+    """The port in foxglove_node's start-up log line, None for any other line (for the demo,
+    the tests and the bench, which start it with port:=0)."""
+    found = re.search(rf"{SERVING} ws://[^:]+:(\d+)", line)
+    return int(found.group(1)) if found else None
 
 
 def _on_exit(node: FoxgloveNode) -> None:

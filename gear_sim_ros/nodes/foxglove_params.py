@@ -75,7 +75,6 @@ class ParameterProxy:
         self.client = AsyncParameterClient(node, remote)
         self.types: dict[str, int] = {}
         self.subscribed: set[str] = set()
-        self._lock = threading.Lock()
         self._publish = publish
         node.create_subscription(ParameterEvent, "/parameter_events", self._on_event, 100)
 
@@ -105,12 +104,11 @@ class ParameterProxy:
         reply = _wait(self.client.get_parameters(ros_names),
                       f"getting {self.remote}'s parameters")
         out = []
-        with self._lock:
-            for name, value in zip(ros_names, reply.values, strict=True):
-                self.types[name] = int(value.type)
-                param = to_foxglove(self.foxglove_name(name), value)
-                if param is not None:
-                    out.append(param)
+        for name, value in zip(ros_names, reply.values, strict=True):
+            self.types[name] = int(value.type)
+            param = to_foxglove(self.foxglove_name(name), value)
+            if param is not None:
+                out.append(param)
         return out
 
     def set(self, params: list[foxglove.Parameter]) -> tuple[list[foxglove.Parameter],

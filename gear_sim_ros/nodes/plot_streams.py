@@ -43,7 +43,6 @@ class PlotStreams:
         self.accel_pub = node.create_publisher(Imu, PLOT_ACCEL_TOPIC, qos)
         self._signals_cdr = signals_template()
         self._accel_cdr = accel_template()
-        self.published = 0
 
     @property
     def publishers(self) -> list[Publisher]:
@@ -55,7 +54,6 @@ class PlotStreams:
             stamps = stamps_ns(k0, values.shape[1], self.rate_hz)
             for msg in self._signals_cdr.build(stamps, values.T):
                 self.signals_pub.publish(msg)
-            self.published += values.shape[1]
         if block.acceleration.shape[0]:
             k0, accel = self.accel.push(block.acceleration[np.newaxis, :])
             if accel.shape[1]:
