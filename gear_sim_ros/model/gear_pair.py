@@ -63,7 +63,13 @@ class GearPair:
     @classmethod
     def from_params(cls, params: Mapping[str, ParamValue] | None = None) -> GearPair:
         """Build from schema values (validated; missing names take their defaults)."""
-        v = resolve(params)
+        return cls.from_resolved(resolve(params))
+
+    @classmethod
+    def from_resolved(cls, v: Mapping[str, ParamValue]) -> GearPair:
+        """Build from a complete, already validated set (what ``resolve`` returns):
+        a scenario ramp sets a few values a hundred times a second, and checking the
+        whole schema again each time cost a third of a data-set unit's run."""
         rough = Roughness.from_params(
             float(v["ra1"]), float(v["d1"]), float(v["ra2"]), float(v["d2"]),
             float(v["lambda_wm"]), int(v["wm_terms"]), float(v["bc_um"]), int(v["wm_first_k"]),

@@ -134,7 +134,7 @@ class StreamingIntegrator:
     def __init__(self, params: Mapping[str, Any] | None = None,
                  state: NDArray[np.float64] | None = None, sensors: bool = True) -> None:
         self.params = resolve(params)
-        self.pair = GearPair.from_params(self.params)
+        self.pair = GearPair.from_resolved(self.params)
         self.scale = Scale.from_values(self.params)
         self.fs = float(self.params["sample_rate_hz"])
         self.sample_step_tau = 2.0 * math.pi * float(self.params["natural_frequency_hz"]) / self.fs
@@ -177,7 +177,7 @@ class StreamingIntegrator:
             if values[name] != self.params[name]:
                 raise GearSimError(f"'{name}' fixes the time grid or the gearbox and cannot "
                                    "change on a running integrator; start a new one")
-        pair = GearPair.from_params(values)
+        pair = GearPair.from_resolved(values)
         ramp = float(values["ramp_s"]) if ramp_s is None else ramp_s
         samples = round(ramp * self.fs)
         k, dts = self.sample_index, self.sample_step_tau
