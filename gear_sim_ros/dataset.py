@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import json
 import math
-import multiprocessing
 import os
 import time
 from collections.abc import Callable, Iterator
@@ -34,7 +33,12 @@ from typing import Any
 
 import numpy as np
 
-from gear_sim_ros.analysis.condition import GearboxView, IndicatorSettings, IndicatorStream
+from gear_sim_ros.analysis.condition import (
+    GearboxView,
+    IndicatorSettings,
+    IndicatorStream,
+)
+from gear_sim_ros.analysis.condition import warm_up as warm_indicators
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.model.integrator import Block
 from gear_sim_ros.model.population import Population, as_plain
@@ -62,6 +66,12 @@ CHANNEL_DOC = {
 GEARBOX_DOC = ("teeth1", "teeth2", "input_speed_rpm", "input_torque_nm", "natural_frequency_hz",
                "sample_rate_hz", "accel_rate_hz", "tacho_ppr", "tacho_shaft",
                "accel_sensitivity_mv_per_g", "accel_noise_density", "casing_frequency_hz")
+
+
+def warm_up() -> None:
+    """Load every compiled kernel a unit runs (integrator, sensor chain, indicators)."""
+    GearboxRun(None).step(8)
+    warm_indicators()
 
 
 def unit_name(unit: int) -> str:
@@ -179,7 +189,8 @@ def feature_schema() -> Any:
 
 
 def _run_many(pop: Population, out: Path, units: list[int], jobs: int,
-              scheduler: str | None, done: Callable[[dict[str, Any]], None]) -> None:
+              scheduler: str | None, done: Callable[[dict[str, Any]], None],
+              pool: ProcessPoolExecutor | None) -> None:
     if scheduler:
         from dask.distributed import Client, as_completed
 
@@ -187,24 +198,24 @@ def _run_many(pop: Population, out: Path, units: list[int], jobs: int,
             futures = [client.submit(run_unit, pop, k, out, pure=False) for k in units]
             for fut in as_completed(futures):
                 done(fut.result())
-    elif jobs == 1:
+    elif jobs == 1 and pool is None:
         for k in units:
             done(run_unit(pop, k, out))
     else:
-        # spawned, not forked: a fork of this process (numba, LLVM, the rclpy wheels
-        # loaded) ran each unit 1.5 times slower than a fresh process does
-        with ProcessPoolExecutor(max_workers=jobs,
-                                 mp_context=multiprocessing.get_context("spawn")) as pool:
-            futures = [pool.submit(run_unit, pop, k, out) for k in units]
+        from gear_sim_ros import workers
+
+        with pool or workers.start(jobs) as running:
+            futures = [running.submit(run_unit, pop, k, out) for k in units]
             for fut in futures:
                 done(fut.result())
 
 
 def generate(pop: Population, out: Path, jobs: int = 1, scheduler: str | None = None,
-             only: int | None = None, progress: Callable[[int], None] | None = None) -> dict[
-                 str, Any]:
+             only: int | None = None, progress: Callable[[int], None] | None = None,
+             pool: ProcessPoolExecutor | None = None) -> dict[str, Any]:
     """Run every unfinished unit (or ``only`` that one), then write the index, the
-    features and the manifest. Returns the manifest."""
+    features and the manifest. Returns the manifest. ``pool``: local workers already
+    started (gear_sim_ros.workers.start), used instead of ``jobs`` new ones."""
     check_output(out)
     if only is not None and not 0 <= only < pop.units:
         raise GearSimError(f"--unit {only}: the spec has units 0 .. {pop.units - 1}")
@@ -212,7 +223,8 @@ def generate(pop: Population, out: Path, jobs: int = 1, scheduler: str | None = 
     todo = [k for k in wanted if not finished(out, k)]
     if progress:
         progress(len(wanted) - len(todo))
-    _run_many(pop, out, todo, jobs, scheduler, lambda r: progress(1) if progress else None)
+    _run_many(pop, out, todo, jobs, scheduler, lambda r: progress(1) if progress else None,
+              pool)
     return write_tables(pop, out)
 
 

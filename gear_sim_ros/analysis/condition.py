@@ -48,6 +48,12 @@ TRIM_SAMPLES = 16384           # the signal buffer is trimmed when this much can
 MIN_BASELINE = 20              # windows the baseline holds however short indicator_baseline_s
 
 
+def warm_up() -> None:
+    """Load the compiled kernels from numba's cache now rather than in the first window."""
+    sample_at(0.0, 1.0, np.zeros(64), np.arange(8.0))
+    ind.Stats.of(np.zeros(8))
+
+
 @dataclass(frozen=True)
 class IndicatorSettings:
     """The analysis choices, from the schema's diagnostics parameters."""

@@ -23,15 +23,15 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
-from gear_sim_ros.analysis import tsa
 from gear_sim_ros.analysis.condition import (
     GearboxView,
     IndicatorSettings,
     IndicatorStream,
     WindowResult,
     exceeded,
+    warm_up,
 )
-from gear_sim_ros.analysis.indicators import INDICATORS, Stats
+from gear_sim_ros.analysis.indicators import INDICATORS
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.io.layout import (
     ACCEL_TOPIC,
@@ -53,13 +53,6 @@ GEARBOX_KEYS = ("teeth1", "teeth2", "tacho_shaft", "tacho_ppr")
 LEVEL_NAMES = ("OK", "WARN", "ERROR")
 
 
-def warm_up() -> None:
-    """Load the compiled kernels now, not in the first update (which would then miss the
-    first windows of the baseline)."""
-    tsa.sample_at(0.0, 1.0, np.zeros(64), np.arange(8.0))
-    Stats.of(np.zeros(8))
-
-
 def user_thresholds(values: dict[str, ParamValue]) -> dict[str, tuple[float, float]]:
     return {n: (float(values[f"{n}_warn"]), float(values[f"{n}_error"])) for n in INDICATORS}
 
@@ -78,7 +71,7 @@ class ConditionMonitor:
         self.table_pub = node.create_publisher(Float64MultiArray, INDICATORS_TOPIC, 10)
         self.tsa_pubs = {s: node.create_publisher(Float64MultiArray, t, 10)
                          for s, t in TSA_TOPICS.items()}
-        warm_up()
+        warm_up()   # now, not in the first update (which would miss baseline windows)
         signal = SIGNAL_TOPICS[str(values["indicator_signal"])]
         node.create_subscription(Float64MultiArray, GEARBOX_TOPICS["tacho_v"],
                                  self._on(True), qos)
