@@ -6,13 +6,15 @@
 Panels: time history of p, phase diagram (p against dp/dtau), Poincaré map, and the
 amplitude spectrum, computed with the same analysis as diagnostics_node over the
 last ``window_s`` seconds of the recording, under the parameters it carries last.
+A recording with the casing accelerometer gets two rows more (report_casing.py):
+its last input-shaft revolution with the faulted teeth shaded, and its spectrum.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -26,10 +28,19 @@ from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
 from gear_sim_ros.analysis.diagnosis import Analysis, analyse
+from gear_sim_ros.analysis.spectrum import Spectrum
 from gear_sim_ros.errors import GearSimError, RecordingError
 from gear_sim_ros.io.reader import Recording, topic_prefix
 from gear_sim_ros.model.gear_pair import BACKLASH_MODELS
 from gear_sim_ros.model.schema import defaults
+from gear_sim_ros.report_casing import (
+    CASING_TOPICS,
+    Series,
+    casing_spectrum,
+    casing_window,
+    plot_history,
+    plot_spectrum,
+)
 
 KEYS = ("p", "velocity", "mesh_force", "backlash")
 FORMATS = (".png", ".svg", ".pdf")
@@ -46,6 +57,8 @@ class RunData:
     params: dict[str, Any]
     analysis: Analysis
     skipped: tuple[str, ...] = ()   # damaged regions of the recording that were not read
+    casing: dict[str, Series] = field(default_factory=dict)  # accelerometer, tacho, angles
+    casing_spectrum: Spectrum | None = None
 
     @property
     def tau(self) -> NDArray[np.float64]:
@@ -76,8 +89,11 @@ def load_segments(path: str | Path, window_s: float = 1.0, namespace: str = "",
             settings.append((raw.log_time_ns / 1e9, params))
     if not settings:
         settings = [(-math.inf, params)]
-    joined = rec.series_of(prefix + "gear/" + k for k in KEYS)  # one pass for all four
+    present = rec.topics()
+    casing_names = [k for k in CASING_TOPICS if prefix + "gear/" + k in present]
+    joined = rec.series_of(prefix + "gear/" + k for k in (*KEYS, *casing_names))  # one pass
     series = {k: joined[prefix + "gear/" + k] for k in KEYS}
+    casing_all = {k: joined[prefix + "gear/" + k] for k in casing_names}
     skipped = tuple(rec.problems())
     if skipped:  # a damaged chunk may have held one topic's block but not another's
         series = _common_samples(series)
@@ -113,7 +129,12 @@ def load_segments(path: str | Path, window_s: float = 1.0, namespace: str = "",
                            teeth1=int(prm["teeth1"]))
         name = Path(path).name + (f" [{t[lo]:.1f}-{t[hi - 1]:.1f} s]" if len(windows) > 1
                                   else "")
-        runs.append(RunData(name, t[lo:hi], sig, prm, analysis, skipped))
+        casing = casing_window(casing_all, float(t[lo]), float(t[hi - 1]))
+        accel = casing.get("acceleration")
+        spectrum = casing_spectrum(casing, prm) if accel is not None and accel[1].size >= 16 \
+            else None
+        runs.append(RunData(name, t[lo:hi], sig, prm, analysis, skipped,
+                            casing if spectrum is not None else {}, spectrum))
     if not runs:
         raise RecordingError(f"{rec.file}: no parameter setting lasts {MIN_SEGMENT_SAMPLES} "
                              "samples; record longer")
@@ -167,9 +188,11 @@ def _header(run: RunData, letter: str) -> str:
 
 
 def figure(runs: Sequence[RunData]) -> Figure:
-    """Four rows (time history, phase, Poincaré, spectrum) by one column per run."""
+    """Four rows (time history, phase, Poincaré, spectrum) by one column per run, and two
+    of the casing accelerometer (last revolution, spectrum) when a run has it."""
     cols = len(runs)
-    fig, axes = plt.subplots(4, cols, figsize=(4.8 * cols, 13.5), squeeze=False)
+    rows = 6 if any(r.casing_spectrum is not None for r in runs) else 4
+    fig, axes = plt.subplots(rows, cols, figsize=(4.8 * cols, 3.4 * rows), squeeze=False)
     for c, run in enumerate(runs):
         letter = "abcdefghijklmnopqrstuvwxyz"[c % 26]
         tau = run.tau
@@ -202,6 +225,15 @@ def figure(runs: Sequence[RunData]) -> Figure:
         ax.set_ylabel(f"amplitude of p' [b_c = {float(run.params['bc_um']):g} um]")
         ax.set_title("FFT spectrum (Hann); mesh harmonics dashed, input-shaft orders ticked",
                      fontsize=8)
+        if rows == 6:
+            if run.casing_spectrum is None:
+                for ax in axes[4:, c]:
+                    ax.text(0.5, 0.5, "no gear/acceleration in this recording",
+                            ha="center", va="center", transform=ax.transAxes)
+                    ax.set_axis_off()
+            else:
+                plot_history(axes[4, c], run.casing, run.params)
+                plot_spectrum(axes[5, c], run.casing_spectrum, run.params, _mark_orders)
     fig.tight_layout()
     return fig
 

@@ -34,9 +34,19 @@ def recordings(tmp_path_factory: pytest.TempPathFactory) -> list[Path]:
 def test_report_panels_plot_the_analysed_data_with_units(recordings: list[Path]) -> None:
     runs = [load_run(p) for p in recordings]
     fig = figure(runs)
-    axes = np.array(fig.axes).reshape(4, 2)
+    axes = np.array(fig.axes).reshape(6, 2)
     for c, run in enumerate(runs):
-        hist, phase, poinc, spec = axes[:, c]
+        hist, phase, poinc, spec, casing, casing_spec = axes[:, c]
+        t, a = run.casing["acceleration"]
+        assert t[0] >= run.time_s[0] and t[-1] <= run.time_s[-1]
+        shown = casing.lines[0].get_ydata()
+        np.testing.assert_array_equal(shown, a[t >= t[-1] - 60 / run.params["input_speed_rpm"]])
+        assert run.casing_spectrum is not None
+        np.testing.assert_array_equal(casing_spec.lines[0].get_ydata(),
+                                      run.casing_spectrum.amplitude)
+        assert "m/s^2" in casing.get_ylabel() and "m/s^2" in casing_spec.get_ylabel()
+        assert "[s]" in casing.get_xlabel() and "[Hz]" in casing_spec.get_xlabel()
+        assert not casing.patches and "no tooth fault" in casing.get_title()
         np.testing.assert_array_equal(phase.lines[0].get_xdata(), run.signals["p"])
         np.testing.assert_array_equal(phase.lines[0].get_ydata(), run.signals["velocity"])
         np.testing.assert_array_equal(poinc.lines[0].get_xdata(), run.analysis.section.p)
@@ -49,6 +59,36 @@ def test_report_panels_plot_the_analysed_data_with_units(recordings: list[Path])
         assert run.analysis.diagnosis.regime in hist.get_title(loc="left")
     assert runs[0].analysis.diagnosis.contact_state == "no impact"
     assert runs[1].analysis.diagnosis.contact_state == "double-sided impacts"
+
+
+def test_report_shades_the_cracked_tooth_where_the_crack_changes_the_casing(
+        tmp_path: Path) -> None:
+    """The casing row: tooth 5 of gear 1 is shaded once per revolution where it meshes,
+    and what the crack changes in the acceleration (against the same run healthy, same
+    noise seed) is largest in that band or the ringing just after it."""
+    runs = []
+    for name, sets in (("crack", ["crack1_tooth=5", "crack1_severity=0.4"]), ("healthy", [])):
+        path = tmp_path / f"{name}.mcap"
+        args = [a for s in sets for a in ("--set", s)]
+        res = run_cli("simulate", *args, "--duration-s", "0.5", "-o", str(path))
+        assert res.returncode == 0, res.stderr
+        runs.append(load_run(path))
+    fig = figure(runs)
+    casing = fig.axes[8]                        # row 5, first column (axes are row-major)
+    spans = list(casing.patches)
+    assert len(spans) == 1                      # one revolution shown, one cracked tooth
+    assert "crack gear 1 tooth 5 (severity 0.4)" in casing.get_title()
+    lo, hi = spans[0].get_x(), spans[0].get_x() + spans[0].get_width()
+    t1, angle = runs[0].casing["shaft1_angle"]
+    tooth = np.floor(angle * 16 / (2 * np.pi)) % 16
+    inside = (t1 >= lo) & (t1 <= hi)
+    assert set(tooth[inside]) == {5}            # the band is that tooth's time in mesh
+    healthy = fig.axes[9]
+    assert not healthy.patches and "no tooth fault" in healthy.get_title()
+    t = casing.lines[0].get_xdata()
+    np.testing.assert_array_equal(t, healthy.lines[0].get_xdata())
+    change = np.abs(casing.lines[0].get_ydata() - healthy.lines[0].get_ydata())
+    assert lo <= t[np.argmax(change)] <= hi + (hi - lo)   # the band lasts one mesh period
 
 
 @pytest.mark.parametrize("suffix", [".png", ".svg", ".pdf"])
