@@ -125,6 +125,65 @@ def _window(phi: float, frac: float) -> tuple[float, float, float]:
     return q * q, 2.0 * q * qp, 2.0 * (qp * qp + q * qpp)
 
 
+@numba.njit(cache=True, inline="always")
+def _fault_terms(phi: float, c: float, crack: float, fr1: float, fr2: float, d1: float,
+                 w1: float, d2: float, w2: float, w: float, alpha: float
+                 ) -> tuple[float, float, float]:
+    """(stiffness factor, spall forcing, spall deviation) at phase ``phi`` of a mesh cycle,
+    cos(phi) = ``c``, for the pair of teeth in mesh: their summed crack severity, each
+    gear's chip fraction, each gear's spall depth (b_c) and width."""
+    kap = 1.0 - crack * 0.5 * (1.0 - c)
+    force = 0.0
+    disp = 0.0
+    if fr1 > 0.0:
+        q, _, _ = _window(phi, fr1)
+        kap *= 1.0 - q
+    if d1 > 0.0:
+        q, qp, qpp = _window(phi, w1)
+        disp += d1 * q
+        force -= d1 * (qpp * w * w + qp * alpha)
+    if fr2 > 0.0:
+        q, _, _ = _window(phi, fr2)
+        kap *= 1.0 - q
+    if d2 > 0.0:
+        q, qp, qpp = _window(phi, w2)
+        disp += d2 * q
+        force -= d2 * (qpp * w * w + qp * alpha)
+    if kap < 0.0:
+        kap = 0.0
+    return kap, force, disp
+
+
+@numba.njit(cache=True, inline="always")
+def _pair_faults(plan: NDArray[np.float64], row: int, j1: int, j2: int,
+                 f1: NDArray[np.float64], f2: NDArray[np.float64]) -> bool:
+    """Row ``row`` of ``plan``: what _fault_terms takes for teeth j1 and j2 in mesh;
+    True if either carries a fault."""
+    plan[row, 0] = f1[j1, 0] + f2[j2, 0]
+    plan[row, 1] = f1[j1, 1]
+    plan[row, 2] = f2[j2, 1]
+    plan[row, 3] = f1[j1, 2]
+    plan[row, 4] = f1[j1, 3]
+    plan[row, 5] = f2[j2, 2]
+    plan[row, 6] = f2[j2, 3]
+    return (f1[j1, 0] != 0.0 or f1[j1, 1] != 0.0 or f1[j1, 2] != 0.0 or f2[j2, 0] != 0.0
+            or f2[j2, 1] != 0.0 or f2[j2, 2] != 0.0)
+
+
+@numba.njit(cache=True, inline="always")
+def _planned_terms(plan: NDArray[np.float64], th: float, c: float, w: float,
+                   alpha: float) -> tuple[float, float, float]:
+    """_fault_terms at mesh phase ``th`` after a sample's start (in [0, 4 pi): this cycle
+    or the next), from the sample's plan."""
+    row = 0
+    phi = th
+    if th >= TWO_PI:
+        row = 1
+        phi = th - TWO_PI
+    return _fault_terms(phi, c, plan[row, 0], plan[row, 1], plan[row, 2], plan[row, 3],
+                        plan[row, 4], plan[row, 5], plan[row, 6], w, alpha)
+
+
 @numba.njit(cache=True)
 def _tooth_terms(th: float, c: float, m1: int, m2: int, z1: int, z2: int,
                  f1: NDArray[np.float64], f2: NDArray[np.float64], w: float,
@@ -139,22 +198,8 @@ def _tooth_terms(th: float, c: float, m1: int, m2: int, z1: int, z2: int,
     j2 = m2 + cyc
     while j2 >= z2:
         j2 -= z2
-    kap = 1.0 - (f1[j1, 0] + f2[j2, 0]) * 0.5 * (1.0 - c)
-    force = 0.0
-    disp = 0.0
-    for g in range(2):
-        fr = f1[j1, 1] if g == 0 else f2[j2, 1]
-        if fr > 0.0:
-            q, _, _ = _window(phi, fr)
-            kap *= 1.0 - q
-        d = f1[j1, 2] if g == 0 else f2[j2, 2]
-        if d > 0.0:
-            q, qp, qpp = _window(phi, f1[j1, 3] if g == 0 else f2[j2, 3])
-            disp += d * q
-            force -= d * (qpp * w * w + qp * alpha)
-    if kap < 0.0:
-        kap = 0.0
-    return kap, force, disp
+    return _fault_terms(phi, c, f1[j1, 0] + f2[j2, 0], f1[j1, 1], f2[j2, 1], f1[j1, 2],
+                        f1[j1, 3], f2[j2, 2], f2[j2, 3], w, alpha)
 
 
 @numba.njit(cache=True)
@@ -362,6 +407,11 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, dts: float, n_sub:
             bad1[j] = f1[j, 0] != 0.0 or f1[j, 1] != 0.0 or f1[j, 2] != 0.0
         for j in range(z2):
             bad2[j] = f2[j, 0] != 0.0 or f2[j, 1] != 0.0 or f2[j, 2] != 0.0
+    # A faulty sample's teeth, looked up once for its RK4 stages: row 0 the cycle it
+    # starts in, row 1 the next (a sample spans at most two cycles unless the output
+    # rate is below the mesh frequency; then every stage looks its teeth up itself).
+    plan = np.zeros((2, 7))
+    planned = True
     for i in range(n):
         kabs = sample0 + i
         om = om0 + alpha * (kabs - k_om) * dts
@@ -396,7 +446,10 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, dts: float, n_sub:
             crosses = ph + om * dts + 0.5 * alpha * dts * dts >= TWO_PI
             here = bad1[m1] or bad2[m2] or (crosses and (bad1[n1] or bad2[n2]))
         if here:
-            ka, fsa, disp = _tooth_terms(ph, mc, m1, m2, z1, z2, f1, f2, om, alpha)
+            _pair_faults(plan, 0, m1, m2, f1, f2)
+            _pair_faults(plan, 1, n1, n2, f1, f2)
+            planned = ph + om * dts + 0.5 * alpha * dts * dts < 2.0 * TWO_PI
+            ka, fsa, disp = _planned_terms(plan, ph, mc, om, alpha)
         out_dte[i] = p + fah * mc + disp    # DTE = (DTE - STE) + STE, in b_c
         out_p[i] = p
         out_v[i] = v
@@ -479,10 +532,16 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, dts: float, n_sub:
             if here:
                 t_m = tj + 0.5 * h
                 t_b = tj + h
-                km, fsm, _ = _tooth_terms(ph + om * t_m + 0.5 * alpha * t_m * t_m, cm, m1, m2,
-                                          z1, z2, f1, f2, om + alpha * t_m, alpha)
-                kb, fsb, _ = _tooth_terms(ph + om * t_b + 0.5 * alpha * t_b * t_b, cb, m1, m2,
-                                          z1, z2, f1, f2, om + alpha * t_b, alpha)
+                th_m = ph + om * t_m + 0.5 * alpha * t_m * t_m
+                th_b = ph + om * t_b + 0.5 * alpha * t_b * t_b
+                if planned:
+                    km, fsm, _ = _planned_terms(plan, th_m, cm, om + alpha * t_m, alpha)
+                    kb, fsb, _ = _planned_terms(plan, th_b, cb, om + alpha * t_b, alpha)
+                else:
+                    km, fsm, _ = _tooth_terms(th_m, cm, m1, m2, z1, z2, f1, f2,
+                                              om + alpha * t_m, alpha)
+                    kb, fsb, _ = _tooth_terms(th_b, cb, m1, m2, z1, z2, f1, f2,
+                                              om + alpha * t_b, alpha)
                 sm *= km
                 sb *= kb
                 em += fsm
