@@ -101,6 +101,33 @@ def _advance_of(t: float, position: bool, om: float, alpha: float) -> float:
     return om * t + 0.5 * alpha * t * t
 
 
+@numba.njit(cache=True, inline="always")
+def _weighted_sum(coef: NDArray[np.float64], x: NDArray[np.float64]) -> float:
+    """sum(coef * x) in four interleaved partial sums, combined pairwise.
+
+    A fixed order, written out: one running sum is a chain of dependent additions
+    (its latency was half of an RK4 step's time), and letting the compiler reorder
+    it (fastmath) would make the rounding depend on the CPU's vector width, so a
+    unit would no longer give the same bits on every worker of a cluster.
+    """
+    a0 = 0.0
+    a1 = 0.0
+    a2 = 0.0
+    a3 = 0.0
+    n = x.shape[0]
+    k = 0
+    while k + 4 <= n:
+        a0 += coef[k] * x[k]
+        a1 += coef[k + 1] * x[k + 1]
+        a2 += coef[k + 2] * x[k + 2]
+        a3 += coef[k + 3] * x[k + 3]
+        k += 4
+    while k < n:
+        a0 += coef[k] * x[k]
+        k += 1
+    return (a0 + a1) + (a2 + a3)
+
+
 @numba.njit(cache=True)
 def _b_at(t: float, arg: NDArray[np.float64], scale: NDArray[np.float64],
           coef: NDArray[np.float64], position: bool, om: float, alpha: float,
@@ -422,20 +449,17 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, dts: float, n_sub:
         else:
             x0 = kabs * dts
             x1 = x0
-        acc_s = 0.0
         for k in range(n_gear1):
             a = scale[k] * x0
             arg[k] = a
             s[k] = math.sin(a)
             c[k] = math.cos(a)
-            acc_s += coef[k] * s[k]
         for k in range(n_gear1, nk):
             a = scale[k] * x1
             arg[k] = a
             s[k] = math.sin(a)
             c[k] = math.cos(a)
-            acc_s += coef[k] * s[k]
-        ba = b0 - acc_s
+        ba = b0 - _weighted_sum(coef, s)
         ms = math.sin(ph)
         mc = math.cos(ph)
         ka, fsa, disp = 1.0, 0.0, 0.0
@@ -480,28 +504,29 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, dts: float, n_sub:
                     sk = s[k] * rc[k] + c[k] * rs[k]
                     c[k] = c[k] * rc[k] - s[k] * rs[k]
                     s[k] = sk
-                    bm -= coef[k] * sk
                     x = rs[k] * gc[k] + rc[k] * gs[k]
                     rc[k] = rc[k] * gc[k] - rs[k] * gs[k]
                     rs[k] = x
+                bm -= _weighted_sum(coef, s)
+                for k in range(nk):
                     sk = s[k] * rc[k] + c[k] * rs[k]
                     c[k] = c[k] * rc[k] - s[k] * rs[k]
                     s[k] = sk
-                    bb -= coef[k] * sk
                     x = rs[k] * gc[k] + rc[k] * gs[k]
                     rc[k] = rc[k] * gc[k] - rs[k] * gs[k]
                     rs[k] = x
+                bb -= _weighted_sum(coef, s)
             else:
                 for k in range(nk):
                     sk = s[k] * rc[k] + c[k] * rs[k]
                     c[k] = c[k] * rc[k] - s[k] * rs[k]
                     s[k] = sk
-                    bm -= coef[k] * sk
+                bm -= _weighted_sum(coef, s)
                 for k in range(nk):
                     sk = s[k] * rc[k] + c[k] * rs[k]
                     c[k] = c[k] * rc[k] - s[k] * rs[k]
                     s[k] = sk
-                    bb -= coef[k] * sk
+                bb -= _weighted_sum(coef, s)
             x = ms * mrc + mc * mrs
             mc = mc * mrc - ms * mrs
             ms = x
