@@ -37,9 +37,12 @@ ROOT = Path(__file__).resolve().parents[1]
 EXE = ROOT / "install" / "gear_sim_ros" / "lib" / "gear_sim_ros" / "gear_node"
 
 
+EXTRA: list[str] = []   # parameters every run gets (--no-plot)
+
+
 def start(*params: str) -> subprocess.Popen[bytes]:
     args = [str(EXE), "--ros-args"]
-    for p in params:
+    for p in (*params, *EXTRA):
         args += ["-p", p]
     return subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
@@ -144,12 +147,23 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--free-seconds", type=float, default=12.0)
+    ap.add_argument("--no-plot", action="store_true",
+                    help="plot_rate_hz:=0 (no gear/plot/* streams), to see what they cost")
+    ap.add_argument("--free-only", action="store_true", help="only the free-running run")
     args = ap.parse_args()
+    if args.no_plot:
+        EXTRA.append("plot_rate_hz:=0.0")
     private_domain(60)
     rclpy.init()
     fs, rate = 20000.0, 50.0
-    rt = real_time_run(args.duration, fs, rate)
     free = free_run(args.free_seconds, 1000.0, fs)
+    if args.free_only:
+        bare = kernel_rtf({"natural_frequency_hz": 1000.0, "sample_rate_hz": fs})
+        print(f"free-running, f_n = 1 kHz: node {free:.1f}x real time; bare kernel {bare:.1f}x"
+              f" in this run   (target >= 20x){' (no plot streams)' if args.no_plot else ''}")
+        rclpy.try_shutdown()
+        return
+    rt = real_time_run(args.duration, fs, rate)
     bare = kernel_rtf({"natural_frequency_hz": 1000.0, "sample_rate_hz": fs})
     bare_rig = kernel_rtf({"configure_by": "physical", "sample_rate_hz": fs})
     rclpy.try_shutdown()

@@ -138,3 +138,28 @@ def test_empty_blocks_and_wrong_layouts_are_reported_not_raised() -> None:
     msg.layout.dim[0].size = 10
     with pytest.raises(LayoutError):
         unpack_pairs(msg)
+
+
+@pytest.mark.parametrize("n", [0, 1, 3, 400, 1025])
+def test_block_bytes_are_the_message_rclpy_reads_back(n: int) -> None:
+    """What gear_node publishes as bytes (and recordings hold) is a Float64MultiArray of the
+    block layout that rclpy deserializes to the same columns, the same bytes every time,
+    whatever the block size or labels (the cached prefix is per size and labels)."""
+    from rclpy.serialization import deserialize_message, serialize_message
+    from std_msgs.msg import Float64MultiArray
+
+    from gear_sim_ros.io.layout import SPECTRUM_LABELS, pairs_cdr
+
+    rng = np.random.default_rng(n)
+    a, b = rng.standard_normal(n), rng.standard_normal(n)
+    for labels in (("sample", "time_s,value"), SPECTRUM_LABELS):
+        raw = pairs_cdr(a, b, labels)
+        msg = deserialize_message(raw, Float64MultiArray)
+        back = unpack_pairs(msg, labels)
+        np.testing.assert_array_equal(back.first, a)
+        np.testing.assert_array_equal(back.second, b)
+        assert pairs_cdr(a.copy(), b.copy(), labels) == raw
+        # rclpy's own serialization differs only in padding it leaves uninitialised
+        again = deserialize_message(serialize_message(msg), Float64MultiArray)
+        assert again.layout == msg.layout
+        np.testing.assert_array_equal(np.asarray(again.data), np.asarray(msg.data))

@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
 
 from gear_sim_ros.errors import GearSimError
+from gear_sim_ros.io.bag_writer import STORE
 
 # Relative names, so that a namespace runs several gearboxes side by side.
 TELEMETRY_TOPICS = {"p": "gear/p", "velocity": "gear/velocity",
@@ -73,6 +74,43 @@ def pack_pairs(first: NDArray[np.float64], second: NDArray[np.float64],
     data.frombytes(inter.tobytes())  # the generated class takes array.array without a copy loop
     msg.data = data
     return msg
+
+
+_PREFIXES: dict[tuple[int, tuple[str, str]], bytes] = {}
+
+
+def pairs_cdr(first: NDArray[np.float64], second: NDArray[np.float64],
+              labels: tuple[str, str] = BLOCK_LABELS) -> bytes:
+    """The serialized (CDR) bytes of ``pack_pairs(first, second, labels)``, for publishing
+    as bytes and for recordings: 12 blocks a cycle built through rclpy's message classes
+    cost about 40 us each, most of gear_node's time when it runs free.
+
+    The data are the message's last field, so the bytes are a prefix fixed by n and the
+    labels (encapsulation, layout, the data's length and alignment), serialized once and
+    kept, followed by the interleaved values. The prefix comes from rosbags' serializer,
+    which zeroes alignment padding (rclpy's leaves whatever was in memory there), so the
+    same samples always give the same bytes, live and in recordings."""
+    n = int(first.shape[0])
+    key = (n, labels)
+    prefix = _PREFIXES.get(key)
+    if prefix is None:
+        if len(_PREFIXES) >= 64:   # block sizes are few; the accelerometer's vary by one
+            _PREFIXES.clear()
+        prefix = _prefix(n, labels)
+        _PREFIXES[key] = prefix
+    return prefix + interleave(first, second).astype("<f8", copy=False).tobytes()
+
+
+def _prefix(n: int, labels: tuple[str, str]) -> bytes:
+    t = STORE.types
+    dim = t["std_msgs/msg/MultiArrayDimension"]
+    msg = t["std_msgs/msg/Float64MultiArray"](
+        layout=t["std_msgs/msg/MultiArrayLayout"](
+            dim=[dim(label=labels[0], size=n, stride=2 * n),
+                 dim(label=labels[1], size=2, stride=2)], data_offset=0),
+        data=np.zeros(2 * n))
+    raw = bytes(STORE.serialize_cdr(msg, "std_msgs/msg/Float64MultiArray"))
+    return raw[:len(raw) - 16 * n]
 
 
 @dataclass(frozen=True)

@@ -19,12 +19,11 @@ import yaml
 from gear_sim_ros.io.bag_writer import STORE, BagWriter, qos_profile
 from gear_sim_ros.io.layout import (
     ACCEL_TOPIC,
-    BLOCK_LABELS,
     CONDITION_TOPIC,
     GEARBOX_TOPICS,
     PARAMETERS_TOPIC,
     TELEMETRY_TOPICS,
-    interleave,
+    pairs_cdr,
     split_seconds,
 )
 from gear_sim_ros.model.integrator import Block
@@ -37,15 +36,8 @@ STRING = "std_msgs/msg/String"
 
 
 def block_cdr(time_s: np.ndarray, values: np.ndarray) -> bytes:
-    """CDR bytes of one telemetry block, identical in layout to gear_node's."""
-    n = int(time_s.shape[0])
-    dim = _T["std_msgs/msg/MultiArrayDimension"]
-    msg = _T[FLOAT64_MULTI_ARRAY](
-        layout=_T["std_msgs/msg/MultiArrayLayout"](
-            dim=[dim(label=BLOCK_LABELS[0], size=n, stride=2 * n),
-                 dim(label=BLOCK_LABELS[1], size=2, stride=2)], data_offset=0),
-        data=interleave(time_s, values))
-    return bytes(STORE.serialize_cdr(msg, FLOAT64_MULTI_ARRAY))
+    """CDR bytes of one telemetry block, the very bytes gear_node publishes."""
+    return pairs_cdr(time_s, values)
 
 
 def clock_cdr(seconds: float) -> bytes:

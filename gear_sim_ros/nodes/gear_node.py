@@ -34,7 +34,7 @@ from gear_sim_ros.io.layout import (
     GEARBOX_TOPICS,
     PARAMETERS_TOPIC,
     TELEMETRY_TOPICS,
-    pack_pairs,
+    pairs_cdr,
     split_seconds,
 )
 from gear_sim_ros.model.gear_pair import GearPair
@@ -211,9 +211,9 @@ class GearNode(Node):
 
     def _publish_block(self) -> None:
         block = self._next_block()
-        msgs = [(pub, pack_pairs(block.time_s, getattr(block, key)))
+        msgs = [(pub, pairs_cdr(block.time_s, getattr(block, key)))
                 for key, pub in self.pubs.items()]
-        msgs.append((self.accel_pub, pack_pairs(block.accel_time_s, block.acceleration)))
+        msgs.append((self.accel_pub, pairs_cdr(block.accel_time_s, block.acceleration)))
         # Signals never interrupt this (they only set a flag): all four topics carry every block.
         for pub, msg in msgs:
             pub.publish(msg)
