@@ -274,7 +274,7 @@ def _on_exit(node: GearNode) -> None:
 
 
 def main(args: list[str] | None = None) -> int:
-    return lifecycle.run(GearNode, NODE_NAME, args, _on_exit)
+    return lifecycle.run(GearNode, NODE_NAME, args, _on_exit, events=True)
 
 
 if __name__ == "__main__":
