@@ -58,7 +58,7 @@ def spin_until_stopped(node: Node, events: bool = False) -> None:
     take many messages a second it costs a fraction of the single-threaded executor,
     which rebuilds its wait set from Python at every wake-up (diagnostics_node with the
     accelerometer: 16 % of a core instead of 26 %, bench/bench_indicators.py; gear_node at
-    the physical rig: 25 % instead of 35 %, most of it the wait set of its 17 publishers'
+    the physical rig: 25 % instead of 35 %, most of it the wait set of its publishers'
     QoS event handlers rebuilt about 190 times a second). It does not
     take raw (serialized) subscriptions ("SystemError: null argument to internal
     routine" in rclpy 7.1.6), so recorder_node keeps the single-threaded one.
