@@ -106,6 +106,7 @@ def load_segments(path: str | Path, window_s: float = 1.0, namespace: str = "",
     holes = np.flatnonzero(np.diff(t[:n]) > 1.5 / float(params["sample_rate_hz"])) + 1
     bounds = [0 if not math.isfinite(s) or s <= log_first
               else int(np.searchsorted(t[:n], t[0] + (s - log_first))) for s, _ in settings]
+    _snap_to_conditions(rec, prefix, settings, bounds, t[:n])
     windows = [(bounds[k], bounds[k + 1] if k + 1 < len(bounds) else n, prm)
                for k, (_, prm) in enumerate(settings)]
     if at_s is not None:
@@ -139,6 +140,40 @@ def load_segments(path: str | Path, window_s: float = 1.0, namespace: str = "",
         raise RecordingError(f"{rec.file}: no parameter setting lasts {MIN_SEGMENT_SAMPLES} "
                              "samples; record longer")
     return runs
+
+
+SNAP_S = 0.5   # how far (log time) a parameter message may be from its condition message
+
+
+def _snap_to_conditions(rec: Recording, prefix: str, settings: list[tuple[float, dict[str, Any]]],
+                        bounds: list[int], t: NDArray[np.float64]) -> None:
+    """Move each setting's first sample to the exact one, where the recording says it.
+
+    Log times place a parameter change on the sample grid only to within the delivery
+    jitter of a block or two (the boundary then lands up to 20 ms late, and a window
+    "before" a change shows its first samples after). gear_node reports every live
+    change on gear/condition with the simulation time it takes effect from; the
+    condition message published with a parameter message carries it."""
+    if prefix + "gear/condition" not in rec.topics():
+        return
+    marks = []
+    for raw, msg in rec.decoded(prefix + "gear/condition"):
+        data = yaml.safe_load(msg.data)
+        if isinstance(data, dict) and "time_s" in data:
+            marks.append((raw.log_time_ns / 1e9, float(data["time_s"])))
+    if not marks:
+        return
+    logs = np.array([m[0] for m in marks])
+    for k, (s, _) in enumerate(settings):
+        if k == 0 or not math.isfinite(s):
+            continue
+        near = int(np.argmin(np.abs(logs - s)))
+        if abs(logs[near] - s) <= SNAP_S:
+            bounds[k] = int(np.searchsorted(t, marks[near][1] - 0.5 / _rate(t)))
+
+
+def _rate(t: NDArray[np.float64]) -> float:
+    return 1.0 / float(np.median(np.diff(t[:1000]))) if t.shape[0] > 1 else 1.0
 
 
 def _window_at(rec: Recording, prefix: str, at: float, t: NDArray[np.float64],

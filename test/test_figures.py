@@ -230,3 +230,52 @@ def test_report_segments_follow_live_parameter_changes(tmp_path: Path) -> None:
         assert run.analysis.diagnosis == ref.diagnosis
     assert runs[0].analysis.diagnosis.contact_state == "no impact"
     assert runs[1].analysis.diagnosis.contact_state == "double-sided impacts"
+
+
+def test_report_segments_start_where_the_condition_says_not_where_the_log_times_do(
+        tmp_path: Path) -> None:
+    """Live, a parameter message is logged some milliseconds off the samples it starts
+    from; the window before a change must still hold none of the change's samples. The
+    gear/condition message published with it carries the exact simulation time."""
+    import yaml
+
+    from gear_sim_ros.io.bag_writer import BagWriter
+    from gear_sim_ros.io.offline import (
+        FLOAT64_MULTI_ARRAY,
+        STORE,
+        STRING,
+        block_cdr,
+        parameters_cdr,
+    )
+    from gear_sim_ros.model.integrator import Block, StreamingIntegrator
+    from gear_sim_ros.report import load_segments
+
+    integ = StreamingIntegrator()
+    first_params = dict(integ.params)
+    blocks = [integ.step(400) for _ in range(100)]          # 2 s at the defaults
+    integ.set_params({"ra1": 12.5, "ra2": 12.5})
+    blocks += [integ.step(400) for _ in range(60)]
+    path = tmp_path / "late_log"
+    late_ns = 30_000_000                                    # the change logged 30 ms late
+    with BagWriter(path) as bag:
+        for key in ("p", "velocity", "mesh_force", "backlash"):
+            bag.add_topic(f"/gear/{key}", FLOAT64_MULTI_ARRAY)
+        bag.add_topic("/gear/parameters", STRING)
+        bag.add_topic("/gear/condition", STRING)
+        bag.write("/gear/parameters", parameters_cdr(first_params), 0)
+        for i, blk in enumerate(blocks):
+            if i == 100:
+                at = 2_000_000_000 + late_ns
+                bag.write("/gear/parameters", parameters_cdr(integ.params), at)
+                text = yaml.safe_dump({"time_s": 2.0, "faults": [], "wear": {}})
+                cond = bytes(STORE.serialize_cdr(STORE.types[STRING](data=text), STRING))
+                bag.write("/gear/condition", cond, at)
+            for key in ("p", "velocity", "mesh_force", "backlash"):
+                bag.write(f"/gear/{key}", block_cdr(blk.time_s, getattr(blk, key)),
+                          round(float(blk.time_s[0]) * 1e9))
+    runs = load_segments(path, window_s=1.0)
+    whole = Block.concatenate(blocks)
+    assert [r.params["ra1"] for r in runs] == [0.8, 12.5]
+    np.testing.assert_array_equal(runs[0].time_s, whole.time_s[20000:40000])
+    assert runs[0].analysis.diagnosis.contact_state == "no impact"
+    assert runs[1].time_s[0] >= 2.0
