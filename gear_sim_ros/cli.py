@@ -15,6 +15,7 @@ import json
 import math
 import sys
 from collections.abc import Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -340,7 +341,7 @@ def cmd_dataset(args: argparse.Namespace) -> int:
             pool.shutdown(cancel_futures=True)
 
 
-def _dataset(args: argparse.Namespace, pool: Any) -> int:
+def _dataset(args: argparse.Namespace, pool: ProcessPoolExecutor | None) -> int:
     from tqdm import tqdm
 
     from gear_sim_ros.dataset import generate, unit_name

@@ -38,6 +38,7 @@ from gear_sim_ros.report_casing import (
     Series,
     casing_spectrum,
     casing_window,
+    mark_orders,
     plot_history,
     plot_spectrum,
 )
@@ -106,7 +107,7 @@ def load_segments(path: str | Path, window_s: float = 1.0, namespace: str = "",
     holes = np.flatnonzero(np.diff(t[:n]) > 1.5 / float(params["sample_rate_hz"])) + 1
     bounds = [0 if not math.isfinite(s) or s <= log_first
               else int(np.searchsorted(t[:n], t[0] + (s - log_first))) for s, _ in settings]
-    _snap_to_conditions(rec, prefix, settings, bounds, t[:n])
+    _snap_to_conditions(rec, prefix, present, settings, bounds, t[:n])
     windows = [(bounds[k], bounds[k + 1] if k + 1 < len(bounds) else n, prm)
                for k, (_, prm) in enumerate(settings)]
     if at_s is not None:
@@ -145,8 +146,9 @@ def load_segments(path: str | Path, window_s: float = 1.0, namespace: str = "",
 SNAP_S = 0.5   # how far (log time) a parameter message may be from its condition message
 
 
-def _snap_to_conditions(rec: Recording, prefix: str, settings: list[tuple[float, dict[str, Any]]],
-                        bounds: list[int], t: NDArray[np.float64]) -> None:
+def _snap_to_conditions(rec: Recording, prefix: str, present: dict[str, str],
+                        settings: list[tuple[float, dict[str, Any]]], bounds: list[int],
+                        t: NDArray[np.float64]) -> None:
     """Move each setting's first sample to the exact one, where the recording says it.
 
     Log times place a parameter change on the sample grid only to within the delivery
@@ -154,7 +156,7 @@ def _snap_to_conditions(rec: Recording, prefix: str, settings: list[tuple[float,
     "before" a change shows its first samples after). gear_node reports every live
     change on gear/condition with the simulation time it takes effect from; the
     condition message published with a parameter message carries it."""
-    if prefix + "gear/condition" not in rec.topics():
+    if prefix + "gear/condition" not in present:
         return
     marks = []
     for raw, msg in rec.decoded(prefix + "gear/condition"):
@@ -164,16 +166,13 @@ def _snap_to_conditions(rec: Recording, prefix: str, settings: list[tuple[float,
     if not marks:
         return
     logs = np.array([m[0] for m in marks])
-    for k, (s, _) in enumerate(settings):
+    for k, (s, prm) in enumerate(settings):
         if k == 0 or not math.isfinite(s):
             continue
         near = int(np.argmin(np.abs(logs - s)))
-        if abs(logs[near] - s) <= SNAP_S:
-            bounds[k] = int(np.searchsorted(t, marks[near][1] - 0.5 / _rate(t)))
-
-
-def _rate(t: NDArray[np.float64]) -> float:
-    return 1.0 / float(np.median(np.diff(t[:1000]))) if t.shape[0] > 1 else 1.0
+        if abs(logs[near] - s) <= SNAP_S:   # the first sample at or after time_s
+            half = 0.5 / float(prm["sample_rate_hz"])
+            bounds[k] = int(np.searchsorted(t, marks[near][1] - half))
 
 
 def _window_at(rec: Recording, prefix: str, at: float, t: NDArray[np.float64],
@@ -256,7 +255,7 @@ def figure(runs: Sequence[RunData]) -> Figure:
         ax = axes[3, c]
         spec = run.analysis.spectrum
         ax.plot(spec.frequency_hz, spec.amplitude, lw=0.8)
-        _mark_orders(ax, run.params, spec.frequency_hz[-1])
+        mark_orders(ax, run.params, spec.frequency_hz[-1])
         ax.set_ylabel(f"amplitude of p' [b_c = {float(run.params['bc_um']):g} um]")
         ax.set_title("FFT spectrum (Hann); mesh harmonics dashed, input-shaft orders ticked",
                      fontsize=8)
@@ -268,26 +267,9 @@ def figure(runs: Sequence[RunData]) -> Figure:
                     ax.set_axis_off()
             else:
                 plot_history(axes[4, c], run.casing, run.params)
-                plot_spectrum(axes[5, c], run.casing_spectrum, run.params, _mark_orders)
+                plot_spectrum(axes[5, c], run.casing_spectrum, run.params)
     fig.tight_layout()
     return fig
-
-
-def _mark_orders(ax: Any, params: dict[str, Any], top_hz: float) -> None:
-    """Mesh harmonics (dashed, labelled) and the input shaft's orders (ticks) in Hz."""
-    mesh_hz = float(params["omega_h"]) * float(params["natural_frequency_hz"])
-    shaft_hz = mesh_hz / int(params["teeth1"])
-    right = min(top_hz, 5.5 * mesh_hz)
-    ax.set_xlim(0, right)
-    for n in range(1, int(right // mesh_hz) + 1):
-        ax.axvline(n * mesh_hz, color="tab:red", ls="--", lw=0.6, alpha=0.7)
-        ax.text(n * mesh_hz, 1.0, f"{n}x mesh", transform=ax.get_xaxis_transform(),
-                fontsize=6, color="tab:red", ha="center", va="bottom")
-    orders = np.arange(1, int(right // shaft_hz) + 1) * shaft_hz
-    ax.plot(orders, np.zeros_like(orders), "|", color="tab:green", ms=6,
-            transform=ax.get_xaxis_transform())
-    ax.set_xlabel(f"frequency [Hz]  (mesh {mesh_hz:.0f} Hz = {int(params['teeth1'])} x input "
-                  f"shaft {shaft_hz:.1f} Hz)")
 
 
 def check_figure_path(output: str | Path) -> Path:

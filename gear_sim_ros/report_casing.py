@@ -5,7 +5,8 @@ tachometer's pulses and each faulted tooth's time in mesh shaded: a crack, a spa
 a chip shows as the event inside its tooth's band, once per revolution of its gear.
 Row 6, its amplitude spectrum in m/s^2 over the whole window, with the mesh harmonics
 and the input shaft's orders marked: a localized fault raises the sidebands at mesh
-harmonics plus or minus that shaft's orders.
+harmonics plus or minus that shaft's orders. ``mark_orders`` marks both spectra, this
+one and the paper's spectrum of p' above it.
 """
 
 from __future__ import annotations
@@ -62,6 +63,23 @@ def tooth_spans(t: NDArray[np.float64], angle: NDArray[np.float64], teeth: int,
             if inside[a]]
 
 
+def mark_orders(ax: Any, params: Mapping[str, Any], top_hz: float) -> None:
+    """Mesh harmonics (dashed, labelled) and the input shaft's orders (ticks) in Hz."""
+    mesh_hz = float(params["omega_h"]) * float(params["natural_frequency_hz"])
+    shaft_hz = mesh_hz / int(params["teeth1"])
+    right = min(top_hz, 5.5 * mesh_hz)
+    ax.set_xlim(0, right)
+    for n in range(1, int(right // mesh_hz) + 1):
+        ax.axvline(n * mesh_hz, color="tab:red", ls="--", lw=0.6, alpha=0.7)
+        ax.text(n * mesh_hz, 1.0, f"{n}x mesh", transform=ax.get_xaxis_transform(),
+                fontsize=6, color="tab:red", ha="center", va="bottom")
+    orders = np.arange(1, int(right // shaft_hz) + 1) * shaft_hz
+    ax.plot(orders, np.zeros_like(orders), "|", color="tab:green", ms=6,
+            transform=ax.get_xaxis_transform())
+    ax.set_xlabel(f"frequency [Hz]  (mesh {mesh_hz:.0f} Hz = {int(params['teeth1'])} x input "
+                  f"shaft {shaft_hz:.1f} Hz)")
+
+
 def plot_history(ax: Any, casing: Mapping[str, Series], params: Mapping[str, Any]) -> None:
     """Row 5: the last input-shaft revolution of the acceleration, pulses and faults."""
     t, a = casing["acceleration"]
@@ -96,8 +114,7 @@ def plot_history(ax: Any, casing: Mapping[str, Series], params: Mapping[str, Any
     ax.xaxis.set_major_locator(MaxNLocator(5))
 
 
-def plot_spectrum(ax: Any, spec: Spectrum, params: Mapping[str, Any],
-                  mark_orders: Any) -> None:
+def plot_spectrum(ax: Any, spec: Spectrum, params: Mapping[str, Any]) -> None:
     """Row 6: the acceleration's spectrum, with mesh harmonics and shaft orders marked."""
     ax.plot(spec.frequency_hz, spec.amplitude, lw=0.7)
     mark_orders(ax, params, spec.frequency_hz[-1])

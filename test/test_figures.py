@@ -6,6 +6,7 @@ import csv
 import json
 import socket
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 import numpy as np
@@ -188,37 +189,59 @@ def test_dask_cluster_gives_the_same_results_as_local() -> None:
     assert chained.points == run_sweep(sweep, "continuation", jobs=1).points
 
 
-def test_report_segments_follow_live_parameter_changes(tmp_path: Path) -> None:
-    from gear_sim_ros.analysis.diagnosis import analyse
+def _live_change_recording(path: Path, blocks_after: int, late_ns: int = 0,
+                           condition: bool = False) -> list[Any]:
+    """A recording as gear_node makes one with a live change: 2 s at the defaults, then
+    ``blocks_after`` blocks at Ra = 12.5 um (same state), the change's parameter message
+    logged ``late_ns`` after its first sample and, with ``condition``, the gear/condition
+    message gear_node publishes with it. Returns the blocks."""
+    import yaml
+
     from gear_sim_ros.io.bag_writer import BagWriter
     from gear_sim_ros.io.offline import (
         CLOCK,
         FLOAT64_MULTI_ARRAY,
+        STORE,
         STRING,
         block_cdr,
         parameters_cdr,
     )
-    from gear_sim_ros.model.integrator import Block, StreamingIntegrator
-    from gear_sim_ros.report import load_segments
+    from gear_sim_ros.model.integrator import StreamingIntegrator
 
     integ = StreamingIntegrator()
     first_params = dict(integ.params)
     blocks = [integ.step(400) for _ in range(100)]          # 2 s at the defaults
     integ.set_params({"ra1": 12.5, "ra2": 12.5})
-    blocks += [integ.step(400) for _ in range(100)]         # 2 s rougher, same state
-    path = tmp_path / "live_change"
+    blocks += [integ.step(400) for _ in range(blocks_after)]  # rougher, same state
     with BagWriter(path) as bag:
         for key in ("p", "velocity", "mesh_force", "backlash"):
             bag.add_topic(f"/gear/{key}", FLOAT64_MULTI_ARRAY)
         bag.add_topic("/gear/parameters", STRING)
+        if condition:
+            bag.add_topic("/gear/condition", STRING)
         bag.add_topic("/clock", CLOCK)
         bag.write("/gear/parameters", parameters_cdr(first_params), 0)
         for i, blk in enumerate(blocks):
             if i == 100:
-                bag.write("/gear/parameters", parameters_cdr(integ.params), 2_000_000_000)
+                at = 2_000_000_000 + late_ns
+                bag.write("/gear/parameters", parameters_cdr(integ.params), at)
+                if condition:
+                    text = yaml.safe_dump({"time_s": 2.0, "faults": [], "wear": {}})
+                    bag.write("/gear/condition", bytes(STORE.serialize_cdr(
+                        STORE.types[STRING](data=text), STRING)), at)
             for key in ("p", "velocity", "mesh_force", "backlash"):
                 bag.write(f"/gear/{key}", block_cdr(blk.time_s, getattr(blk, key)),
                           round(float(blk.time_s[0]) * 1e9))
+    return blocks
+
+
+def test_report_segments_follow_live_parameter_changes(tmp_path: Path) -> None:
+    from gear_sim_ros.analysis.diagnosis import analyse
+    from gear_sim_ros.model.integrator import Block
+    from gear_sim_ros.report import load_segments
+
+    path = tmp_path / "live_change"
+    blocks = _live_change_recording(path, 100)
     runs = load_segments(path, window_s=1.0)
     assert [r.params["ra1"] for r in runs] == [0.8, 12.5]
     whole = Block.concatenate(blocks)
@@ -237,42 +260,12 @@ def test_report_segments_start_where_the_condition_says_not_where_the_log_times_
     """Live, a parameter message is logged some milliseconds off the samples it starts
     from; the window before a change must still hold none of the change's samples. The
     gear/condition message published with it carries the exact simulation time."""
-    import yaml
-
-    from gear_sim_ros.io.bag_writer import BagWriter
-    from gear_sim_ros.io.offline import (
-        FLOAT64_MULTI_ARRAY,
-        STORE,
-        STRING,
-        block_cdr,
-        parameters_cdr,
-    )
-    from gear_sim_ros.model.integrator import Block, StreamingIntegrator
+    from gear_sim_ros.model.integrator import Block
     from gear_sim_ros.report import load_segments
 
-    integ = StreamingIntegrator()
-    first_params = dict(integ.params)
-    blocks = [integ.step(400) for _ in range(100)]          # 2 s at the defaults
-    integ.set_params({"ra1": 12.5, "ra2": 12.5})
-    blocks += [integ.step(400) for _ in range(60)]
     path = tmp_path / "late_log"
-    late_ns = 30_000_000                                    # the change logged 30 ms late
-    with BagWriter(path) as bag:
-        for key in ("p", "velocity", "mesh_force", "backlash"):
-            bag.add_topic(f"/gear/{key}", FLOAT64_MULTI_ARRAY)
-        bag.add_topic("/gear/parameters", STRING)
-        bag.add_topic("/gear/condition", STRING)
-        bag.write("/gear/parameters", parameters_cdr(first_params), 0)
-        for i, blk in enumerate(blocks):
-            if i == 100:
-                at = 2_000_000_000 + late_ns
-                bag.write("/gear/parameters", parameters_cdr(integ.params), at)
-                text = yaml.safe_dump({"time_s": 2.0, "faults": [], "wear": {}})
-                cond = bytes(STORE.serialize_cdr(STORE.types[STRING](data=text), STRING))
-                bag.write("/gear/condition", cond, at)
-            for key in ("p", "velocity", "mesh_force", "backlash"):
-                bag.write(f"/gear/{key}", block_cdr(blk.time_s, getattr(blk, key)),
-                          round(float(blk.time_s[0]) * 1e9))
+    blocks = _live_change_recording(path, 60, late_ns=30_000_000,   # logged 30 ms late
+                                    condition=True)
     runs = load_segments(path, window_s=1.0)
     whole = Block.concatenate(blocks)
     assert [r.params["ra1"] for r in runs] == [0.8, 12.5]

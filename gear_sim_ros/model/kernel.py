@@ -153,29 +153,30 @@ def _window(phi: float, frac: float) -> tuple[float, float, float]:
 
 
 @numba.njit(cache=True, inline="always")
+def _tooth_of_gear(phi: float, fr: float, d: float, wd: float, w: float, alpha: float,
+                   kap: float, force: float, disp: float) -> tuple[float, float, float]:
+    """One gear's tooth in mesh laid over (kap, force, disp): its chip (fraction ``fr``
+    of the cycle unloaded) and its spall (depth ``d`` in b_c over width ``wd``)."""
+    if fr > 0.0:
+        q, _, _ = _window(phi, fr)
+        kap *= 1.0 - q
+    if d > 0.0:
+        q, qp, qpp = _window(phi, wd)
+        disp += d * q
+        force -= d * (qpp * w * w + qp * alpha)
+    return kap, force, disp
+
+
+@numba.njit(cache=True, inline="always")
 def _fault_terms(phi: float, c: float, crack: float, fr1: float, fr2: float, d1: float,
                  w1: float, d2: float, w2: float, w: float, alpha: float
                  ) -> tuple[float, float, float]:
     """(stiffness factor, spall forcing, spall deviation) at phase ``phi`` of a mesh cycle,
     cos(phi) = ``c``, for the pair of teeth in mesh: their summed crack severity, each
     gear's chip fraction, each gear's spall depth (b_c) and width."""
-    kap = 1.0 - crack * 0.5 * (1.0 - c)
-    force = 0.0
-    disp = 0.0
-    if fr1 > 0.0:
-        q, _, _ = _window(phi, fr1)
-        kap *= 1.0 - q
-    if d1 > 0.0:
-        q, qp, qpp = _window(phi, w1)
-        disp += d1 * q
-        force -= d1 * (qpp * w * w + qp * alpha)
-    if fr2 > 0.0:
-        q, _, _ = _window(phi, fr2)
-        kap *= 1.0 - q
-    if d2 > 0.0:
-        q, qp, qpp = _window(phi, w2)
-        disp += d2 * q
-        force -= d2 * (qpp * w * w + qp * alpha)
+    kap, force, disp = _tooth_of_gear(phi, fr1, d1, w1, w, alpha,
+                                      1.0 - crack * 0.5 * (1.0 - c), 0.0, 0.0)
+    kap, force, disp = _tooth_of_gear(phi, fr2, d2, w2, w, alpha, kap, force, disp)
     if kap < 0.0:
         kap = 0.0
     return kap, force, disp
@@ -183,9 +184,8 @@ def _fault_terms(phi: float, c: float, crack: float, fr1: float, fr2: float, d1:
 
 @numba.njit(cache=True, inline="always")
 def _pair_faults(plan: NDArray[np.float64], row: int, j1: int, j2: int,
-                 f1: NDArray[np.float64], f2: NDArray[np.float64]) -> bool:
-    """Row ``row`` of ``plan``: what _fault_terms takes for teeth j1 and j2 in mesh;
-    True if either carries a fault."""
+                 f1: NDArray[np.float64], f2: NDArray[np.float64]) -> None:
+    """Row ``row`` of ``plan``: what _fault_terms takes for teeth j1 and j2 in mesh."""
     plan[row, 0] = f1[j1, 0] + f2[j2, 0]
     plan[row, 1] = f1[j1, 1]
     plan[row, 2] = f2[j2, 1]
@@ -193,8 +193,6 @@ def _pair_faults(plan: NDArray[np.float64], row: int, j1: int, j2: int,
     plan[row, 4] = f1[j1, 3]
     plan[row, 5] = f2[j2, 2]
     plan[row, 6] = f2[j2, 3]
-    return (f1[j1, 0] != 0.0 or f1[j1, 1] != 0.0 or f1[j1, 2] != 0.0 or f2[j2, 0] != 0.0
-            or f2[j2, 1] != 0.0 or f2[j2, 2] != 0.0)
 
 
 @numba.njit(cache=True, inline="always")
