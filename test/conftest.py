@@ -10,6 +10,13 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+# The nodes and commands run the installed copy, with the kernels the set-up compiled
+# into NUMBA_CACHE_DIR (build/numba_cache). This process imports the source tree's copy:
+# its kernels go to a cache of their own, so that the nodes' cache holds only what the
+# set-up and the installed copy wrote (test_warm_cache.py reads it). Set before numba
+# is imported by any test module.
+NODE_NUMBA_CACHE_DIR = os.environ.get("NUMBA_CACHE_DIR", str(ROOT / "build" / "numba_cache"))
+os.environ["NUMBA_CACHE_DIR"] = str(ROOT / "build" / "numba_cache_pytest")
 
 
 def ros_env(domain: int | None = None) -> dict[str, str]:
@@ -18,6 +25,7 @@ def ros_env(domain: int | None = None) -> dict[str, str]:
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env["ROS_DOMAIN_ID"] = str(domain if domain is not None else domain_id())
     env["PYTHONUNBUFFERED"] = "1"
+    env["NUMBA_CACHE_DIR"] = NODE_NUMBA_CACHE_DIR
     return env
 
 
@@ -54,4 +62,4 @@ def _domain_env() -> None:
     os.environ["ROS_DOMAIN_ID"] = os.environ["GEAR_SIM_TEST_DOMAIN_ID"]
 
 
-__all__ = ["ROOT", "domain_id", "executable", "ros_env", "run_cli"]
+__all__ = ["NODE_NUMBA_CACHE_DIR", "ROOT", "domain_id", "executable", "ros_env", "run_cli"]

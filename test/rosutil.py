@@ -33,9 +33,11 @@ class NodeProcess:
     """A node executable run as its own process; stop() returns (exit code, stdout, stderr)."""
 
     def __init__(self, name: str, *args: str, cwd: str | None = None,
-                 process_group: int | None = None) -> None:
-        """``process_group``: 0 starts a new group led by this process, N joins group N."""
-        self.proc = subprocess.Popen([executable(name), *args], env=ros_env(), cwd=cwd,
+                 process_group: int | None = None, env: dict[str, str] | None = None) -> None:
+        """``process_group``: 0 starts a new group led by this process, N joins group N;
+        ``env``: variables set over ros_env()'s."""
+        self.proc = subprocess.Popen([executable(name), *args], env={**ros_env(), **(env or {})},
+                                     cwd=cwd,
                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                      process_group=process_group)
 

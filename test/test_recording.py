@@ -82,6 +82,27 @@ def check_rosbags(path: Path) -> dict[str, int]:
     return counts
 
 
+def check_every_reader_decodes_every_message(path: Path) -> dict[str, int]:
+    """rosbags decodes every message of every topic, and re-serializes each to exactly its
+    recorded length; mcap's ROS 2 decoder decodes every one too. The counts per topic."""
+    from mcap_ros2.decoder import DecoderFactory
+
+    counts = {}
+    with AnyReader([path], default_typestore=JAZZY) as reader:
+        for conn, _, raw in reader.messages():
+            msg = reader.deserialize(raw, conn.msgtype)
+            again = JAZZY.serialize_cdr(msg, conn.msgtype)
+            assert len(again) == len(raw), (conn.topic, len(raw), len(again))
+            counts[conn.topic] = counts.get(conn.topic, 0) + 1
+    decoded: dict[str, int] = {}
+    with open(next(path.glob("*.mcap")), "rb") as fh:
+        for _, channel, _, _ in make_reader(
+                fh, decoder_factories=[DecoderFactory()]).iter_decoded_messages():
+            decoded[channel.topic] = decoded.get(channel.topic, 0) + 1
+    assert decoded == counts
+    return counts
+
+
 def check_metadata(path: Path, counts: dict[str, int]) -> None:
     meta = yaml.safe_load((path / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     assert set(meta) == METADATA_KEYS
@@ -256,12 +277,35 @@ def _exe(name: str) -> list[str]:
     return [executable(name)]
 
 
-def test_full_disk_gives_error_and_keeps_what_was_written(tmp_path: Path) -> None:
-    mnt = tmp_path / "small"
-    mnt.mkdir()
-    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", str(mnt)],
+def _small_fs(path: Path, size: str) -> None:
+    path.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(path)],
                       capture_output=True, check=False).returncode != 0:
         pytest.skip("cannot mount a small tmpfs here (needs root)")
+
+
+def assert_every_reader_opens(mcap_file: Path, counts: dict[str, int]) -> None:
+    """mcap's own reader (summary and all) and rosbags' decode every message; the
+    summary's counts are the messages the file holds, and equal ``counts``."""
+    from mcap_ros2.decoder import DecoderFactory
+
+    with open(mcap_file, "rb") as fh:
+        reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+        summary = reader.get_summary()
+        assert summary is not None and summary.statistics is not None
+        seen: dict[str, int] = {}
+        for _, channel, _, _ in reader.iter_decoded_messages():
+            seen[channel.topic] = seen.get(channel.topic, 0) + 1
+        by_id = {c.id: c.topic for c in summary.channels.values()}
+        stated = {by_id[i]: n for i, n in summary.statistics.channel_message_counts.items()
+                  if n}
+    assert seen == stated == {k: v for k, v in counts.items() if v}
+
+
+def test_full_disk_leaves_a_file_every_reader_opens_counting_what_it_holds(
+        tmp_path: Path) -> None:
+    mnt = tmp_path / "small"
+    _small_fs(mnt, "256k")
     try:
         bag = BagWriter(mnt / "full", chunk_seconds=0.0)
         bag.open()
@@ -272,10 +316,41 @@ def test_full_disk_gives_error_and_keeps_what_was_written(tmp_path: Path) -> Non
         with pytest.raises(RecordingError, match="No space left on device"):
             for i in range(100000):
                 bag.write("/x", payload, i)
-        with pytest.raises(RecordingError):
-            bag.close()
+        bag.close()   # the summary and footer of what the file holds
+        held = bag.topics["/x"].count
+        assert held > 0
+        assert_every_reader_opens(bag.mcap_path, {"/x": held})
+        meta = yaml.safe_load((mnt / "full" / "metadata.yaml").read_text())
+        assert meta["rosbag2_bagfile_information"]["message_count"] == held
         with Recording(mnt / "full") as rec:
-            assert sum(1 for _ in rec.messages()) > 0
+            assert sum(1 for _ in rec.messages()) == held
+    finally:
+        subprocess.run(["umount", str(mnt)], check=False)
+
+
+def test_recorder_on_a_full_disk_warns_stops_and_leaves_a_file_every_reader_opens(
+        tmp_path: Path, graph: Node) -> None:
+    mnt = tmp_path / "small"
+    _small_fs(mnt, "6m")
+    try:
+        out = mnt / "full"
+        with NodeProcess("gear_node", "--ros-args", "-r", "__ns:=/full") as node, \
+                NodeProcess("recorder_node", "-o", str(out), "--warn-free-mb", "4",
+                            "-e", "/full/gear/.*") as recorder:
+            wait_for(lambda: not recorder.alive(), 240, "the recorder to stop on the full disk")
+            code, _, err = recorder.stop(None)
+            node.stop()
+        assert code == 1, err
+        assert "Traceback" not in err, err
+        errors = [ln for ln in err.splitlines() if "[ERROR]" in ln or "error:" in ln]
+        assert len(errors) == 1 and "No space left on device" in errors[0], err
+        assert re.search(r"MiB left on the disk of .*warning below 4 MiB", err), err
+        counts = check_every_reader_decodes_every_message(out)
+        assert "/full/gear/plot/signals" in counts and "/full/gear/p" in counts
+        said = re.search(r"recorder_node: (\d+) messages", err)
+        assert said is not None and int(said.group(1)) == sum(counts.values()), err
+        check_metadata(out, counts)
+        assert not (out / ".finalize.reserve").exists()
     finally:
         subprocess.run(["umount", str(mnt)], check=False)
 

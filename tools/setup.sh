@@ -29,18 +29,14 @@ if [ ! -f "$STAMP" ] || [ -n "$(find gear_sim_ros config launch resource setup.p
         exit 1
     fi
     touch "$STAMP"
-    # Compile the numba kernels once into the cache (build/numba_cache), so that the first
-    # node started afterwards does not spend its first seconds compiling.
+fi
+# Compile every kernel a node or a gear_sim command runs into the cache (build/numba_cache),
+# so that the first node started afterwards compiles nothing; and list the cache's files
+# (test/test_warm_cache.py checks that no start or command compiled anything after this).
+# From outside the source tree: numba caches per source path, and the nodes run install/.
+if [ ! -f build/numba_warm.manifest ] || [ build/numba_warm.manifest -ot "$STAMP" ]; then
     echo "[setup] compiling the kernels" >&2
-    (. tools/env.sh && python -c "
-from gear_sim_ros.model.integrator import StreamingIntegrator
-StreamingIntegrator().step(50)
-StreamingIntegrator({'crack1_severity': 0.1, 'ramp_s': 0.001}).step(50)
-import numpy as np
-from gear_sim_ros.analysis import indicators, tsa
-tsa.sample_at(0.0, 1.0, np.zeros(64), np.arange(10.0))
-from gear_sim_ros.analysis.resample import StreamResampler
-StreamResampler(20000.0, 1000.0, 1).push(np.zeros((1, 4000)))
-indicators.Stats.of(np.zeros(8))
-") >&2
+    mkdir -p build
+    (. tools/env.sh && cd log && python -m gear_sim_ros.apps.warmup \
+        --manifest "$ROOT/build/numba_warm.manifest") >&2
 fi

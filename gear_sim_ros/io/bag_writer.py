@@ -5,15 +5,24 @@ their full dependency text, ``offered_qos_profiles`` and ``topic_type_hash``
 channel metadata, and zstd (or lz4) chunks. A chunk is closed at least every
 ``chunk_seconds``, and metadata.yaml is rewritten (atomically) with it, so a
 killed writer loses at most the chunk in progress.
+
+A failed write (a full disk) leaves a file every reader opens: the writer keeps the
+end of the last chunk that reached the file whole, and on a failure cuts the file
+back to it, forgets what came after (messages, counts), and writes the summary and
+footer of what is there. The room for that is kept from the start: a reserve file
+beside the recording, grown with the summary it will have to hold (its chunk index
+grows with every chunk), and deleted just before the summary is written.
 """
 
 from __future__ import annotations
 
+import copy
 import os
+import shutil
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import IO, Any, cast
 
 import yaml
 from mcap.writer import CompressionType, Writer
@@ -25,6 +34,9 @@ STORE = get_typestore(Stores.ROS2_JAZZY)
 METADATA_VERSION = 9
 _DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 _NEVER = {"sec": 9223372036, "nsec": 854775807}
+RESERVE_BASE = 64 * 1024      # summary, footer, metadata record and metadata.yaml
+RESERVE_PER_CHUNK = 96        # a chunk index record, and per channel:
+RESERVE_PER_CHANNEL = 16      # its message-index offset in that chunk index
 
 
 def qos_profile(reliable: bool = True, transient_local: bool = False, depth: int = 0,
@@ -66,6 +78,62 @@ class _Times:
     dirty: bool = False
 
 
+_PRIVATE = "_Writer__"   # mcap 1.6's Writer keeps its summary state in private fields
+
+
+def _private(writer: Writer, name: str) -> Any:
+    return getattr(writer, _PRIVATE + name)
+
+
+class _File:
+    """The MCAP writer's stream: unbuffered, so that what a failed write leaves behind is
+    on disk (and cut off), never in a buffer that a later flush would still append."""
+
+    def __init__(self, path: Path) -> None:
+        self.raw = open(path, "wb", buffering=0)
+        self.position = 0
+
+    def write(self, data: bytes) -> int:
+        view = memoryview(data)
+        while view:
+            n = self.raw.write(view)
+            if not n:
+                raise OSError(28, os.strerror(28))
+            self.position += n
+            view = view[n:]
+        return len(data)
+
+    def tell(self) -> int:
+        return self.position
+
+    def flush(self) -> None:
+        pass
+
+    def cut(self, position: int) -> None:
+        os.ftruncate(self.raw.fileno(), position)
+        self.raw.seek(position)
+        self.position = position
+
+    @property
+    def closed(self) -> bool:
+        return self.raw.closed
+
+    def close(self) -> None:
+        self.raw.close()
+
+
+@dataclass
+class _Committed:
+    """What the file holds whole: its length, and the writer's and our counts then."""
+
+    position: int
+    chunks: int
+    metadata: int
+    statistics: Any
+    counts: dict[str, int]
+    times: _Times
+
+
 class BagWriter:
     """Write one recording. ``path`` is a directory (rosbag2) or, ending in .mcap, one file.
 
@@ -85,14 +153,25 @@ class BagWriter:
         self.topics: dict[str, _Topic] = {}
         self._times = _Times()
         self._writer: Writer | None = None
-        self._stream: Any = None
+        self._stream: _File | None = None
         self._schemas: dict[str, int] = {}
+        self._committed: _Committed | None = None
+        self._reserved = 0
+        self.free_space_warn_bytes = 0   # > 0: free_space_low() says when less is left
+        self.failure: str | None = None  # the first write failure, once the file was cut
 
     @property
     def mcap_path(self) -> Path:
         if self.single_file:
             return self.path
         return self.path / f"{self.path.name}_0.mcap"
+
+    @property
+    def reserve_path(self) -> Path:
+        """Room kept for finalizing: deleted before the summary is written."""
+        if self.single_file:
+            return self.path.with_name(f".{self.path.name}.reserve")
+        return self.path / ".finalize.reserve"
 
     def __enter__(self) -> BagWriter:
         self.open()
@@ -111,11 +190,15 @@ class BagWriter:
                                          "does not exist")
             else:
                 self.path.mkdir(parents=False)
-            self._stream = open(self.mcap_path, "wb")
+            self._stream = _File(self.mcap_path)
             comp = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4,
                     "none": CompressionType.NONE}[self.compression]
-            self._writer = Writer(self._stream, chunk_size=self.chunk_bytes, compression=comp)
+            self._writer = Writer(cast(IO[Any], self._stream), chunk_size=self.chunk_bytes,
+                                  compression=comp)
             self._writer.start(profile="ros2", library="gear_sim_ros")
+            self._reserved = 0
+            self._keep_reserve()
+            self._commit()
             self._write_metadata_yaml()
         except OSError as exc:
             raise RecordingError(f"{self.path}: cannot create recording: {exc.strerror}") from None
@@ -141,12 +224,13 @@ class BagWriter:
         t = self.topics.get(topic)
         if t is None:
             raise RecordingError(f"topic {topic!r} was not added to {self.path}")
+        chunks = self._chunk_count()
         try:
             writer.add_message(t.channel_id, log_time=log_time_ns, data=data,
                                publish_time=publish_time_ns if publish_time_ns is not None
                                else log_time_ns, sequence=t.count)
         except OSError as exc:
-            raise RecordingError(f"{self.mcap_path}: write failed: {exc.strerror}") from None
+            raise self._failed(exc) from None
         t.count += 1
         times = self._times
         times.count += 1
@@ -155,6 +239,8 @@ class BagWriter:
         times.dirty = True
         if times.chunk_start_ns is None:
             times.chunk_start_ns = log_time_ns
+        if self._chunk_count() != chunks:
+            self._checkpoint()   # the writer closed a full chunk by itself, this message in it
         if log_time_ns - times.chunk_start_ns >= self.chunk_seconds * 1e9:
             self.flush()  # by recorded time: offline runs get the same chunking as live ones
         else:
@@ -171,9 +257,13 @@ class BagWriter:
         writer = self._require()
         try:
             writer.flush()
+        except OSError as exc:
+            raise self._failed(exc) from None
+        self._checkpoint()
+        try:
             self._write_metadata_yaml()
         except OSError as exc:
-            raise RecordingError(f"{self.mcap_path}: write failed: {exc.strerror}") from None
+            raise self._failed(exc) from None
         self._times.last_flush = time.monotonic()
         self._times.chunk_start_ns = None
         self._times.dirty = False
@@ -182,18 +272,103 @@ class BagWriter:
         """Finalize: summary, index, metadata record and metadata.yaml. Safe to call twice."""
         if self._writer is None:
             return
-        writer, self._writer = self._writer, None
+        writer = self._writer
+        stream = self._stream
+        assert stream is not None
         try:
-            writer.add_metadata("rosbag2", {"serialized_metadata": yaml.safe_dump(
-                self.metadata()["rosbag2_bagfile_information"], sort_keys=False)})
-            writer.finish()
-            self._stream.close()
+            self._release_reserve()
+            try:
+                writer.add_metadata("rosbag2", {"serialized_metadata": yaml.safe_dump(
+                    self.metadata()["rosbag2_bagfile_information"], sort_keys=False)})
+                writer.finish()
+            except OSError as exc:
+                # No room for the last chunk: finish with what the file holds whole.
+                self._rescue(exc)
+                writer.finish()
+            self._writer = None
+            stream.close()
             self._write_metadata_yaml()
         except OSError as exc:
             raise RecordingError(f"{self.mcap_path}: finalizing failed: {exc.strerror}") from None
         finally:
-            if not self._stream.closed:
-                self._stream.close()
+            self._writer = None
+            if not stream.closed:
+                stream.close()
+
+    def free_space_low(self) -> int | None:
+        """The bytes left on the recording's filesystem when fewer than
+        free_space_warn_bytes; None otherwise (or when the check is off)."""
+        if self.free_space_warn_bytes <= 0:
+            return None
+        try:
+            free = shutil.disk_usage(self.mcap_path.parent).free
+        except OSError:
+            return None
+        return free if free < self.free_space_warn_bytes else None
+
+    # The last whole chunk, and the cut back to it.
+    def _chunk_count(self) -> int:
+        return int(self._stats().chunk_count)
+
+    def _stats(self) -> Any:
+        return _private(self._require(), "statistics")
+
+    def _keep_reserve(self) -> None:
+        """Grow the reserve file to what finalizing the file as it is now would need."""
+        need = (RESERVE_BASE + self._chunk_count() * (
+            RESERVE_PER_CHUNK + RESERVE_PER_CHANNEL * max(1, len(self.topics))))
+        if need <= self._reserved:
+            return
+        need = max(need, 2 * self._reserved)   # grown in doublings: few syscalls
+        with open(self.reserve_path, "ab") as fh:
+            os.posix_fallocate(fh.fileno(), 0, need)
+        self._reserved = need
+
+    def _release_reserve(self) -> None:
+        self.reserve_path.unlink(missing_ok=True)
+        self._reserved = 0
+
+    def _commit(self) -> None:
+        assert self._stream is not None
+        writer = self._require()
+        self._committed = _Committed(
+            self._stream.tell(), len(_private(writer, "chunk_indices")),
+            len(_private(writer, "metadata_indexes")), copy.deepcopy(self._stats()),
+            {n: t.count for n, t in self.topics.items()}, replace(self._times))
+
+    def _checkpoint(self) -> None:
+        """The file is whole up to here; keep room to finalize it as it is now."""
+        self._commit()
+        try:
+            self._keep_reserve()
+        except OSError as exc:   # no room to keep: stop here, while the summary still fits
+            raise self._failed(exc) from None
+
+    def _rescue(self, exc: OSError) -> None:
+        """Cut the file back to the last whole chunk and make the writer and the counts
+        say what it holds (mcap 1.6's Writer keeps its summary in private fields)."""
+        writer, mark, stream = self._require(), self._committed, self._stream
+        assert mark is not None and stream is not None
+        if self.failure is None:
+            self.failure = f"{self.mcap_path}: write failed: {exc.strerror}"
+        self._release_reserve()
+        stream.cut(mark.position)
+        del _private(writer, "chunk_indices")[mark.chunks:]
+        del _private(writer, "metadata_indexes")[mark.metadata:]
+        del _private(writer, "summary_offsets")[:]   # a finish() cut short
+        setattr(writer, _PRIVATE + "statistics", copy.deepcopy(mark.statistics))
+        builder = _private(writer, "chunk_builder")
+        if builder is not None:
+            builder.reset()
+        _private(writer, "record_builder").end()   # drop what was not written
+        for name, topic in self.topics.items():
+            topic.count = mark.counts.get(name, 0)
+        self._times = replace(mark.times)
+
+    def _failed(self, exc: OSError) -> RecordingError:
+        """A write failed: cut back to the last whole chunk; the error to raise."""
+        self._rescue(exc)
+        return RecordingError(self.failure or f"{self.mcap_path}: write failed")
 
     def _require(self) -> Writer:
         if self._writer is None:

@@ -9,8 +9,11 @@
   (their covariance[0] = -1, as REP 145 says for a sensor that does not give them).
 
 Thousands of messages a second cost 49 us each through rclpy's message classes and
-4 us as serialized bytes (bench/bench_foxglove.py), so a message is rclpy's own
-serialization of a template with its stamp and values written in at fixed offsets.
+4 us as serialized bytes (bench/bench_foxglove.py), so a message is a serialized template
+with its stamp and values written in at fixed offsets. The template comes from rosbags'
+serializer, which gives the exact CDR length: rclpy's serialize_message of a JointState
+with empty velocity and effort returns 8 bytes beyond the end of the message, which
+rosbags' reader refuses ("CDR message size mismatch").
 """
 
 from __future__ import annotations
@@ -19,8 +22,8 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from rclpy.serialization import serialize_message
-from sensor_msgs.msg import Imu, JointState
+
+from gear_sim_ros.io.bag_writer import STORE
 
 PLOT_SIGNALS_TOPIC = "gear/plot/signals"
 PLOT_ACCEL_TOPIC = "gear/plot/acceleration"
@@ -38,10 +41,11 @@ _MARK = 1.2345678901234567e-301
 class CdrTemplate:
     """Serialized copies of one message differing only in stamp and some float64 fields."""
 
-    def __init__(self, msg: Any, marked: int) -> None:
-        """``msg`` has its varying float64 values set to _MARK * (1, 2, ...) (``marked`` of
-        them, consecutive in its serialization) and its stamp zero."""
-        raw = np.frombuffer(serialize_message(msg), dtype=np.uint8)
+    def __init__(self, msg: Any, msgtype: str, marked: int) -> None:
+        """``msg`` (a rosbags message of ``msgtype``) has its varying float64 values set to
+        _MARK * (1, 2, ...) (``marked`` of them, consecutive in its serialization) and its
+        stamp zero."""
+        raw = np.frombuffer(bytes(STORE.serialize_cdr(msg, msgtype)), dtype=np.uint8)
         first = np.array([_MARK], dtype="<f8").view(np.uint8)
         hits = [i for i in range(raw.shape[0] - 7) if np.array_equal(raw[i:i + 8], first)]
         if len(hits) != 1:
@@ -65,22 +69,34 @@ class CdrTemplate:
         return [row.tobytes() for row in rows]
 
 
+def _header(frame_id: str) -> Any:
+    t = STORE.types
+    return t["std_msgs/msg/Header"](stamp=t["builtin_interfaces/msg/Time"](sec=0, nanosec=0),
+                                    frame_id=frame_id)
+
+
 def signals_template(frame_id: str = "") -> CdrTemplate:
-    msg = JointState()
-    msg.header.frame_id = frame_id
-    msg.name = list(PLOT_SIGNALS.values())
-    msg.position = [_MARK * (i + 1) for i in range(len(PLOT_SIGNALS))]
-    return CdrTemplate(msg, len(PLOT_SIGNALS))
+    empty = np.zeros(0, dtype=np.float64)
+    msg = STORE.types[PLOT_TYPES[PLOT_SIGNALS_TOPIC]](
+        header=_header(frame_id), name=list(PLOT_SIGNALS.values()),
+        position=_MARK * np.arange(1, len(PLOT_SIGNALS) + 1, dtype=np.float64),
+        velocity=empty, effort=empty)
+    return CdrTemplate(msg, PLOT_TYPES[PLOT_SIGNALS_TOPIC], len(PLOT_SIGNALS))
 
 
 def accel_template(frame_id: str = "accelerometer") -> CdrTemplate:
-    msg = Imu()
-    msg.header.frame_id = frame_id
-    msg.orientation_covariance[0] = -1.0
-    msg.angular_velocity_covariance[0] = -1.0
-    msg.linear_acceleration.x = _MARK
-    msg.orientation.w = 1.0
-    return CdrTemplate(msg, 1)
+    t = STORE.types
+    absent = np.zeros(9, dtype=np.float64)
+    absent[0] = -1.0   # REP 145: covariance[0] = -1 for a quantity the sensor does not give
+    msg = t[PLOT_TYPES[PLOT_ACCEL_TOPIC]](
+        header=_header(frame_id),
+        orientation=t["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
+        orientation_covariance=absent.copy(),
+        angular_velocity=t["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=0.0),
+        angular_velocity_covariance=absent.copy(),
+        linear_acceleration=t["geometry_msgs/msg/Vector3"](x=_MARK, y=0.0, z=0.0),
+        linear_acceleration_covariance=np.zeros(9, dtype=np.float64))
+    return CdrTemplate(msg, PLOT_TYPES[PLOT_ACCEL_TOPIC], 1)
 
 
 def stamps_ns(first: int, count: int, rate_hz: float) -> NDArray[np.int64]:

@@ -75,6 +75,7 @@ class GearNode(Node):
             self, [s for s in SCHEMA if s.scope in SCOPES])
         scenario = (Scenario.load(str(self.values["scenario_file"]))
                     if self.values["scenario_file"] else None)
+        self._load_kernels()
         self.box = GearboxRun(dict(self.values), scenario)
         self.box.paused = not self.values["scenario_running"]
         self.integ = self.box.integ
@@ -123,6 +124,17 @@ class GearNode(Node):
             f"streaming {fs:g} Hz in blocks of {self.block_samples} at f_n = "
             f"{self.box.params['natural_frequency_hz']:g} Hz, real_time_factor = "
             f"{self.values['real_time_factor']:g}")
+
+    def _load_kernels(self) -> None:
+        """Run one block of a throwaway copy of the gearbox and of the plot streams: every
+        kernel the stream uses is loaded (or compiled) now, while a signal still ends the
+        process at once (nodes/stop.py), not inside the first timer callback."""
+        fs = float(self.values["sample_rate_hz"])
+        block = GearboxRun(dict(self.values)).step(
+            max(1, round(fs / float(self.values["publish_rate_hz"]))))
+        plot_rate = float(self.values["plot_rate_hz"])
+        if plot_rate > 0:
+            PlotStreams.load_kernels(block, fs, float(self.values["accel_rate_hz"]), plot_rate)
 
     @property
     def _free_run(self) -> bool:

@@ -94,6 +94,7 @@ def run(make_node: Callable[[], N], name: str, args: list[str] | None = None,
     node: N | None = None
     try:
         node = make_node()
+        stop.serving()
         spin_until_stopped(node, events)
     except ExternalShutdownException:
         pass

@@ -56,9 +56,11 @@ class RecorderNode(Node):
         self.record_all = record_all
         self.subs: dict[str, Any] = {}
         self.failed: RecordingError | None = None
+        self._warned_free: int | None = None
         # Housekeeping on the wall clock: discovery and chunk closing never wait for /clock.
         lifecycle.wall_timer(self, 0.5, self._discover)
         lifecycle.wall_timer(self, 0.25, self._tick)
+        lifecycle.wall_timer(self, 2.0, self._check_free_space)
         if self.get_parameter("use_sim_time").value:
             self.get_logger().info("use_sim_time is true: recording does not wait for /clock; "
                                    "log times are receive times, as with ros2 bag record")
@@ -124,9 +126,21 @@ class RecorderNode(Node):
             except RecordingError as exc:
                 self._fail(exc)
 
+    def _check_free_space(self) -> None:
+        """Warn when the disk is filling: once below the threshold, again at each halving."""
+        free = self.bag.free_space_low()
+        if free is None or (self._warned_free is not None and free > self._warned_free / 2):
+            return
+        self._warned_free = free
+        self.get_logger().warning(
+            f"{free / 2**20:.1f} MiB left on the disk of {self.bag.path} (warning below "
+            f"{self.bag.free_space_warn_bytes / 2**20:g} MiB): when it is full the recording "
+            "stops, finalized with what it holds")
+
     def _fail(self, exc: RecordingError) -> None:
         self.failed = exc
-        self.get_logger().error(str(exc))
+        self.get_logger().error(f"{exc}; the recording stops here, finalized with every "
+                                "message written so far")
         stop.request()  # leaves the spin loop; main() finalizes and exits non-zero
 
 
@@ -140,6 +154,9 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     ap.add_argument("--compression", choices=("zstd", "lz4", "none"), default="zstd")
     ap.add_argument("--chunk-seconds", type=float, default=1.0,
                     help="close a chunk at least this often (bounds the loss on a kill)")
+    ap.add_argument("--warn-free-mb", type=float, default=512.0, metavar="MB",
+                    help="warn when less than this is free on the recording's disk "
+                    "(0: never); a full disk stops the recording, finalized (default 512)")
     return ap.parse_args(argv)
 
 
@@ -150,6 +167,12 @@ def main(args: list[str] | None = None) -> int:
     topics = opts.topics or ([] if (opts.all or opts.regex) else list(DEFAULT_TOPICS))
     bag = BagWriter(opts.output or default_output(), compression=opts.compression,
                     chunk_seconds=opts.chunk_seconds)
+    if not opts.warn_free_mb >= 0:
+        print(f"recorder_node: error: --warn-free-mb {opts.warn_free_mb:g}: expected a "
+              "number of MiB >= 0", file=sys.stderr)
+        return 2
+    bag.free_space_warn_bytes = int(opts.warn_free_mb * 2**20)
+    stop.serving()   # from here on a signal finalizes the recording
     try:
         bag.open()
     except RecordingError as exc:
@@ -174,7 +197,8 @@ def main(args: list[str] | None = None) -> int:
         count = sum(t.count for t in bag.topics.values())
         received = sum(1 for t in bag.topics.values() if t.count)
         print(f"recorder_node: {count} messages on {received} topics ({len(bag.topics)} "
-              f"subscribed) in {bag.path}", file=sys.stderr)
+              f"subscribed) in {bag.path}" + (" (stopped: write failed)" if bag.failure
+                                              else ""), file=sys.stderr)
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()

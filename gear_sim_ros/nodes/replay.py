@@ -139,6 +139,7 @@ def replay(path: str | Path, rate: float = 1.0, topics: Sequence[str] | None = N
                              "possible)")
     Recording(path)  # fail early, before ROS starts, on a missing or foreign file
     lifecycle.init()
+    stop.serving()
     player: Player | None = None
     try:
         player = Player(path, rate, topics)

@@ -9,14 +9,28 @@ sequence of signals, at any spacing, can cut the finalisation short.
 
 This module imports nothing heavy, so the console entry points install the
 handlers before numba, numpy or rclpy are loaded (gear_sim_ros/nodes/entry.py).
+
+The signals are taken by a thread of their own (sigwait, with them blocked in every
+other thread), not by a Python handler: a handler only runs when the main thread
+next executes bytecode, and a kernel being loaded or compiled in C keeps it from
+doing so for seconds (32 s on a loaded machine). Until the process declares that
+it has something to finalise (``serving()``: an open recording, a spinning node), a
+signal ends it at once with status 0, from that thread, whatever the main thread is
+doing.
 """
 
 from __future__ import annotations
 
+import os
 import signal
+import sys
+import threading
 import time
 from types import FrameType
 
+_SIGNALS = {signal.SIGINT, signal.SIGTERM}
+_waiter: threading.Thread | None = None
+_serving = False
 _requested = False
 _hurry = False
 _count = 0
@@ -33,10 +47,41 @@ def _on_signal(signum: int, frame: FrameType | None) -> None:
     _first_at = time.monotonic()
 
 
-def install() -> None:
-    """Route SIGINT and SIGTERM to the stop flags (idempotent; keeps earlier requests)."""
-    signal.signal(signal.SIGINT, _on_signal)
-    signal.signal(signal.SIGTERM, _on_signal)
+def _wait_for_signals() -> None:
+    while True:
+        signum = signal.sigwait(_SIGNALS)
+        if not _serving:  # imports, kernel loading or compiling, discovery: nothing to lose
+            name = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else "node"
+            sys.stderr.write(f"{name}: stopped during start-up ({signal.Signals(signum).name})\n")
+            sys.stderr.flush()
+            os._exit(0)
+        _on_signal(signum, None)
+
+
+def install(thread: bool = False) -> None:
+    """Route SIGINT and SIGTERM to the stop flags (idempotent; keeps earlier requests).
+
+    ``thread``: take them in a thread of their own (see above). Only for a process that
+    has started no other thread yet (the console entry points, first thing), so that
+    every thread started later (DDS, OpenBLAS, numba) inherits the blocked mask; a
+    process that has (``gear_sim replay``) gets Python handlers instead."""
+    global _waiter
+    if _waiter is not None:
+        return
+    if not thread:
+        signal.signal(signal.SIGINT, _on_signal)
+        signal.signal(signal.SIGTERM, _on_signal)
+        return
+    signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
+    _waiter = threading.Thread(target=_wait_for_signals, name="stop-signals", daemon=True)
+    _waiter.start()
+
+
+def serving() -> None:
+    """From now on a signal asks the loop to stop (and finalise) instead of ending the
+    process at once."""
+    global _serving
+    _serving = True
 
 
 def ignore_from_now() -> None:
