@@ -390,9 +390,9 @@ def cmd_params(args: argparse.Namespace) -> int:
 
 
 def cmd_layout(args: argparse.Namespace) -> int:
-    from gear_sim_ros.foxglove_layout import to_json
+    from gear_sim_ros.foxglove_layout import to_json, to_lichtblick_json
 
-    text = to_json(args.namespace)
+    text = (to_lichtblick_json if args.format == "lichtblick" else to_json)(args.namespace)
     if args.output in (None, "-"):
         sys.stdout.write(text)
         return 0
@@ -506,6 +506,9 @@ def build_parser() -> argparse.ArgumentParser:
     par.set_defaults(func=cmd_params)
     lay = sub.add_parser("layout", help="the Foxglove layout (JSON) of a gearbox's live view")
     lay.add_argument("--namespace", default="/", help="the gearbox's namespace (default /)")
+    lay.add_argument("--format", choices=("foxglove", "lichtblick"), default="foxglove",
+                     help="foxglove: the Foxglove app's form (Layouts -> Import); "
+                     "lichtblick: the Studio form Lichtblick imports (default foxglove)")
     lay.add_argument("-o", "--output", help="file to write (default: standard output)")
     lay.set_defaults(func=cmd_layout)
     return parser

@@ -1,6 +1,7 @@
 """The Foxglove layout of one gearbox, built with the SDK's typed layout classes.
 
-    gear_sim layout -o docs/foxglove/gear_sim.json           # the shipped layout
+    gear_sim layout -o docs/foxglove/gear_sim.json           # the shipped layout (Foxglove)
+    gear_sim layout --format lichtblick -o docs/foxglove/gear_sim_lichtblick.json
     gear_sim layout --namespace /box1 -o box1.json           # a gearbox in a namespace
 
 It reads only topics that both foxglove_node and a recording made by recorder_node
@@ -11,6 +12,8 @@ streams), the spectrum and the Poincaré map as XY plots, the condition indicato
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 import foxglove.layouts as fl
 
@@ -93,3 +96,56 @@ def to_json(namespace: str = "/") -> str:
     import json
 
     return json.dumps(json.loads(build(namespace).to_json()), indent=2) + "\n"
+
+
+# Lichtblick (v1.28, the open-source continuation of Foxglove Studio) imports layouts in
+# the Studio form: {configById, globalVariables, userNodes, playbackConfig, layout}, panels
+# keyed "Type!id", binary splits. It refuses the SDK's {"version", "content"} form, names
+# the diagnostics panel DiagnosticSummary, draws only series with "enabled": true, and
+# plots the latest message's arrays against each other in "currentCustom" mode.
+LICHTBLICK_PANEL_TYPES = {"DiagnosticsSummary": "DiagnosticSummary"}
+
+
+def to_lichtblick(namespace: str = "/") -> dict[str, Any]:
+    """The same layout as build(namespace), in the form Lichtblick imports."""
+    import json
+
+    tree = json.loads(build(namespace).to_json())["content"]
+    config_by_id: dict[str, Any] = {}
+
+    def panel(node: dict[str, Any]) -> str:
+        kind = LICHTBLICK_PANEL_TYPES.get(node["panelType"], node["panelType"])
+        config = dict(node.get("config", {}))
+        if node.get("title"):
+            config["foxglovePanelTitle"] = node["title"]
+        if kind == "Plot":
+            config["paths"] = [{**p, "enabled": True} for p in config.get("paths", [])]
+            if config.get("xAxisVal") == "custom":
+                config["xAxisVal"] = "currentCustom"
+        key = f"{kind}!{len(config_by_id) + 1:x}gear"
+        config_by_id[key] = config
+        return key
+
+    def split(items: list[dict[str, Any]], direction: str) -> Any:
+        first, rest = items[0], items[1:]
+        head = convert(first["content"])
+        if not rest:
+            return head
+        weights = [float(i.get("proportion", 1.0)) for i in items]
+        return {"direction": direction, "first": head, "second": split(rest, direction),
+                "splitPercentage": round(100.0 * weights[0] / sum(weights), 3)}
+
+    def convert(node: dict[str, Any]) -> Any:
+        if node["type"] == "split":
+            return split(node["items"], node["direction"])
+        return panel(node)
+
+    layout = convert(tree)
+    return {"configById": config_by_id, "globalVariables": {}, "userNodes": {},
+            "playbackConfig": {"speed": 1.0}, "layout": layout}
+
+
+def to_lichtblick_json(namespace: str = "/") -> str:
+    import json
+
+    return json.dumps(to_lichtblick(namespace), indent=2) + "\n"

@@ -339,6 +339,46 @@ async def _text(ws: Any) -> str:
             return msg
 
 
+def test_malformed_oversized_and_huge_parameter_requests_are_refused_with_a_short_status(
+        rig: dict[str, Any], probe: Node) -> None:
+    gear = ParamClient(probe, "/gear_node")
+    fox = rig["fox"]
+
+    async def run() -> None:
+        async with await connect(rig) as ws:
+            chans = await channels(ws, {"/gear/p"})
+            # (a list of mixed types the SDK refuses itself, with a status of its own)
+            for i, bad in enumerate(([[1.0, 2.0], [3.0]], {"a": 1})):
+                values, statuses = await _params(ws, {"op": "setParameters", "id": f"b{i}",
+                                                      "parameters": [{"name": "/gear_node.ra1",
+                                                                      "value": bad}]})
+                assert values == [] or values[0]["value"] == pytest.approx(0.8)
+                assert statuses and "not a ROS parameter value" in statuses[-1]["message"]
+            _, statuses = await _params(ws, {"op": "setParameters", "id": "bytes", "parameters": [
+                {"name": "/gear_node.ra1", "value": "AAEC", "type": "byte_array"}]})
+            assert statuses and "byte_array" in statuses[-1]["message"]
+            huge = "x" * 4_000_000
+            _, statuses = await _params(ws, {"op": "setParameters", "id": "huge", "parameters": [
+                {"name": "/gear_node.scenario_file", "value": huge}]})
+            assert statuses and len(statuses[-1]["message"]) < 2000
+            assert "characters" in statuses[-1]["message"]
+            _, statuses = await _params(ws, {"op": "getParameters", "id": "many",
+                                             "parameterNames": [f"/gear_node.p{i}"
+                                                                for i in range(20000)]})
+            assert statuses and "at most 1000" in statuses[-1]["message"]
+            # Still served, still streaming.
+            values, _ = await _params(ws, {"op": "getParameters", "id": "ok",
+                                           "parameterNames": ["/gear_node.ra1"]})
+            assert values[0]["value"] == pytest.approx(0.8)
+            await subscribe(ws, chans, ["/gear/p"], first_id=50)
+            assert len(await frames(ws, 3)) == 3
+    asyncio.run(run())
+    assert gear.get("ra1") == [pytest.approx(0.8)]
+    log = "".join(fox.lines)
+    assert "TypeError" not in log and "Traceback" not in log
+    assert max(len(line) for line in fox.lines) < 4000
+
+
 def test_a_dead_or_stalled_client_stalls_neither_the_server_nor_the_others(
         rig: dict[str, Any]) -> None:
     async def run() -> None:
@@ -444,6 +484,42 @@ def test_shipped_layout_is_generated_and_reads_only_fields_that_exist() -> None:
     assert set(topics_used) <= known
     kinds = re.findall(r'"panelType": "([A-Za-z]+)"', json.dumps(layout))
     assert {"Plot", "Parameters", "DiagnosticsSummary"} <= set(kinds)
+
+
+LICHTBLICK_PANELS = {"Plot", "DiagnosticSummary", "RawMessages", "Parameters"}
+
+
+def test_shipped_lichtblick_layout_is_the_same_view_in_the_form_lichtblick_imports() -> None:
+    shipped = ROOT / "docs" / "foxglove" / "gear_sim_lichtblick.json"
+    res = run_cli("layout", "--format", "lichtblick")
+    assert res.returncode == 0, res.stderr
+    assert shipped.read_text() == res.stdout   # gear_sim layout --format lichtblick -o FILE
+    layout = json.loads(shipped.read_text())
+    # What Lichtblick 1.28 checks at import ("missing or invalid fields: ...").
+    assert set(layout) == {"configById", "globalVariables", "userNodes", "playbackConfig",
+                           "layout"}
+    leaves: list[str] = []
+
+    def walk(node: Any) -> None:
+        if isinstance(node, str):
+            leaves.append(node)
+            return
+        assert set(node) == {"direction", "first", "second", "splitPercentage"}
+        assert node["direction"] in ("row", "column") and 0 < node["splitPercentage"] < 100
+        walk(node["first"])
+        walk(node["second"])
+
+    walk(layout["layout"])
+    assert sorted(leaves) == sorted(layout["configById"])
+    kinds = {key.split("!")[0] for key in leaves}
+    assert kinds == LICHTBLICK_PANELS, kinds
+    foxglove_form = json.loads((ROOT / "docs" / "foxglove" / "gear_sim.json").read_text())
+    assert len(leaves) == json.dumps(foxglove_form).count('"panelType"')
+    for key, config in layout["configById"].items():
+        assert config.get("foxglovePanelTitle"), key
+        if key.startswith("Plot!"):
+            assert config["paths"] and all(p["enabled"] is True for p in config["paths"])
+            assert config["xAxisVal"] in ("timestamp", "currentCustom")
 
 
 def _check_fields(msgtype: str, fields: str, path: str) -> None:

@@ -86,7 +86,10 @@ class _Listener(ServerListener):
         try:
             return self.node.params.get(param_names)
         except ProxyError as exc:
-            self.node.status(str(exc))
+            self.node.status(f"client {client.id}: {exc}")
+            return []
+        except Exception as exc:  # a malformed request must not escape into the server
+            self.node.status(f"client {client.id}: getParameters not served: {exc!r}"[:300])
             return []
 
     def on_set_parameters(self, client: Client, parameters: list[foxglove.Parameter],
@@ -94,10 +97,13 @@ class _Listener(ServerListener):
         try:
             values, refusals = self.node.params.set(parameters)
         except ProxyError as exc:
-            self.node.status(str(exc))
+            self.node.status(f"client {client.id}: {exc}")
+            return []
+        except Exception as exc:  # a malformed request must not escape into the server
+            self.node.status(f"client {client.id}: setParameters not served: {exc!r}"[:300])
             return []
         for text in refusals:
-            self.node.status(text)
+            self.node.status(f"client {client.id}: {text}")
         return values
 
     def on_parameters_subscribe(self, param_names: list[str]) -> None:
@@ -248,7 +254,9 @@ class FoxgloveNode(Node):
         self.server.publish_parameter_values(params)
 
     def status(self, text: str) -> None:
-        """An error status to every client (Foxglove shows it in its problems list)."""
+        """An error status (Foxglove shows it in its problems list). foxglove-sdk 0.30 has
+        no status for one client, so it goes to every client, naming the one that asked;
+        the callers keep it short (a refused value is quoted by a prefix)."""
         self.get_logger().warning(text)
         self.server.publish_status(text, StatusLevel.Error)
 

@@ -23,6 +23,31 @@ from rclpy.parameter_client import AsyncParameterClient
 from rclpy.task import Future
 
 TIMEOUT_S = 3.0
+MAX_NAMES = 1000    # parameters one request may name (the node has about 150)
+QUOTE_CHARS = 80    # how much of a refused value a refusal quotes
+ALLOWED = ("a bool, an integer, a float, a string, or a flat list of one of them "
+           "(byte_array values are not taken)")
+
+
+def quote(value: Any) -> str:
+    """A short, safe rendering of a client's value for a refusal or a log line."""
+    text = repr(value)
+    if len(text) <= QUOTE_CHARS:
+        return text
+    return f"{text[:QUOTE_CHARS]}... ({len(text)} characters)"
+
+
+def _check_value(name: str, value: Any) -> None:
+    """ProxyError naming the parameter unless ``value`` is one ROS can hold."""
+    scalar = (bool, int, float, str)
+    if isinstance(value, scalar):
+        return
+    if isinstance(value, list) and value and all(isinstance(v, scalar) for v in value):
+        kinds = {bool if isinstance(v, bool) else (float if isinstance(v, (int, float)) and
+                 not isinstance(v, bool) else type(v)) for v in value}
+        if len(kinds) == 1:
+            return
+    raise ProxyError(f"{name} = {quote(value)}: not a ROS parameter value; allowed: {ALLOWED}")
 
 
 class ProxyError(Exception):
@@ -95,6 +120,9 @@ class ParameterProxy:
 
     def get(self, names: list[str]) -> list[foxglove.Parameter]:
         """The values of ``names`` (Foxglove names; all parameters if empty)."""
+        if len(names) > MAX_NAMES:
+            raise ProxyError(f"a request for {len(names)} parameters: at most {MAX_NAMES} "
+                             "in one request (an empty list asks for all of them)")
         self._available()
         if names:
             ros_names = [self.ros_name(n) for n in names]
@@ -115,12 +143,19 @@ class ParameterProxy:
                                                               list[str]]:
         """Set ``params`` on the node in one request (each is accepted or refused on its own,
         as `ros2 param set` does); (their values after it, the refusals)."""
+        if len(params) > MAX_NAMES:
+            raise ProxyError(f"a request setting {len(params)} parameters: at most "
+                             f"{MAX_NAMES} in one request")
         self._available()
         refusals: list[str] = []
         named: list[tuple[foxglove.Parameter, str]] = []
         for param in params:
             try:
-                named.append((param, self.ros_name(param.name)))
+                name = self.ros_name(param.name)
+                if param.type == foxglove.ParameterType.ByteArray:
+                    raise ProxyError(f"{param.name}: a byte_array value; allowed: {ALLOWED}")
+                _check_value(param.name, param.get_value())
+                named.append((param, name))
             except ProxyError as exc:
                 refusals.append(str(exc))
         if not named:
@@ -132,8 +167,10 @@ class ParameterProxy:
             p.name for p, _ in named))
         for (param, _), result in zip(named, reply.results, strict=True):
             if not result.successful:
-                refusals.append(f"{param.name} = {param.get_value()!r} refused by "
-                                f"{self.remote}: {result.reason}")
+                reason = result.reason if len(result.reason) <= 400 else (
+                    result.reason[:400] + "...")
+                refusals.append(f"{param.name} = {quote(param.get_value())} refused by "
+                                f"{self.remote}: {reason}")
         return self.get([p.name for p, _ in named]), refusals
 
     def _on_event(self, event: ParameterEvent) -> None:

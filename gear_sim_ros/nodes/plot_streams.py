@@ -36,8 +36,10 @@ class PlotStreams:
             raise GearSimError(f"plot_rate_hz = {rate_hz:g}: {exc}; or set plot_rate_hz "
                                "to 0 to turn the plot streams off") from None
         self.rate_hz = rate_hz
+        # Five seconds of history: a reliable subscriber starved of CPU for that long on a
+        # loaded machine still gets every message (two seconds lost runs of them).
         qos = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
-                         depth=max(100, math.ceil(2 * rate_hz)),
+                         depth=max(100, math.ceil(5 * rate_hz)),
                          durability=DurabilityPolicy.VOLATILE)
         self.signals_pub = node.create_publisher(JointState, PLOT_SIGNALS_TOPIC, qos)
         self.accel_pub = node.create_publisher(Imu, PLOT_ACCEL_TOPIC, qos)

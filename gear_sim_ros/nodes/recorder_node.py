@@ -85,7 +85,7 @@ class RecorderNode(Node):
     def _subscribe(self, topic: str, msgtype: str,
                    assumed: tuple[bool, bool] | None = None) -> None:
         """Subscribe raw, matching the publishers' QoS (or ``assumed`` (reliable, latched))."""
-        qos, offered = matching_qos(self, topic, assumed)
+        qos, offered = matching_qos(self, topic, assumed, keep_all=True)
         try:
             message_class(msgtype)             # its Python type must import, or it is skipped
             self.bag.add_topic(topic, msgtype, offered)

@@ -65,10 +65,15 @@ def message_class(msgtype: str) -> Any:
     return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
 
 
-def matching_qos(node: Node, topic: str, assumed: tuple[bool, bool] | None = None) -> tuple[
-        QoSProfile, list[dict[str, Any]]]:
+def matching_qos(node: Node, topic: str, assumed: tuple[bool, bool] | None = None,
+                 keep_all: bool = False) -> tuple[QoSProfile, list[dict[str, Any]]]:
     """A subscription QoS that matches every publisher of ``topic`` (or ``assumed`` (reliable,
-    latched) when none is known yet), and the publishers' profiles in the rosbag2 form."""
+    latched) when none is known yet), and the publishers' profiles in the rosbag2 form.
+
+    ``keep_all``: a reliable subscription keeps every sample until it is taken (KEEP_ALL),
+    for the recorder: with KEEP_LAST 1000, one second of a 1 kHz stream, a recorder starved
+    of CPU on a loaded machine lost 3,500-4,000 plot messages of a live run. DDS receives
+    on threads of its own, so the queue fills whatever the executor is doing."""
     if assumed is not None:
         reliable, latched = assumed
         offered = [qos_profile(reliable, latched, 1 if latched else 100)]
@@ -82,7 +87,8 @@ def matching_qos(node: Node, topic: str, assumed: tuple[bool, bool] | None = Non
                                i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL,
                                int(i.qos_profile.depth)) for i in infos]
     qos = QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=1000,
+        history=HistoryPolicy.KEEP_ALL if keep_all and reliable else HistoryPolicy.KEEP_LAST,
+        depth=1000,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
     return qos, offered or [qos_profile()]
