@@ -24,7 +24,7 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "gear_sim = gear_sim_ros.cli:main",
+            "gear_sim = gear_sim_ros.apps.cli:main",
             "gear_node = gear_sim_ros.nodes.entry:gear_node",
             "recorder_node = gear_sim_ros.nodes.entry:recorder_node",
             "diagnostics_node = gear_sim_ros.nodes.entry:diagnostics_node",

@@ -29,7 +29,7 @@ from gear_sim_ros.analysis.condition import (
     IndicatorStream,
     WindowResult,
 )
-from gear_sim_ros.analysis.indicators import INDICATORS
+from gear_sim_ros.model.indicator_names import INDICATORS
 from gear_sim_ros.model.integrator import StreamingIntegrator
 from gear_sim_ros.model.schema import defaults, resolve
 

@@ -111,7 +111,7 @@ def end_to_end(seconds: float) -> None:
         subprocess.run([str(LIB / "gear_sim"), "simulate", "--set", "configure_by=physical",
                         "--duration-s", str(seconds), "-o", str(rec)], check=True,
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        from gear_sim_ros.trend import extract
+        from gear_sim_ros.apps.trend import extract
 
         t0 = time.perf_counter()
         ex = extract(rec)

@@ -13,7 +13,7 @@ import argparse
 import os
 import time
 
-from gear_sim_ros.sweep import SweepSpec, run_sweep
+from gear_sim_ros.apps.sweep import SweepSpec, run_sweep
 
 
 def main() -> None:

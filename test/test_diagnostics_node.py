@@ -200,8 +200,8 @@ def test_condition_indicators_live_rise_on_a_crack_and_raise_the_status(
     of gear_node's start-up catch-up cannot carry it into the baseline); diagnostics_node
     learns the baseline over the first 2 s, publishes a row per shaft on
     gear/indicators and each shaft's average, and turns its shaft status to ERROR."""
-    from gear_sim_ros.analysis.indicators import INDICATORS
     from gear_sim_ros.io.layout import TSA_LABELS, unpack_table
+    from gear_sim_ros.model.indicator_names import INDICATORS
 
     scenario = tmp_path / "crack.yaml"
     scenario.write_text(CRACK_LIVE)

@@ -12,8 +12,8 @@ import matplotlib
 import numpy as np
 import pytest
 
-from gear_sim_ros.report import figure, load_run
-from gear_sim_ros.sweep import SweepSpec, run_sweep
+from gear_sim_ros.apps.report import figure, load_run
+from gear_sim_ros.apps.sweep import SweepSpec, run_sweep
 
 from conftest import run_cli
 
@@ -147,7 +147,7 @@ def test_continuation_sweeps_up_and_down_and_starts_from_rest() -> None:
 
 
 def test_sweep_plot_holds_the_points(tmp_path: Path) -> None:
-    from gear_sim_ros.sweep import plot
+    from gear_sim_ros.apps.sweep import plot
 
     sweep = SweepSpec.parse("ra1=0:4:2", {}, 300.0, 150.0)
     res = run_sweep(sweep, "continuation", jobs=1)
@@ -237,8 +237,8 @@ def _live_change_recording(path: Path, blocks_after: int, late_ns: int = 0,
 
 def test_report_segments_follow_live_parameter_changes(tmp_path: Path) -> None:
     from gear_sim_ros.analysis.diagnosis import analyse
+    from gear_sim_ros.apps.report import load_segments
     from gear_sim_ros.model.integrator import Block
-    from gear_sim_ros.report import load_segments
 
     path = tmp_path / "live_change"
     blocks = _live_change_recording(path, 100)
@@ -260,8 +260,8 @@ def test_report_segments_start_where_the_condition_says_not_where_the_log_times_
     """Live, a parameter message is logged some milliseconds off the samples it starts
     from; the window before a change must still hold none of the change's samples. The
     gear/condition message published with it carries the exact simulation time."""
+    from gear_sim_ros.apps.report import load_segments
     from gear_sim_ros.model.integrator import Block
-    from gear_sim_ros.report import load_segments
 
     path = tmp_path / "late_log"
     blocks = _live_change_recording(path, 60, late_ns=30_000_000,   # logged 30 ms late

@@ -8,4 +8,4 @@ cd "$ROOT"
 bash tools/setup.sh
 # shellcheck disable=SC1091
 . tools/env.sh
-exec python -m gear_sim_ros.demo --out "${GEAR_SIM_DEMO_DIR:-$ROOT/demo_output}" "$@"
+exec python -m gear_sim_ros.apps.demo --out "${GEAR_SIM_DEMO_DIR:-$ROOT/demo_output}" "$@"

@@ -139,9 +139,9 @@ def figures(fig_dir: Path) -> list[str]:
     """The paper's figures regenerated: report columns for set 4.1, and Figs. 11-13."""
     import tempfile
 
+    from gear_sim_ros.apps.report import write_report
+    from gear_sim_ros.apps.sweep import SweepSpec, plot, run_sweep, write_csv
     from gear_sim_ros.io.offline import write_run
-    from gear_sim_ros.report import write_report
-    from gear_sim_ros.sweep import SweepSpec, plot, run_sweep, write_csv
 
     fig_dir.mkdir(parents=True, exist_ok=True)
     lines = []

@@ -37,6 +37,7 @@ from gear_sim_ros.analysis.tsa import (
     times_at_angles,
 )
 from gear_sim_ros.errors import GearSimError
+from gear_sim_ros.model.indicator_names import INDICATORS
 from gear_sim_ros.model.sensor import TACHO_HIGH_V
 
 Array = NDArray[np.float64]
@@ -313,7 +314,7 @@ class IndicatorStream:
         values["env_shaft1"], values["env_shaft2"] = ind.envelope_order_levels(
             revs, z, s.ser_sidebands, (orders[1], orders[2]))
         values.update(ind.raw_indicators(raw))
-        values = {k: values[k] for k in ind.INDICATORS}
+        values = {k: values[k] for k in INDICATORS}
         if in_baseline:
             ens.add_values(values)
         rpm = 60.0 * s.revolutions / (end - start) if end > start else float("nan")
@@ -387,7 +388,7 @@ class IndicatorStream:
                        str, tuple[float, float]]:
         """(warn, error) per indicator: the user's where set (> 0), else baseline mean + k sd."""
         out = {}
-        for name in ind.INDICATORS:
+        for name in INDICATORS:
             mean, sd = self.ensembles[shaft].mean_std(name)
             warn, error = mean + warn_sigma * sd, mean + error_sigma * sd
             u = (user or {}).get(name, (0.0, 0.0))

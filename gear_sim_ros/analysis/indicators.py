@@ -36,33 +36,6 @@ from gear_sim_ros.analysis.tsa import Decomposition, band_envelope
 
 Array = NDArray[np.float64]
 
-# Every indicator, in the order of the CSV columns and of gear/indicators.
-INDICATORS = ("rms", "kurtosis", "crest_factor", "peak_to_peak", "fm0", "fm4", "m6a", "m8a",
-              "na4", "nb4", "er", "ser", "env_shaft1", "env_shaft2",
-              "raw_rms", "raw_kurtosis", "raw_crest_factor", "raw_peak_to_peak")
-# What each measures, for the docs, the CSV header comment and diagnostic statuses.
-MEANING = {
-    "rms": "RMS of the synchronous average",
-    "kurtosis": "kurtosis of the synchronous average",
-    "crest_factor": "peak over RMS of the synchronous average",
-    "peak_to_peak": "peak to peak of the synchronous average",
-    "fm0": "peak to peak of the average over the sum of its mesh harmonics' amplitudes",
-    "fm4": "kurtosis of the difference signal",
-    "m6a": "sixth normalised moment of the difference signal",
-    "m8a": "eighth normalised moment of the difference signal",
-    "na4": "fourth moment of the residual over the baseline residual variance squared",
-    "nb4": "fourth moment of the mesh-band envelope over its baseline variance squared",
-    "er": "energy ratio: RMS of the difference over RMS of the regular signal",
-    "ser": "sideband energy ratio around the first mesh harmonic",
-    "env_shaft1": "envelope spectrum of the mesh band at shaft 1's order",
-    "env_shaft2": "envelope spectrum of the mesh band at shaft 2's order",
-    "raw_rms": "RMS of the raw window",
-    "raw_kurtosis": "kurtosis of the raw window",
-    "raw_crest_factor": "peak over RMS of the raw window",
-    "raw_peak_to_peak": "peak to peak of the raw window",
-}
-
-
 @dataclass(frozen=True)
 class Stats:
     """Central moments and extremes of one signal, from one pass over it."""

@@ -28,8 +28,8 @@ def run_everything(scratch: Path) -> None:
     from gear_sim_ros.analysis.condition import warm_up as warm_condition
     from gear_sim_ros.analysis.diagnosis import analyse
     from gear_sim_ros.analysis.resample import StreamResampler
-    from gear_sim_ros.cli import main as gear_sim
-    from gear_sim_ros.dataset import warm_up as warm_dataset
+    from gear_sim_ros.apps.cli import main as gear_sim
+    from gear_sim_ros.apps.workers import warm as warm_dataset
     from gear_sim_ros.io.stamped import PLOT_SIGNALS
     from gear_sim_ros.model.gear_pair import BACKLASH_MODELS
     from gear_sim_ros.model.runner import GearboxRun

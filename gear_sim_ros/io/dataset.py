@@ -1,4 +1,4 @@
-"""Reading a data set written by `gear_sim dataset` (gear_sim_ros/dataset.py).
+"""Reading a data set written by `gear_sim dataset` (gear_sim_ros/apps/dataset.py).
 
     from gear_sim_ros.io.dataset import DataSet
     ds = DataSet("fleet/")

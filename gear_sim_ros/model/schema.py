@@ -12,10 +12,10 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
-from gear_sim_ros.analysis.indicators import MEANING
 from gear_sim_ros.errors import ParameterError
 from gear_sim_ros.model.faults import check_teeth
 from gear_sim_ros.model.gearbox import PAIRS, derive
+from gear_sim_ros.model.indicator_names import MEANING
 
 Kind = Literal["float", "int", "str", "bool"]
 Scope = Literal["model", "gearbox", "faults", "sensor", "numerics", "pacing", "node",

@@ -31,7 +31,6 @@ from gear_sim_ros.analysis.condition import (
     exceeded,
     warm_up,
 )
-from gear_sim_ros.analysis.indicators import INDICATORS
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.io.layout import (
     ACCEL_TOPIC,
@@ -45,6 +44,7 @@ from gear_sim_ros.io.layout import (
     pack_table,
     unpack_pairs,
 )
+from gear_sim_ros.model.indicator_names import INDICATORS
 from gear_sim_ros.model.schema import ParamValue
 
 INDICATOR_COLUMNS = ("time_s", "shaft", "speed_rpm", *INDICATORS, "level")

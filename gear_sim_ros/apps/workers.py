@@ -14,10 +14,14 @@ from concurrent.futures import ProcessPoolExecutor
 
 
 def warm() -> None:
-    """Import what a unit needs and run the kernels once, so the first unit runs warm."""
-    from gear_sim_ros.dataset import warm_up
+    """Import what a unit needs and run the kernels once, so the first unit runs warm:
+    the integrator with its sensor chain, and the indicators."""
+    import gear_sim_ros.apps.dataset  # noqa: F401  (its imports, before the first unit)
+    from gear_sim_ros.analysis.condition import warm_up as warm_indicators
+    from gear_sim_ros.model.runner import GearboxRun
 
-    warm_up()
+    GearboxRun(None).step(8)
+    warm_indicators()
 
 
 def start(jobs: int) -> ProcessPoolExecutor:

@@ -27,10 +27,10 @@ from gear_sim_ros.analysis.condition import (
     IndicatorStream,
     WindowResult,
 )
-from gear_sim_ros.analysis.indicators import INDICATORS
 from gear_sim_ros.errors import GearSimError, RecordingError
 from gear_sim_ros.io.reader import Recording, topic_prefix
 from gear_sim_ros.model.faults import KINDS, SEVERITY
+from gear_sim_ros.model.indicator_names import INDICATORS
 from gear_sim_ros.model.runner import WEAR
 from gear_sim_ros.model.schema import ParamValue, defaults
 
@@ -178,7 +178,7 @@ def plot_trend(ex: Extraction, output: str | Path, warn_sigma: float) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from gear_sim_ros.report import check_figure_path
+    from gear_sim_ros.apps.report import check_figure_path
 
     out = check_figure_path(output)
     cols = 4

@@ -1,6 +1,6 @@
 """The main job: start the nodes, stream, change a parameter live, record, and report.
 
-    python -m gear_sim_ros.demo [--seconds 16] [--out demo_output]
+    python -m gear_sim_ros.apps.demo [--seconds 16] [--out demo_output]
 
 Runs gear_node, diagnostics_node, recorder_node and foxglove_node as separate
 processes on a private DDS domain (localhost only), prints what /diagnostics says

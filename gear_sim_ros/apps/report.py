@@ -29,11 +29,7 @@ from numpy.typing import NDArray
 
 from gear_sim_ros.analysis.diagnosis import Analysis, analyse
 from gear_sim_ros.analysis.spectrum import Spectrum
-from gear_sim_ros.errors import GearSimError, RecordingError
-from gear_sim_ros.io.reader import Recording, topic_prefix
-from gear_sim_ros.model.gear_pair import BACKLASH_MODELS
-from gear_sim_ros.model.schema import defaults
-from gear_sim_ros.report_casing import (
+from gear_sim_ros.apps.report_casing import (
     CASING_TOPICS,
     Series,
     casing_spectrum,
@@ -42,6 +38,10 @@ from gear_sim_ros.report_casing import (
     plot_history,
     plot_spectrum,
 )
+from gear_sim_ros.errors import GearSimError, RecordingError
+from gear_sim_ros.io.reader import Recording, topic_prefix
+from gear_sim_ros.model.gear_pair import BACKLASH_MODELS
+from gear_sim_ros.model.schema import defaults
 
 KEYS = ("p", "velocity", "mesh_force", "backlash")
 FORMATS = (".png", ".svg", ".pdf")

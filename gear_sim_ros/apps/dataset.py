@@ -38,14 +38,13 @@ from gear_sim_ros.analysis.condition import (
     IndicatorSettings,
     IndicatorStream,
 )
-from gear_sim_ros.analysis.condition import warm_up as warm_indicators
+from gear_sim_ros.apps.trend import COLUMNS as FEATURE_COLUMNS
+from gear_sim_ros.apps.trend import labels_at, window_rows
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.model.integrator import Block
 from gear_sim_ros.model.population import Population, as_plain
 from gear_sim_ros.model.runner import GearboxRun
 from gear_sim_ros.model.schema import defaults
-from gear_sim_ros.trend import COLUMNS as FEATURE_COLUMNS
-from gear_sim_ros.trend import labels_at, window_rows
 
 START_NS = 1_767_225_600_000_000_000   # 2026-01-01T00:00:00Z: log times fixed, not "now"
 BLOCK_S = 0.02                         # the node's blocks
@@ -66,12 +65,6 @@ CHANNEL_DOC = {
 GEARBOX_DOC = ("teeth1", "teeth2", "input_speed_rpm", "input_torque_nm", "natural_frequency_hz",
                "sample_rate_hz", "accel_rate_hz", "tacho_ppr", "tacho_shaft",
                "accel_sensitivity_mv_per_g", "accel_noise_density", "casing_frequency_hz")
-
-
-def warm_up() -> None:
-    """Load every compiled kernel a unit runs (integrator, sensor chain, indicators)."""
-    GearboxRun(None).step(8)
-    warm_indicators()
 
 
 def unit_name(unit: int) -> str:
@@ -202,7 +195,7 @@ def _run_many(pop: Population, out: Path, units: list[int], jobs: int,
         for k in units:
             done(run_unit(pop, k, out))
     else:
-        from gear_sim_ros import workers
+        from gear_sim_ros.apps import workers
 
         with pool or workers.start(jobs) as running:
             futures = [running.submit(run_unit, pop, k, out) for k in units]
@@ -215,7 +208,7 @@ def generate(pop: Population, out: Path, jobs: int = 1, scheduler: str | None = 
              pool: ProcessPoolExecutor | None = None) -> dict[str, Any]:
     """Run every unfinished unit (or ``only`` that one), then write the index, the
     features and the manifest. Returns the manifest. ``pool``: local workers already
-    started (gear_sim_ros.workers.start), used instead of ``jobs`` new ones."""
+    started (gear_sim_ros.apps.workers.start), used instead of ``jobs`` new ones."""
     check_output(out)
     if only is not None and not 0 <= only < pop.units:
         raise GearSimError(f"--unit {only}: the spec has units 0 .. {pop.units - 1}")

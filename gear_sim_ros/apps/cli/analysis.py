@@ -1,0 +1,108 @@
+"""gear_sim indicators, report and sweep: recordings and runs analysed."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from gear_sim_ros.apps.cli.common import _analysis_overrides, _overrides
+from gear_sim_ros.errors import GearSimError
+
+
+def cmd_indicators(args: argparse.Namespace) -> int:
+    from gear_sim_ros.apps.trend import extract, write_csv
+
+    if args.output and not args.output.lower().endswith(".csv"):
+        raise GearSimError(f"-o {args.output}: indicators are written as .csv")
+    ex = extract(args.recording, args.signal, args.namespace or "", _analysis_overrides(args))
+    for problem in ex.problems:
+        print(f"gear_sim: indicators: {problem}", file=sys.stderr)
+    if args.output:
+        write_csv(ex, args.output)
+        print(f"gear_sim: wrote {len(ex.rows)} windows to {args.output}", file=sys.stderr)
+        _print_first_alarms(ex, args)
+    else:
+        import csv
+
+        from gear_sim_ros.apps.trend import COLUMNS
+
+        w = csv.DictWriter(sys.stdout, fieldnames=COLUMNS, extrasaction="ignore")
+        w.writeheader()
+        w.writerows(ex.rows)
+    return 0
+
+
+def _print_first_alarms(ex: Any, args: argparse.Namespace) -> None:
+    """Which indicator reached its derived WARN threshold first, and the ground truth then."""
+    from gear_sim_ros.apps.trend import first_alarms
+    from gear_sim_ros.model.schema import defaults
+
+    sigma = float({**defaults(["diagnostics"]), **_analysis_overrides(args)}[
+        "indicator_warn_sigma"])
+    alarms = first_alarms(ex, sigma)
+    if not alarms:
+        print(f"gear_sim: no indicator of shaft 1 reached baseline mean + {sigma:g} sd",
+              file=sys.stderr)
+    for a in alarms:
+        truth = ", ".join(f"{k} {v:g}" for k, v in a["faults"].items()) or "no fault recorded"
+        print(f"gear_sim: first WARN of {a['indicator']:<16} at {a['time_s']:9.3f} s "
+              f"({a['value']:.4g} >= {a['threshold']:.4g}); {truth}", file=sys.stderr)
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from gear_sim_ros.apps.report import write_report
+
+    if args.trend:
+        from gear_sim_ros.apps.trend import extract, plot_trend
+        from gear_sim_ros.model.schema import defaults
+
+        if args.recordings:
+            raise GearSimError("--trend takes one recording: give it after --trend, no others")
+        over = _analysis_overrides(args)
+        ex = extract(args.trend, args.signal, args.namespace or "", over)
+        sigma = float({**defaults(["diagnostics"]), **over}["indicator_warn_sigma"])
+        plot_trend(ex, args.output, sigma)
+        for problem in ex.problems:
+            print(f"gear_sim: report: {problem}", file=sys.stderr)
+        print(f"gear_sim: wrote {args.output} ({len(ex.rows)} windows)", file=sys.stderr)
+        return 0
+    if not args.recordings:
+        raise GearSimError("report needs recordings (or --trend REC)")
+
+    if not math.isfinite(args.window) or args.window <= 0:
+        raise GearSimError(f"--window {args.window!r}: expected a finite number > 0 (seconds)")
+    runs = write_report(args.recordings, args.output, args.window, args.namespace or "",
+                        args.segments, args.at)
+    for problem in dict.fromkeys(p for run in runs for p in run.skipped):
+        print(f"gear_sim: report skipped {problem}", file=sys.stderr)
+    for run in runs:
+        d = run.analysis.diagnosis
+        print(f"{run.name}: {d.regime}, {d.contact_state}, dynamic factor "
+              f"{d.dynamic_factor:.3f}, p peak-to-peak {d.peak_to_peak:.4f}")
+    print(f"gear_sim: wrote {args.output}", file=sys.stderr)
+    return 0
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+
+    from tqdm import tqdm
+
+    from gear_sim_ros.apps.report import check_figure_path
+    from gear_sim_ros.apps.sweep import SweepSpec, plot, run_sweep, write_csv
+
+    out = check_figure_path(args.output)
+    if args.jobs is not None and args.jobs < 1:
+        raise GearSimError(f"--jobs {args.jobs}: expected 1 or more")
+    sweep = SweepSpec.parse(args.range, _overrides(args), args.duration, args.settle)
+    total = len(sweep.values) * (2 if args.mode == "continuation" else 1)
+    with tqdm(total=total, unit="pt", desc=f"sweep {sweep.name}", file=sys.stderr,
+              disable=args.quiet) as bar:
+        result = run_sweep(sweep, args.mode, args.jobs, args.scheduler, bar.update)
+    csv_path = Path(args.csv) if args.csv else out.with_suffix(".csv")
+    write_csv(result, csv_path)
+    plot(result, out)
+    print(f"gear_sim: wrote {out} and {csv_path}", file=sys.stderr)
+    return 0
