@@ -73,8 +73,8 @@ def test_params_markdown_lists_every_parameter() -> None:
     assert "| `sample_rate_hz` |" in res.stdout
 
 
-def test_readme_parameter_table_is_the_generated_one() -> None:
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+def test_docs_parameter_table_is_the_generated_one() -> None:
+    readme = (Path(__file__).resolve().parents[1] / "docs" / "parameters.md").read_text()
     table = readme.split("<!-- params:begin -->\n", 1)[1].split("<!-- params:end -->", 1)[0]
     res = run_cli("params", "--markdown")
-    assert table == res.stdout, "regenerate: gear_sim params --markdown into README.md"
+    assert table == res.stdout, "regenerate: gear_sim params --markdown into docs/parameters.md"

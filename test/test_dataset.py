@@ -206,10 +206,10 @@ def test_unwritable_output_is_refused(tmp_path: Path) -> None:
     assert res.returncode == 2 and "cannot write the data set there" in res.stderr
 
 
-def test_the_readme_spec_and_the_issue_form_are_accepted(tmp_path: Path) -> None:
+def test_the_documented_spec_and_the_issue_form_are_accepted(tmp_path: Path) -> None:
     from gear_sim_ros.model.population import Population
 
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    readme = (Path(__file__).resolve().parents[1] / "docs" / "datasets.md").read_text()
     start = readme.index("    units: 1000\n")
     block = readme[start:readme.index("\n\n", start)]
     text = "\n".join(line[4:] for line in block.splitlines())

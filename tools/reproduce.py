@@ -233,7 +233,7 @@ def main(out_path: str) -> None:
     line("| argument of the series | nominal time tau, the same for both gears, for the paper's"
          " sets (`wm_argument` = time) | MODEL.md; equal D on both gears therefore add"
          " coherently (tested). The gearbox's default runs each series along its gear's"
-         " rotation (`wm_argument` = position, README 'The gearbox'); at the paper's"
+         " rotation (`wm_argument` = position, docs/gearbox.md); at the paper's"
          " Omega_h = 0.85 it differs only by the rounding of the frequencies to shaft orders"
          " (sensitivity table) |")
     line()

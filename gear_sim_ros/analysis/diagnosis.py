@@ -1,6 +1,6 @@
 """Condition-monitoring figures of a window of the four signals, the same offline and live.
 
-Levels (README "Diagnostics"): ERROR on double-sided impacts (back-side contact);
+Levels (docs/topics.md, "diagnostics_node outputs and thresholds"): ERROR on double-sided impacts (back-side contact);
 WARN on single-sided impacts (tooth separation) or a chaotic response; else OK.
 """
 

@@ -2,7 +2,7 @@
 
 Everything that names a parameter reads it from here: the integrator, the
 command line (``--set``), the ROS parameter descriptors, config/gear_sim.yaml
-and the parameter table of the README (``gear_sim params --markdown``).
+and the parameter table of docs/parameters.md (``gear_sim params --markdown``).
 """
 
 from __future__ import annotations
@@ -138,7 +138,7 @@ SCHEMA: tuple[ParamSpec, ...] = (
     _f("ramp_s", 0.0, 0.0, 36000.0, "s", "a live change of speed (omega_h, input_speed_rpm) or "
        "load (fm, input_torque_nm) ramps linearly over this much simulated time; 0 steps it"),
     # The gearbox around the pair (gear_sim_ros/model/gearbox.py). Defaults: the test rig of
-    # Kahraman & Singh 1991 as open implementations use it (README, "The gearbox").
+    # Kahraman & Singh 1991 as open implementations use it (docs/gearbox.md).
     ParamSpec("configure_by", "str", "dimensionless",
               "which member of each coupled pair holds when the gearbox changes, and where f_n "
               "comes from: dimensionless (omega_h, fm, fah and natural_frequency_hz as given) "

@@ -3,7 +3,7 @@
     gear_sim simulate --set ra1=3.2 --set ra2=3.2 --duration 3000 --settle 1000 -o run.npz
     gear_sim indicators REC.mcap -o indicators.csv
     gear_sim report --trend REC.mcap -o trend.png
-    gear_sim params --markdown        # the parameter table of the README
+    gear_sim params --markdown        # the parameter table of docs/parameters.md
     gear_sim params --yaml            # config/gear_sim.yaml
     gear_sim layout -o docs/foxglove/gear_sim.json   # the Foxglove layout
 """
