@@ -1,7 +1,8 @@
 """Condition-monitoring figures of a window of the four signals, the same offline and live.
 
-Levels (docs/topics.md, "diagnostics_node outputs and thresholds"): ERROR on double-sided impacts (back-side contact);
-WARN on single-sided impacts (tooth separation) or a chaotic response; else OK.
+Levels (docs/topics.md, "diagnostics_node outputs and thresholds"): ERROR on double-sided
+impacts (back-side contact); WARN on single-sided impacts (tooth separation) or a chaotic
+response; else OK.
 """
 
 from __future__ import annotations
