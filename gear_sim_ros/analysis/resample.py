@@ -129,7 +129,11 @@ class StreamResampler:
             drop = min(self._skip, block.shape[1])
             block, self._skip = block[:, drop:], self._skip - drop
             self._start += drop
-        self._buf = np.concatenate([self._buf, block], axis=1) if self._buf.size else block
+        # Always a C-contiguous, writable buffer of our own: the kernel then has one
+        # signature, whatever the caller passes (a column slice after a skip, a read-only
+        # view of a message), and the set-up's compile covers every call.
+        self._buf = (np.concatenate([self._buf, block], axis=1) if self._buf.size
+                     else np.array(block, dtype=np.float64, order="C"))
         end = self._start + self._buf.shape[1]
         # The last k whose taps end inside the buffer: floor(k p / q) + half + 1 <= end - 1.
         last = ((end - self.design.half - 1) * self._q - 1) // self._p
