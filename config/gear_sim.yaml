@@ -65,6 +65,7 @@
     sample_rate_hz: 20000.0  # output sample rate [Hz]; a number in [10, 1e+06] Hz (read-only)
     publish_rate_hz: 50.0  # blocks published per second [Hz]; a number in [1, 1000] Hz (read-only)
     plot_rate_hz: 1000.0  # rate of the stamped, anti-aliased streams gear/plot/signals and gear/plot/acceleration (one message per sample, for plotting tools); at most half sample_rate_hz and accel_rate_hz; 0: off [Hz]; a number in [0, 100000] Hz (read-only)
+    live_view_rate_hz: 10.0  # messages per wall-clock second of the live view's streams: scope views of the last input-shaft revolution (gear/scope/acceleration, gear/scope/dte, gear/scope/mesh_force) and the slow quantities (gear/plot/summary); 0: off [Hz]; a number in [0, 30] Hz (read-only)
     real_time_factor: 1.0  # simulated seconds per wall-clock second; 0 runs as fast as possible; a number in [0, 1000]
     scenario_file: ''  # a scenario (YAML timeline of steps and ramps, gear_sim_ros/model/scenario.py) that gear_node runs from its start; a file path ('' for none) (read-only)
     scenario_running: true  # false pauses the scenario's clock (the gearbox runs on at the values in force); true resumes it; true or false

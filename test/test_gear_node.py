@@ -233,6 +233,54 @@ def test_gearbox_topics_and_a_live_speed_ramp(listener: Node) -> None:
     assert set(np.unique(tacho)) == {0.0, 5.0}
 
 
+def test_live_view_streams_show_the_last_revolution_and_the_slow_quantities(
+        listener: Node) -> None:
+    from geometry_msgs.msg import PolygonStamped
+    from sensor_msgs.msg import JointState
+
+    from gear_sim_ros.io.stamped import SUMMARY
+
+    got: dict[str, list[bytes]] = {}
+    blocks: list[tuple[np.ndarray, np.ndarray]] = []
+    topics = {"gear/scope/dte": PolygonStamped, "gear/scope/acceleration": PolygonStamped,
+              "gear/plot/summary": JointState}
+    subs = [listener.create_subscription(kind, f"/lv/{t}",
+                                         lambda m, t=t: got.setdefault(t, []).append(m), 10)
+            for t, kind in topics.items()]
+    subs.append(listener.create_subscription(
+        Float64MultiArray, "/lv/gear/dte_um",
+        lambda m: blocks.append((unpack_pairs(m).first, unpack_pairs(m).second)),
+        telemetry_qos(RATE)))
+    with NodeProcess("gear_node", "--ros-args", "-r", "__ns:=/lv") as proc:
+        try:
+            spin_until(listener, lambda: all(len(got.get(t, [])) >= 5 for t in topics), 60,
+                       "five updates of each live-view stream")
+        finally:
+            for sub in subs:
+                listener.destroy_subscription(sub)
+        assert proc.stop(signal.SIGINT)[0] == 0
+    rev_ms = 60e3 / 3187.5       # the input shaft at the default speed
+    scope = got["gear/scope/dte"][-1]
+    x = np.array([pt.x for pt in scope.polygon.points])
+    y = np.array([pt.y for pt in scope.polygon.points])
+    assert x[0] == 0.0 and x[-1] == pytest.approx(rev_ms, abs=2 * 1e3 / FS)
+    assert np.all(np.diff(x) > 0)
+    # The values are the DTE's samples of that revolution (float32 in the message).
+    t_all = np.concatenate([b[0] for b in blocks])
+    dte_all = np.concatenate([b[1] for b in blocks])
+    end = scope.header.stamp.sec + scope.header.stamp.nanosec * 1e-9
+    k = int(np.argmin(np.abs(t_all - end)))
+    tail = dte_all[k - len(y) + 1:k + 1]
+    assert np.allclose(y, tail, rtol=1e-6, atol=1e-6 * np.abs(tail).max())
+    summary = got["gear/plot/summary"][-1]
+    assert list(summary.name) == list(SUMMARY)
+    values = dict(zip(summary.name, summary.position, strict=True))
+    assert values["shaft1_speed_rpm"] == pytest.approx(3187.5)
+    assert values["dte_rms_um"] == pytest.approx(float(np.sqrt(np.mean(tail ** 2))), rel=1e-3)
+    stamps = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in got["gear/plot/summary"]]
+    assert np.all(np.diff(stamps) > 0)
+
+
 def test_int_is_accepted_for_a_double_parameter(listener: Node, gear_node: NodeProcess) -> None:
     params = ParamClient(listener, "/gear_node")
     (result,) = params.set(fah=0)

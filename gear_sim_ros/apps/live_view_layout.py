@@ -1,14 +1,16 @@
-"""The Foxglove layout of one gearbox, built with the SDK's typed layout classes.
+"""The live view of one gearbox, described once, in the Foxglove and the Lichtblick form.
 
     gear_sim layout -o docs/foxglove/gear_sim.json           # the shipped layout (Foxglove)
     gear_sim layout --format lichtblick -o docs/foxglove/gear_sim_lichtblick.json
     gear_sim layout --namespace /box1 -o box1.json           # a gearbox in a namespace
 
-It reads only topics that both foxglove_node and a recording made by recorder_node
-carry, so the same file serves the live server and a recording:
-p' and the casing accelerometer against simulation time (header stamps of the plot
-streams), the spectrum and the Poincaré map as XY plots, the condition indicators,
-/diagnostics and the Parameters panel.
+It reads only topics that both foxglove_node and a recording made by recorder_node carry,
+and none faster than gear_node's live_view_rate_hz (10 messages/s by default, a browser on
+a modest machine keeps up): scope views of the last input-shaft revolution of the casing
+accelerometer, the DTE and the mesh force; the spectrum and the Poincaré map as XY plots
+(diagnostics_node, 10 Hz); the slow quantities against simulation time (shaft speed, the
+RMS of acceleration and DTE over the last revolution); the condition indicators,
+/diagnostics and the Parameters panel. The 1 kHz plot streams stay for whoever subscribes.
 """
 
 from __future__ import annotations
@@ -19,14 +21,14 @@ import foxglove.layouts as fl
 
 from gear_sim_ros.io.layout import INDICATORS_TOPIC
 from gear_sim_ros.io.stamped import (
-    PLOT_ACCEL_TOPIC,
-    PLOT_SIGNALS,
-    PLOT_SIGNALS_TOPIC,
     POINCARE_XY_TOPIC,
+    SCOPE_TOPICS,
     SPECTRUM_XY_TOPIC,
+    SUMMARY,
+    SUMMARY_TOPIC,
 )
 
-WINDOW_S = 2.0   # the sliding time window of the time plots
+TREND_WINDOW_S = 30.0   # the sliding window of the slow time plot, simulated seconds
 
 
 def topic(namespace: str, name: str) -> str:
@@ -34,15 +36,15 @@ def topic(namespace: str, name: str) -> str:
     return f"{ns.rstrip('/')}/{name}"
 
 
-def _signal(namespace: str, key: str) -> str:
-    return f"{topic(namespace, PLOT_SIGNALS_TOPIC)}.position[{list(PLOT_SIGNALS).index(key)}]"
+def _summary(namespace: str, key: str) -> str:
+    return f"{topic(namespace, SUMMARY_TOPIC)}.position[{SUMMARY.index(key)}]"
 
 
 def _time_plot(title: str, series: list[tuple[str, str]], y_label: str) -> fl.PlotPanel:
     return fl.PlotPanel(title=title, config=fl.PlotConfig(
         paths=[fl.PlotSeries(value=path, label=label, timestamp_method="headerStamp")
                for path, label in series],
-        x_axis_val="timestamp", time_window_mode="sliding", following_view_width=WINDOW_S,
+        x_axis_val="timestamp", time_window_mode="sliding", following_view_width=TREND_WINDOW_S,
         is_synced=True, show_legend=True, x_axis_label="simulation time (s)",
         y_axis_label=y_label))
 
@@ -57,24 +59,30 @@ def _xy_plot(title: str, xy_topic: str, x_label: str, y_label: str, line: bool) 
         x_axis_label=x_label, y_axis_label=y_label, show_legend=False))
 
 
+def _scope(ns: str, key: str, title: str, unit: str) -> fl.SplitItem:
+    return fl.SplitItem(content=_xy_plot(title, topic(ns, SCOPE_TOPICS[key]),
+                                         "time in the last input-shaft revolution (ms)", unit,
+                                         line=True))
+
+
 def build(namespace: str = "/") -> fl.Layout:
     """The layout for the gearbox in ``namespace``."""
     ns = namespace
     signals = fl.SplitContainer(direction="column", items=[
-        fl.SplitItem(content=_time_plot("p' (dynamic transmission error)",
-                                        [(_signal(ns, "p"), "p'")], "p' = x / b_c")),
-        fl.SplitItem(content=_time_plot(
-            "Casing accelerometer",
-            [(f"{topic(ns, PLOT_ACCEL_TOPIC)}.linear_acceleration.x", "acceleration")],
-            "m/s^2")),
-        fl.SplitItem(content=_time_plot("Mesh force",
-                                        [(_signal(ns, "mesh_force_n"), "mesh force (N)")], "N")),
+        _scope(ns, "acceleration", "Casing accelerometer, last revolution", "m/s^2"),
+        _scope(ns, "dte", "Dynamic transmission error, last revolution", "um"),
+        _scope(ns, "mesh_force", "Mesh force, last revolution", "N"),
     ])
     maps = fl.SplitContainer(direction="column", items=[
         fl.SplitItem(content=_xy_plot("Spectrum of p'", topic(ns, SPECTRUM_XY_TOPIC),
                                       "frequency (Hz)", "amplitude", line=True)),
         fl.SplitItem(content=_xy_plot("Poincaré map", topic(ns, POINCARE_XY_TOPIC), "p'",
                                       "dp'/dtau", line=False)),
+        fl.SplitItem(content=_time_plot(
+            "Speed and vibration level",
+            [(_summary(ns, "shaft1_speed_rpm"), "input shaft (rpm)"),
+             (_summary(ns, "acceleration_rms"), "acceleration RMS (m/s^2)"),
+             (_summary(ns, "dte_rms_um"), "DTE RMS (um)")], "rpm; m/s^2; um")),
     ])
     side = fl.SplitContainer(direction="column", items=[
         fl.SplitItem(content=fl.DiagnosticsSummaryPanel(

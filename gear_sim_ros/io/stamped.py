@@ -75,13 +75,18 @@ def _header(frame_id: str) -> Any:
                                     frame_id=frame_id)
 
 
-def signals_template(frame_id: str = "") -> CdrTemplate:
+def joint_state_template(names: tuple[str, ...], frame_id: str = "") -> CdrTemplate:
+    """JointState with ``names``, their values in ``position``; velocity and effort empty."""
     empty = np.zeros(0, dtype=np.float64)
-    msg = STORE.types[PLOT_TYPES[PLOT_SIGNALS_TOPIC]](
-        header=_header(frame_id), name=list(PLOT_SIGNALS.values()),
-        position=_MARK * np.arange(1, len(PLOT_SIGNALS) + 1, dtype=np.float64),
+    msg = STORE.types["sensor_msgs/msg/JointState"](
+        header=_header(frame_id), name=list(names),
+        position=_MARK * np.arange(1, len(names) + 1, dtype=np.float64),
         velocity=empty, effort=empty)
-    return CdrTemplate(msg, PLOT_TYPES[PLOT_SIGNALS_TOPIC], len(PLOT_SIGNALS))
+    return CdrTemplate(msg, "sensor_msgs/msg/JointState", len(names))
+
+
+def signals_template(frame_id: str = "") -> CdrTemplate:
+    return joint_state_template(tuple(PLOT_SIGNALS.values()), frame_id)
 
 
 def accel_template(frame_id: str = "accelerometer") -> CdrTemplate:
@@ -115,6 +120,13 @@ def stamps_ns(first: int, count: int, rate_hz: float) -> NDArray[np.int64]:
 SPECTRUM_XY_TOPIC = "gear/spectrum_xy"    # x: frequency (Hz), y: amplitude
 POINCARE_XY_TOPIC = "gear/poincare_xy"    # x: p', y: velocity at each section crossing
 XY_TYPE = "geometry_msgs/msg/PolygonStamped"
+# The live view's streams (nodes/live_view.py): scope views of the last input-shaft
+# revolution (x: ms since it began) and the slow quantities, one message per view update.
+SCOPE_TOPICS = {"acceleration": "gear/scope/acceleration", "dte": "gear/scope/dte",
+                "mesh_force": "gear/scope/mesh_force"}
+SUMMARY_TOPIC = "gear/plot/summary"
+SUMMARY = ("shaft1_speed_rpm", "shaft2_speed_rpm", "acceleration_rms", "dte_rms_um",
+           "mesh_force_rms_n")
 
 
 def polygon_cdr(stamp_ns: int, x: NDArray[np.float64], y: NDArray[np.float64],

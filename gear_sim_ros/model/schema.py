@@ -252,6 +252,10 @@ SCHEMA: tuple[ParamSpec, ...] = (
        "streams gear/plot/signals and gear/plot/acceleration (one message per sample, for "
        "plotting tools); at most half sample_rate_hz and accel_rate_hz; 0: off",
        scope="node", read_only=True),
+    _f("live_view_rate_hz", 10.0, 0.0, 30.0, "Hz", "messages per wall-clock second of the "
+       "live view's streams: scope views of the last input-shaft revolution "
+       "(gear/scope/acceleration, gear/scope/dte, gear/scope/mesh_force) and the slow "
+       "quantities (gear/plot/summary); 0: off", scope="node", read_only=True),
     _f("real_time_factor", 1.0, 0.0, 1000.0, "",
        "simulated seconds per wall-clock second; 0 runs as fast as possible", scope="node"),
     ParamSpec("scenario_file", "str", "", "a scenario (YAML timeline of steps and ramps, "

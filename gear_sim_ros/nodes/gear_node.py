@@ -9,7 +9,9 @@ Publishes gear/p, gear/velocity, gear/mesh_force, gear/backlash, the gearbox in 
 gear/acceleration on its own grid
 (std_msgs/Float64MultiArray, see gear_sim_ros/io/layout.py), /clock and /diagnostics,
 and for plotting tools one stamped message per sample at plot_rate_hz: gear/plot/signals
-(sensor_msgs/JointState) and gear/plot/acceleration (sensor_msgs/Imu), io/stamped.py.
+(sensor_msgs/JointState) and gear/plot/acceleration (sensor_msgs/Imu), io/stamped.py;
+and for a live view at live_view_rate_hz, scope views of the last revolution
+(gear/scope/*) and the slow quantities (gear/plot/summary), nodes/live_view.py.
 """
 
 from __future__ import annotations
@@ -43,6 +45,7 @@ from gear_sim_ros.model.runner import GearboxRun
 from gear_sim_ros.model.scenario import Scenario
 from gear_sim_ros.model.schema import NODE_SCOPES, SCHEMA, ParamValue, Scope, resolve
 from gear_sim_ros.nodes import lifecycle
+from gear_sim_ros.nodes.live_view import LiveView
 from gear_sim_ros.nodes.pacing import Pacer
 from gear_sim_ros.nodes.plot_streams import PlotStreams
 from gear_sim_ros.nodes.ros_params import coerce_integers, declare_schema, validate_update
@@ -89,6 +92,8 @@ class GearNode(Node):
         plot_rate = float(self.values["plot_rate_hz"])
         self.plot = (PlotStreams(self, fs, float(self.values["accel_rate_hz"]), plot_rate)
                      if plot_rate > 0 else None)
+        view_rate = float(self.values["live_view_rate_hz"])
+        self.view = LiveView(self, view_rate) if view_rate > 0 else None
         self._syncing = False  # True while this node sets the partner of a coupled pair
         self.clock_pub = (self.create_publisher(Clock, "/clock", 10)
                           if self.values["publish_clock"] else None)
@@ -231,6 +236,8 @@ class GearNode(Node):
             pub.publish(msg)
         if self.plot is not None:
             self.plot.publish(block)
+        if self.view is not None:
+            self.view.push(block)
         self.samples_published += len(block)
         self.last_speed_rpm = float(block.shaft1_speed_rpm[-1])
         self.last_omega_h = float(block.omega_h[-1])
@@ -243,7 +250,8 @@ class GearNode(Node):
     def drain(self) -> None:
         """At shutdown: give reliable subscribers the chance to acknowledge the last blocks."""
         plot = self.plot.publishers if self.plot is not None else []
-        lifecycle.wait_for_acks([*self.pubs.values(), self.accel_pub, *plot])
+        view = self.view.publishers if self.view is not None else []
+        lifecycle.wait_for_acks([*self.pubs.values(), self.accel_pub, *plot, *view])
 
     def _publish_diagnostics(self) -> None:
         now = time.monotonic()

@@ -24,13 +24,16 @@ from gear_sim_ros.io.layout import (
 from gear_sim_ros.io.stamped import (
     PLOT_TYPES,
     POINCARE_XY_TOPIC,
+    SCOPE_TOPICS,
     SPECTRUM_XY_TOPIC,
+    SUMMARY_TOPIC,
     XY_TYPE,
 )
 
 DEFAULT_TOPICS = (*BLOCK_TOPICS, PARAMETERS_TOPIC, CONDITION_TOPIC, SPECTRUM_TOPIC, POINCARE_TOPIC,
                   INDICATORS_TOPIC, *TSA_TOPICS.values(), *PLOT_TYPES, SPECTRUM_XY_TOPIC,
-                  POINCARE_XY_TOPIC, "/clock", "/diagnostics", "/parameter_events")
+                  POINCARE_XY_TOPIC, *SCOPE_TOPICS.values(), SUMMARY_TOPIC, "/clock",
+                  "/diagnostics", "/parameter_events")
 
 # Topics of this package whose type is known before any publisher appears: they are
 # subscribed (or advertised) at start, so that the first message of a node started later
@@ -40,6 +43,8 @@ KNOWN_TYPES = {**{name: _ARRAY for name in BLOCK_TOPICS},
                SPECTRUM_TOPIC: _ARRAY, POINCARE_TOPIC: _ARRAY, INDICATORS_TOPIC: _ARRAY,
                **{name: _ARRAY for name in TSA_TOPICS.values()},
                **PLOT_TYPES, SPECTRUM_XY_TOPIC: XY_TYPE, POINCARE_XY_TOPIC: XY_TYPE,
+               **{name: XY_TYPE for name in SCOPE_TOPICS.values()},
+               SUMMARY_TOPIC: "sensor_msgs/msg/JointState",
                PARAMETERS_TOPIC: "std_msgs/msg/String", CONDITION_TOPIC: "std_msgs/msg/String",
                "clock": "rosgraph_msgs/msg/Clock",
                "diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
