@@ -101,6 +101,13 @@ def _run(buf: NDArray[np.float64], start: int, k0: int, count: int, p: int, q: i
             out[c, idx] = acc
 
 
+def load_kernel() -> None:
+    """Load (or compile) the kernel now, with the argument types StreamResampler passes:
+    a resampler's first blocks produce no output (its filter needs input on both sides),
+    so pushing one block would not reach the kernel."""
+    _run(np.zeros((1, 4)), 0, 0, 1, 1, 1, 0, np.ones((1, 1)), np.empty((1, 1)))
+
+
 class StreamResampler:
     """Resamples ``channels`` aligned streams; ``push`` takes blocks of any size.
 

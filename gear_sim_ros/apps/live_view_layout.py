@@ -19,16 +19,19 @@ from typing import Any
 
 import foxglove.layouts as fl
 
-from gear_sim_ros.io.layout import INDICATORS_TOPIC
+from gear_sim_ros.io.layout import CONDITION_TOPIC
 from gear_sim_ros.io.stamped import (
+    INDICATOR_TREND_TOPICS,
     POINCARE_XY_TOPIC,
     SCOPE_TOPICS,
     SPECTRUM_XY_TOPIC,
     SUMMARY,
     SUMMARY_TOPIC,
+    TREND_NAMES,
 )
 
-TREND_WINDOW_S = 30.0   # the sliding window of the slow time plot, simulated seconds
+TREND_WINDOW_S = 30.0   # the sliding window of the slow time plots, simulated seconds
+TREND_INDICATOR = "fm4"  # the indicator the trend panel shows with its thresholds
 
 
 def topic(namespace: str, name: str) -> str:
@@ -38,6 +41,10 @@ def topic(namespace: str, name: str) -> str:
 
 def _summary(namespace: str, key: str) -> str:
     return f"{topic(namespace, SUMMARY_TOPIC)}.position[{SUMMARY.index(key)}]"
+
+
+def _trend(namespace: str, shaft: int, name: str) -> str:
+    return f"{topic(namespace, INDICATOR_TREND_TOPICS[shaft])}.position[{TREND_NAMES.index(name)}]"
 
 
 def _time_plot(title: str, series: list[tuple[str, str]], y_label: str) -> fl.PlotPanel:
@@ -88,9 +95,14 @@ def build(namespace: str = "/") -> fl.Layout:
         fl.SplitItem(content=fl.DiagnosticsSummaryPanel(
             title="Diagnostics", config=fl.DiagnosticsSummaryConfig(
                 topic_to_render="/diagnostics", sort_by_level=True))),
+        fl.SplitItem(content=_time_plot(
+            f"Shaft 1 {TREND_INDICATOR.upper()} and its thresholds",
+            [(_trend(ns, 1, TREND_INDICATOR), TREND_INDICATOR.upper()),
+             (_trend(ns, 1, f"{TREND_INDICATOR}_warn"), "WARN"),
+             (_trend(ns, 1, f"{TREND_INDICATOR}_error"), "ERROR")], "")),
         fl.SplitItem(content=fl.RawMessagesPanel(
-            title="Condition indicators",
-            config=fl.RawMessagesConfig(topic_path=topic(ns, INDICATORS_TOPIC)))),
+            title="Ground truth (gear/condition)",
+            config=fl.RawMessagesConfig(topic_path=topic(ns, CONDITION_TOPIC)))),
         fl.SplitItem(content=fl.ParametersPanel(title="gear_node parameters")),
     ])
     return fl.Layout(content=fl.SplitContainer(direction="row", items=[

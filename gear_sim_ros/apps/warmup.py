@@ -28,6 +28,7 @@ def run_everything(scratch: Path) -> None:
     from gear_sim_ros.analysis.condition import warm_up as warm_condition
     from gear_sim_ros.analysis.diagnosis import analyse
     from gear_sim_ros.analysis.resample import StreamResampler
+    from gear_sim_ros.analysis.resample import load_kernel as load_resampler
     from gear_sim_ros.apps.cli import main as gear_sim
     from gear_sim_ros.apps.workers import warm as warm_dataset
     from gear_sim_ros.io.stamped import PLOT_SIGNALS
@@ -54,10 +55,13 @@ def run_everything(scratch: Path) -> None:
     fs = float(values["sample_rate_hz"])
     block = box.step(max(1, round(fs / float(values["publish_rate_hz"]))))
     plot_hz = float(values["plot_rate_hz"]) or 1000.0
+    load_resampler()
+    # A resampler gives output once its filter has input on both sides: a second of blocks.
     sig = StreamResampler(fs, plot_hz, len(PLOT_SIGNALS))
-    sig.push(np.vstack([getattr(block, f) for f in PLOT_SIGNALS]))
     acc = StreamResampler(float(values["accel_rate_hz"]), plot_hz, 1)
-    acc.push(block.acceleration[np.newaxis, :])
+    for blk in [block, *(box.step(block.p.shape[0]) for _ in range(round(fs / block.p.shape[0])))]:
+        sig.push(np.vstack([getattr(blk, f) for f in PLOT_SIGNALS]))
+        acc.push(blk.acceleration[np.newaxis, :])
     # diagnostics_node: a window's analysis and the condition monitor's kernels.
     blk = box.step(4096)
     analyse(blk.time_s, blk.p, blk.velocity, blk.mesh_force, blk.backlash,

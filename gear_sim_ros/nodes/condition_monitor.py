@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from gear_sim_ros.analysis.condition import (
@@ -44,6 +45,7 @@ from gear_sim_ros.io.layout import (
     pack_table,
     unpack_pairs,
 )
+from gear_sim_ros.io.stamped import INDICATOR_TREND_TOPICS, TREND_NAMES, joint_state_template
 from gear_sim_ros.model.indicator_names import INDICATORS
 from gear_sim_ros.model.schema import ParamValue
 
@@ -71,6 +73,9 @@ class ConditionMonitor:
         self.table_pub = node.create_publisher(Float64MultiArray, INDICATORS_TOPIC, 10)
         self.tsa_pubs = {s: node.create_publisher(Float64MultiArray, t, 10)
                          for s, t in TSA_TOPICS.items()}
+        self.trend_pubs = {s: node.create_publisher(JointState, t, 10)
+                           for s, t in INDICATOR_TREND_TOPICS.items()}
+        self._trend = joint_state_template(TREND_NAMES)
         warm_up()   # now, not in the first update (which would miss baseline windows)
         signal = SIGNAL_TOPICS[str(values["indicator_signal"])]
         node.create_subscription(Float64MultiArray, GEARBOX_TOPICS["tacho_v"],
@@ -127,6 +132,11 @@ class ConditionMonitor:
             statuses.append(self._status(w, level, names, limits, name, namespace))
             angle = np.arange(w.average.size, dtype=np.float64) * (360.0 / w.average.size)
             self.tsa_pubs[w.shaft].publish(pack_pairs(angle, w.average, TSA_LABELS))
+            trend = [*(w.values[k] for k in INDICATORS), *(limits[k][0] for k in INDICATORS),
+                     *(limits[k][1] for k in INDICATORS)]
+            for raw in self._trend.build(np.array([round(w.time_s * 1e9)], dtype=np.int64),
+                                         np.array([trend], dtype=np.float64)):
+                self.trend_pubs[w.shaft].publish(raw)
         self.table_pub.publish(pack_table(np.array(rows), INDICATOR_COLUMNS))
         msg = DiagnosticArray(status=statuses)
         msg.header.stamp = self.node.get_clock().now().to_msg()

@@ -29,6 +29,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, String
 
+from gear_sim_ros.analysis import resample
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.io.layout import (
     ACCEL_TOPIC,
@@ -135,11 +136,10 @@ class GearNode(Node):
         kernel the stream uses is loaded (or compiled) now, while a signal still ends the
         process at once (nodes/stop.py), not inside the first timer callback."""
         fs = float(self.values["sample_rate_hz"])
-        block = GearboxRun(dict(self.values)).step(
+        GearboxRun(dict(self.values)).step(
             max(1, round(fs / float(self.values["publish_rate_hz"]))))
-        plot_rate = float(self.values["plot_rate_hz"])
-        if plot_rate > 0:
-            PlotStreams.load_kernels(block, fs, float(self.values["accel_rate_hz"]), plot_rate)
+        if float(self.values["plot_rate_hz"]) > 0:
+            resample.load_kernel()
 
     @property
     def _free_run(self) -> bool:

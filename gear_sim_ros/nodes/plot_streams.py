@@ -46,19 +46,6 @@ class PlotStreams:
         self._signals_cdr = signals_template()
         self._accel_cdr = accel_template()
 
-    @staticmethod
-    def load_kernels(block: Block, sample_rate_hz: float, accel_rate_hz: float,
-                     rate_hz: float) -> None:
-        """Resample one block through throwaway resamplers (their kernels load now)."""
-        try:
-            StreamResampler(sample_rate_hz, rate_hz, len(PLOT_SIGNALS)).push(
-                np.vstack([getattr(block, f) for f in PLOT_SIGNALS]))
-            if block.acceleration.shape[0]:
-                StreamResampler(accel_rate_hz, rate_hz, 1).push(
-                    block.acceleration[np.newaxis, :])
-        except ResampleError:
-            pass   # the constructor of the real streams says what is wrong
-
     @property
     def publishers(self) -> list[Publisher]:
         return [self.signals_pub, self.accel_pub]

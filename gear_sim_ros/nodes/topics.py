@@ -22,6 +22,7 @@ from gear_sim_ros.io.layout import (
     TSA_TOPICS,
 )
 from gear_sim_ros.io.stamped import (
+    INDICATOR_TREND_TOPICS,
     PLOT_TYPES,
     POINCARE_XY_TOPIC,
     SCOPE_TOPICS,
@@ -32,7 +33,8 @@ from gear_sim_ros.io.stamped import (
 
 DEFAULT_TOPICS = (*BLOCK_TOPICS, PARAMETERS_TOPIC, CONDITION_TOPIC, SPECTRUM_TOPIC, POINCARE_TOPIC,
                   INDICATORS_TOPIC, *TSA_TOPICS.values(), *PLOT_TYPES, SPECTRUM_XY_TOPIC,
-                  POINCARE_XY_TOPIC, *SCOPE_TOPICS.values(), SUMMARY_TOPIC, "/clock",
+                  POINCARE_XY_TOPIC, *SCOPE_TOPICS.values(), SUMMARY_TOPIC,
+                  *INDICATOR_TREND_TOPICS.values(), "/clock",
                   "/diagnostics", "/parameter_events")
 
 # Topics of this package whose type is known before any publisher appears: they are
@@ -45,6 +47,7 @@ KNOWN_TYPES = {**{name: _ARRAY for name in BLOCK_TOPICS},
                **PLOT_TYPES, SPECTRUM_XY_TOPIC: XY_TYPE, POINCARE_XY_TOPIC: XY_TYPE,
                **{name: XY_TYPE for name in SCOPE_TOPICS.values()},
                SUMMARY_TOPIC: "sensor_msgs/msg/JointState",
+               **{name: "sensor_msgs/msg/JointState" for name in INDICATOR_TREND_TOPICS.values()},
                PARAMETERS_TOPIC: "std_msgs/msg/String", CONDITION_TOPIC: "std_msgs/msg/String",
                "clock": "rosgraph_msgs/msg/Clock",
                "diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
