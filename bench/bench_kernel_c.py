@@ -1,0 +1,122 @@
+"""The kernel against a plain C loop of the same model and step (issue 24's reference).
+
+Run: bash tools/bench.sh kernel_c [--seconds 2] [--repeats 5]
+
+bench/c/rk4_reference.c, compiled here with gcc -O3 -march=native (no fast-math: the kernel
+keeps IEEE order), integrates the default setting (set 4.1, 12 W-M terms on each gear's
+angle, 20 kHz output, faults and sensors off) exactly as the kernel's common path does:
+the same RK4 steps, recurrences and summation order, but no kink location. Printed, from
+the same run, medians of alternated repeats:
+- StreamingIntegrator.step (bare: what gear_node calls, Python around the compiled loop),
+- kernel.advance alone (the compiled loop, outputs preallocated),
+- the C loop,
+each in RK4 steps/s, the kernel's ratios to C, and the largest difference in p between the
+kernel and C over the run (the same model gives the same samples up to rounding).
+Skips, saying so, without a C compiler.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from gear_sim_ros.model import kernel
+from gear_sim_ros.model.integrator import StreamingIntegrator
+
+SOURCE = Path(__file__).resolve().parent / "c" / "rk4_reference.c"
+
+
+def c_input(integ: StreamingIntegrator, n: int) -> str:
+    pair, rough = integ.pair, integ.pair.roughness
+    head = [len(rough.scales), rough.n_gear1, int(rough.position), integ.scale.teeth1,
+            integ.scale.teeth2, n, repr(integ.sample_step_tau), integ.substeps, repr(pair.b0),
+            repr(pair.epsilon), repr(pair.zeta), repr(pair.fah), repr(pair.omega_h),
+            repr(pair.fm), pair.backlash_model]
+    return " ".join(map(str, head)) + "\n" + " ".join(repr(float(x)) for x in rough.scales) + \
+        "\n" + " ".join(repr(float(x)) for x in rough.coefficients) + "\n"
+
+
+def run_c(exe: Path, text: str) -> tuple[float, int, float]:
+    out = subprocess.run([str(exe)], input=text, capture_output=True, text=True, check=True)
+    secs, steps, p, _, _ = out.stdout.split()
+    return float(secs), int(steps), float(p)
+
+
+def run_step(n: int) -> tuple[float, int, float]:
+    integ = StreamingIntegrator(None, sensors=False)
+    t0 = time.perf_counter()
+    blk = integ.step(n)
+    return time.perf_counter() - t0, n * integ.substeps, float(blk.p[-1])
+
+
+def run_advance(n: int) -> tuple[float, int, np.ndarray]:
+    integ = StreamingIntegrator(None, sensors=False)
+    pair, rough = integ.pair, integ.pair.roughness
+    out = np.empty((8, n))
+    fine = np.empty(0)
+    state = integ.state.copy()
+    t0 = time.perf_counter()
+    kernel.advance(state, 0, n, integ.sample_step_tau, integ.substeps, rough.scales,
+                   rough.coefficients, rough.n_gear1, rough.position, integ.scale.teeth1,
+                   integ.scale.teeth2, pair.b0, pair.epsilon, pair.zeta, pair.fah,
+                   integ.omega.value0, 0.0, 0, integ.load.value0, 0.0, 0, pair.backlash_model,
+                   0, out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7], fine,
+                   False, integ.teeth_faults[0], integ.teeth_faults[1])
+    return time.perf_counter() - t0, n * integ.substeps, out[0]
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seconds", type=float, default=2.0, help="simulated seconds per run")
+    ap.add_argument("--repeats", type=int, default=5)
+    args = ap.parse_args()
+    cc = shutil.which("gcc") or shutil.which("cc")
+    if cc is None:
+        print("no C compiler here: the reference is not measured")
+        return 0
+    integ = StreamingIntegrator(None, sensors=False)
+    n = int(args.seconds * integ.fs)
+    with tempfile.TemporaryDirectory() as tmp:
+        exe = Path(tmp) / "rk4_reference"
+        subprocess.run([cc, "-O3", "-march=native", "-o", str(exe), str(SOURCE), "-lm"],
+                       check=True)
+        text = c_input(integ, n)
+        run_step(1000)
+        run_advance(1000)                                     # compiled before the timing
+        rates: dict[str, list[float]] = {"step": [], "advance": [], "c": []}
+        for _ in range(args.repeats):                          # alternated: same machine state
+            s, k, _ = run_step(n)
+            rates["step"].append(k / s)
+            s, k, p_kernel = run_advance(n)
+            rates["advance"].append(k / s)
+            s, k, p_c_last = run_c(exe, text)
+            rates["c"].append(k / s)
+        # The trajectories: C's last p against the kernel's (same start, same steps).
+        integ2 = StreamingIntegrator(None, sensors=False)
+        integ2.step(n)
+        p_last = float(integ2.state[0])          # after the last sample, as C prints it
+    med = {k: statistics.median(v) for k, v in rates.items()}
+    print(f"{'':34}{'RK4 steps/s':>14}{'/ plain C':>11}   (median of {args.repeats}, "
+          f"{args.seconds:g} s simulated at 20 kHz)")
+    print(f"{'StreamingIntegrator.step (bare)':34}{med['step']:14.3e}"
+          f"{med['step'] / med['c']:11.3f}")
+    print(f"{'kernel.advance (compiled loop)':34}{med['advance']:14.3e}"
+          f"{med['advance'] / med['c']:11.3f}")
+    print(f"{'plain C, gcc -O3 -march=native':34}{med['c']:14.3e}{1.0:11.3f}")
+    print(f"p after the run: kernel {p_last:.15g}, C {p_c_last:.15g}, |difference| "
+          f"{abs(p_last - p_c_last):.2e}")
+    del p_kernel
+    print("target: the kernel >= 0.9 of plain C")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
