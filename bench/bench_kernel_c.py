@@ -1,9 +1,11 @@
 """The kernel against a plain C loop of the same model and step (issue 24's reference).
 
-Run: bash tools/bench.sh kernel_c [--seconds 2] [--repeats 5]
+Run: bash tools/bench.sh kernel_c [--seconds 30] [--repeats 7]
 
-bench/c/rk4_reference.c, compiled here with gcc -O3 -march=native (no fast-math: the kernel
-keeps IEEE order), integrates the default setting (set 4.1, 12 W-M terms on each gear's
+bench/c/rk4_reference.c, compiled here with gcc -O3 -march=native -ffp-contract=off (no
+fast-math and no FMA contraction: the kernel keeps each IEEE operation, so that its bits are
+the same on every CPU, and so does the reference; with contraction gcc fuses multiply-adds
+and the trajectories part at 1e-16), integrates the default setting (set 4.1, 12 W-M terms on each gear's
 angle, 20 kHz output, faults and sensors off) exactly as the kernel's common path does:
 the same RK4 steps, recurrences and summation order, but no kink location. Printed, from
 the same run, medians of alternated repeats:
@@ -75,8 +77,8 @@ def run_advance(n: int) -> tuple[float, int, np.ndarray]:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seconds", type=float, default=2.0, help="simulated seconds per run")
-    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--seconds", type=float, default=30.0, help="simulated seconds per run")
+    ap.add_argument("--repeats", type=int, default=7)
     args = ap.parse_args()
     cc = shutil.which("gcc") or shutil.which("cc")
     if cc is None:
@@ -86,8 +88,8 @@ def main() -> int:
     n = int(args.seconds * integ.fs)
     with tempfile.TemporaryDirectory() as tmp:
         exe = Path(tmp) / "rk4_reference"
-        subprocess.run([cc, "-O3", "-march=native", "-o", str(exe), str(SOURCE), "-lm"],
-                       check=True)
+        subprocess.run([cc, "-O3", "-march=native", "-ffp-contract=off", "-o", str(exe),
+                        str(SOURCE), "-lm"], check=True)
         text = c_input(integ, n)
         run_step(1000)
         run_advance(1000)                                     # compiled before the timing
@@ -110,7 +112,7 @@ def main() -> int:
           f"{med['step'] / med['c']:11.3f}")
     print(f"{'kernel.advance (compiled loop)':34}{med['advance']:14.3e}"
           f"{med['advance'] / med['c']:11.3f}")
-    print(f"{'plain C, gcc -O3 -march=native':34}{med['c']:14.3e}{1.0:11.3f}")
+    print(f"{'plain C, gcc -O3, no contraction':34}{med['c']:14.3e}{1.0:11.3f}")
     print(f"p after the run: kernel {p_last:.15g}, C {p_c_last:.15g}, |difference| "
           f"{abs(p_last - p_c_last):.2e}")
     del p_kernel

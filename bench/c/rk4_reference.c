@@ -11,8 +11,9 @@
  *
  * Input on stdin: nk n_gear1 position z1 z2 n dts n_sub b0 eps zeta fah om fm model, then
  * nk scales and nk coefficients. Output: seconds, RK4 steps, and the last p and v.
- * Built at bench time: gcc -O3 -march=native rk4_reference.c -lm (no -ffast-math: the
- * kernel gives the same bits on every CPU, so the reference keeps IEEE order too).
+ * Built at bench time: gcc -O3 -march=native -ffp-contract=off rk4_reference.c -lm (no
+ * -ffast-math, no FMA contraction: the kernel performs each IEEE operation as written, so
+ * its bits are the same on every CPU; so does this, and the trajectories agree bit for bit).
  */
 #include <math.h>
 #include <stdio.h>
