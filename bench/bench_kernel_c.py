@@ -5,8 +5,9 @@ Run: bash tools/bench.sh kernel_c [--seconds 30] [--repeats 7]
 bench/c/rk4_reference.c, compiled here with gcc -O3 -march=native -ffp-contract=off (no
 fast-math and no FMA contraction: the kernel keeps each IEEE operation, so that its bits are
 the same on every CPU, and so does the reference; with contraction gcc fuses multiply-adds
-and the trajectories part at 1e-16), integrates the default setting (set 4.1, 12 W-M terms on each gear's
-angle, 20 kHz output, faults and sensors off) exactly as the kernel's common path does:
+and the trajectories part at 1e-16), integrates the default setting (set 4.1, 12 W-M
+terms on each gear's angle, 20 kHz output, faults and sensors off) exactly as the
+kernel's common path does:
 the same RK4 steps, recurrences and summation order, but no kink location. Printed, from
 the same run, medians of alternated repeats:
 - StreamingIntegrator.step (bare: what gear_node calls, Python around the compiled loop),
