@@ -163,3 +163,18 @@ def test_block_bytes_are_the_message_rclpy_reads_back(n: int) -> None:
         again = deserialize_message(serialize_message(msg), Float64MultiArray)
         assert again.layout == msg.layout
         np.testing.assert_array_equal(np.asarray(again.data), np.asarray(msg.data))
+
+
+def test_harmonic_marks_sit_on_the_bins_of_each_harmonic_at_the_spectrum_peak() -> None:
+    from gear_sim_ros.analysis.spectrum import amplitude_spectrum, harmonic_marks
+
+    fs, n = 20000.0, 4000
+    t = np.arange(n) / fs
+    spec = amplitude_spectrum(np.sin(2 * np.pi * 850.0 * t) + 0.1 * np.sin(2 * np.pi * 1700 * t),
+                              fs)
+    marks = harmonic_marks(spec, 850.0)
+    at = np.flatnonzero(np.isfinite(marks))
+    assert np.allclose(spec.frequency_hz[at], 850.0 * np.arange(1, at.size + 1))
+    assert at.size == int(spec.frequency_hz[-1] // 850.0)
+    assert np.all(marks[at] == spec.amplitude.max())
+    assert np.all(np.isnan(harmonic_marks(spec, 0.0)))

@@ -42,3 +42,18 @@ def amplitude_spectrum(x: NDArray[np.float64], sample_rate_hz: float,
         amp[-1] /= 2.0
     freqs = np.fft.rfftfreq(x.size, d=1.0 / sample_rate_hz)
     return Spectrum(np.asarray(freqs, dtype=np.float64), np.asarray(amp, dtype=np.float64))
+
+
+def harmonic_marks(spectrum: Spectrum, fundamental_hz: float) -> NDArray[np.float64]:
+    """A marker series on the spectrum's own bins: at the bin nearest each harmonic
+    k * fundamental_hz (k = 1, 2, ... within the spectrum), the spectrum's largest
+    amplitude; NaN elsewhere (a plot draws nothing there). All NaN for a fundamental <= 0."""
+    f = spectrum.frequency_hz
+    marks = np.full(f.shape, np.nan)
+    if fundamental_hz <= 0.0 or f.size < 2 or not np.isfinite(fundamental_hz):
+        return marks
+    df = f[1] - f[0]
+    harmonics = np.arange(fundamental_hz, f[-1] + 0.5 * df, fundamental_hz)
+    bins = np.rint(harmonics / df).astype(np.int64)
+    marks[bins[bins < f.size]] = float(spectrum.amplitude.max())
+    return marks

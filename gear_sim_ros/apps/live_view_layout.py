@@ -24,6 +24,7 @@ from gear_sim_ros.io.stamped import (
     INDICATOR_TREND_TOPICS,
     POINCARE_XY_TOPIC,
     SCOPE_TOPICS,
+    SPECTRUM_MARKS_TOPIC,
     SPECTRUM_XY_TOPIC,
     SUMMARY,
     SUMMARY_TOPIC,
@@ -56,14 +57,21 @@ def _time_plot(title: str, series: list[tuple[str, str]], y_label: str) -> fl.Pl
         y_axis_label=y_label))
 
 
-def _xy_plot(title: str, xy_topic: str, x_label: str, y_label: str, line: bool) -> fl.PlotPanel:
+def _xy_plot(title: str, xy_topic: str, x_label: str, y_label: str, line: bool,
+             marks: tuple[str, str] | None = None) -> fl.PlotPanel:
+    """``marks``: (topic, label) of a marker series on the same x (drawn as points)."""
     points = f"{xy_topic}.polygon.points[:]"
+    series = [fl.PlotSeries(value=f"{points}.y", label=y_label, show_line=line,
+                            x_value_path=f"{points}.x")]
+    if marks is not None:
+        mpoints = f"{marks[0]}.polygon.points[:]"
+        series.append(fl.PlotSeries(value=f"{mpoints}.y", label=marks[1], show_line=False,
+                                    x_value_path=f"{mpoints}.x"))
     return fl.PlotPanel(title=title, config=fl.PlotConfig(
-        paths=[fl.PlotSeries(value=f"{points}.y", label=y_label, show_line=line,
-                             x_value_path=f"{points}.x")],
+        paths=series,
         x_axis_val="custom", time_range="latest",
         x_axis_path=fl.PlotXAxisPath(value=f"{points}.x"),
-        x_axis_label=x_label, y_axis_label=y_label, show_legend=False))
+        x_axis_label=x_label, y_axis_label=y_label, show_legend=marks is not None))
 
 
 def _scope(ns: str, key: str, title: str, unit: str) -> fl.SplitItem:
@@ -82,7 +90,9 @@ def build(namespace: str = "/") -> fl.Layout:
     ])
     maps = fl.SplitContainer(direction="column", items=[
         fl.SplitItem(content=_xy_plot("Spectrum of p'", topic(ns, SPECTRUM_XY_TOPIC),
-                                      "frequency (Hz)", "amplitude", line=True)),
+                                      "frequency (Hz)", "amplitude", line=True,
+                                      marks=(topic(ns, SPECTRUM_MARKS_TOPIC),
+                                             "mesh harmonics"))),
         fl.SplitItem(content=_xy_plot("Poincaré map", topic(ns, POINCARE_XY_TOPIC), "p'",
                                       "dp'/dtau", line=False)),
         fl.SplitItem(content=_time_plot(

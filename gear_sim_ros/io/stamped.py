@@ -120,6 +120,9 @@ def stamps_ns(first: int, count: int, rate_hz: float) -> NDArray[np.int64]:
 # .polygon.points[:].x against .polygon.points[:].y.
 SPECTRUM_XY_TOPIC = "gear/spectrum_xy"    # x: frequency (Hz), y: amplitude
 POINCARE_XY_TOPIC = "gear/poincare_xy"    # x: p', y: velocity at each section crossing
+# The mesh harmonics on the spectrum's bins (x as gear/spectrum_xy; y: the spectrum's peak
+# at each harmonic's bin, NaN elsewhere), so that a plot marks them over the spectrum.
+SPECTRUM_MARKS_TOPIC = "gear/spectrum_marks"
 XY_TYPE = "geometry_msgs/msg/PolygonStamped"
 # The live view's streams (nodes/live_view.py): scope views of the last input-shaft
 # revolution (x: ms since it began) and the slow quantities, one message per view update.

@@ -29,6 +29,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64MultiArray, String
 
 from gear_sim_ros.analysis.diagnosis import LEVEL_NAMES, WARN, Analysis, analyse
+from gear_sim_ros.analysis.spectrum import harmonic_marks
 from gear_sim_ros.analysis.window import RollingWindow
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.io.layout import (
@@ -42,7 +43,12 @@ from gear_sim_ros.io.layout import (
     pack_pairs,
     unpack_pairs,
 )
-from gear_sim_ros.io.stamped import POINCARE_XY_TOPIC, SPECTRUM_XY_TOPIC, polygon_cdr
+from gear_sim_ros.io.stamped import (
+    POINCARE_XY_TOPIC,
+    SPECTRUM_MARKS_TOPIC,
+    SPECTRUM_XY_TOPIC,
+    polygon_cdr,
+)
 from gear_sim_ros.model.gear_pair import BACKLASH_MODELS
 from gear_sim_ros.model.schema import NODE_SCOPES, SCHEMA, ParamValue, Scope, defaults
 from gear_sim_ros.nodes import lifecycle
@@ -81,6 +87,7 @@ class DiagnosticsNode(Node):
         self.spectrum_pub = self.create_publisher(Float64MultiArray, SPECTRUM_TOPIC, 10)
         self.poincare_pub = self.create_publisher(Float64MultiArray, POINCARE_TOPIC, 10)
         self.spectrum_xy_pub = self.create_publisher(PolygonStamped, SPECTRUM_XY_TOPIC, 10)
+        self.marks_pub = self.create_publisher(PolygonStamped, SPECTRUM_MARKS_TOPIC, 10)
         self.poincare_xy_pub = self.create_publisher(PolygonStamped, POINCARE_XY_TOPIC, 10)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.monitor = ConditionMonitor(self, self.values, qos, self.diag_pub)
@@ -173,6 +180,9 @@ class DiagnosticsNode(Node):
         # The same, x and y apart, stamped with the window's last sample (simulation time).
         stamp = round(float(time_s[-1]) * 1e9)
         self.spectrum_xy_pub.publish(polygon_cdr(stamp, spec.frequency_hz, spec.amplitude))
+        mesh_hz = float(g["omega_h"]) * float(g["natural_frequency_hz"])
+        self.marks_pub.publish(polygon_cdr(stamp, spec.frequency_hz,
+                                           harmonic_marks(spec, mesh_hz)))
         self.poincare_xy_pub.publish(polygon_cdr(stamp, sec.p[-m:], sec.velocity[-m:]))
         self._publish_status(result, resets)
 

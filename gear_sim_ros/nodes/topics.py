@@ -26,6 +26,7 @@ from gear_sim_ros.io.stamped import (
     PLOT_TYPES,
     POINCARE_XY_TOPIC,
     SCOPE_TOPICS,
+    SPECTRUM_MARKS_TOPIC,
     SPECTRUM_XY_TOPIC,
     SUMMARY_TOPIC,
     XY_TYPE,
@@ -33,7 +34,8 @@ from gear_sim_ros.io.stamped import (
 
 DEFAULT_TOPICS = (*BLOCK_TOPICS, PARAMETERS_TOPIC, CONDITION_TOPIC, SPECTRUM_TOPIC, POINCARE_TOPIC,
                   INDICATORS_TOPIC, *TSA_TOPICS.values(), *PLOT_TYPES, SPECTRUM_XY_TOPIC,
-                  POINCARE_XY_TOPIC, *SCOPE_TOPICS.values(), SUMMARY_TOPIC,
+                  POINCARE_XY_TOPIC, SPECTRUM_MARKS_TOPIC, *SCOPE_TOPICS.values(),
+                  SUMMARY_TOPIC,
                   *INDICATOR_TREND_TOPICS.values(), "/clock",
                   "/diagnostics", "/parameter_events")
 
@@ -46,6 +48,7 @@ KNOWN_TYPES = {**{name: _ARRAY for name in BLOCK_TOPICS},
                **{name: _ARRAY for name in TSA_TOPICS.values()},
                **PLOT_TYPES, SPECTRUM_XY_TOPIC: XY_TYPE, POINCARE_XY_TOPIC: XY_TYPE,
                **{name: XY_TYPE for name in SCOPE_TOPICS.values()},
+               SPECTRUM_MARKS_TOPIC: XY_TYPE,
                SUMMARY_TOPIC: "sensor_msgs/msg/JointState",
                **{name: "sensor_msgs/msg/JointState" for name in INDICATOR_TREND_TOPICS.values()},
                PARAMETERS_TOPIC: "std_msgs/msg/String", CONDITION_TOPIC: "std_msgs/msg/String",
