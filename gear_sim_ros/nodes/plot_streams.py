@@ -51,14 +51,18 @@ class PlotStreams:
         return [self.signals_pub, self.accel_pub]
 
     def publish(self, block: Block) -> None:
+        """Resample the block (always: the filters' state and the stamps continue whoever
+        listens), and build and publish the messages of a stream only while it has a
+        subscriber: 2000 messages a second through DDS cost a node with no plotting tool
+        attached as much as its physics."""
         k0, values = self.signals.push(np.vstack([getattr(block, f) for f in PLOT_SIGNALS]))
-        if values.shape[1]:
+        if values.shape[1] and self.signals_pub.get_subscription_count():
             stamps = stamps_ns(k0, values.shape[1], self.rate_hz)
             for msg in self._signals_cdr.build(stamps, values.T):
                 self.signals_pub.publish(msg)
         if block.acceleration.shape[0]:
             k0, accel = self.accel.push(block.acceleration[np.newaxis, :])
-            if accel.shape[1]:
+            if accel.shape[1] and self.accel_pub.get_subscription_count():
                 stamps = stamps_ns(k0, accel.shape[1], self.rate_hz)
                 for msg in self._accel_cdr.build(stamps, accel.T):
                     self.accel_pub.publish(msg)
