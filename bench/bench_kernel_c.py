@@ -60,7 +60,7 @@ def run_step(n: int) -> tuple[float, int, float]:
     return time.perf_counter() - t0, n * integ.substeps, float(blk.p[-1])
 
 
-def run_advance(n: int) -> tuple[float, int, np.ndarray]:
+def run_advance(n: int) -> tuple[float, int]:
     integ = StreamingIntegrator(None, sensors=False)
     pair, rough = integ.pair, integ.pair.roughness
     out = np.empty((8, n))
@@ -73,7 +73,7 @@ def run_advance(n: int) -> tuple[float, int, np.ndarray]:
                    integ.omega.value0, 0.0, 0, integ.load.value0, 0.0, 0, pair.backlash_model,
                    0, out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7], fine,
                    False, integ.teeth_faults[0], integ.teeth_faults[1])
-    return time.perf_counter() - t0, n * integ.substeps, out[0]
+    return time.perf_counter() - t0, n * integ.substeps
 
 
 def main() -> int:
@@ -98,7 +98,7 @@ def main() -> int:
         for _ in range(args.repeats):                          # alternated: same machine state
             s, k, _ = run_step(n)
             rates["step"].append(k / s)
-            s, k, p_kernel = run_advance(n)
+            s, k = run_advance(n)
             rates["advance"].append(k / s)
             s, k, p_c_last = run_c(exe, text)
             rates["c"].append(k / s)
@@ -116,7 +116,6 @@ def main() -> int:
     print(f"{'plain C, gcc -O3, no contraction':34}{med['c']:14.3e}{1.0:11.3f}")
     print(f"p after the run: kernel {p_last:.15g}, C {p_c_last:.15g}, |difference| "
           f"{abs(p_last - p_c_last):.2e}")
-    del p_kernel
     print("target: the kernel >= 0.9 of plain C")
     return 0
 
