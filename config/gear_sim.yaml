@@ -49,20 +49,62 @@
     spall2_tooth: 0  # tooth of gear 2 with a spall (pitting); an integer in [0, 999]
     spall2_depth_um: 0.0  # depth of the spall: a profile deviation on that tooth's flank; 0: healthy [um]; a number in [0, 1000] um
     spall2_width: 0.3  # fraction of the tooth's mesh cycle the spall spans; a number in [0.05, 1]
-    bearing1_fault: none  # localized fault of shaft 1's bearing: none, outer (race), inner (race), ball (a rolling element) or cage; one of 'none', 'outer', 'inner', 'ball', 'cage'
-    bearing1_impulse_ns: 0.0  # impulse of each impact of that fault (at the centre of the load zone); 0: healthy [N s]; a number in [0, 100] N s
-    bearing1_wear_n: 0.0  # distributed wear of shaft 1's bearing: RMS of the broadband force it adds, at 1000 rpm of its shaft (in proportion to the speed); 0: unworn [N]; a number in [0, 100000] N
-    bearing1_elements: 9  # rolling elements of shaft 1's bearing; an integer in [3, 100] (read-only)
-    bearing1_element_diameter_mm: 7.94004  # rolling element diameter d [mm]; a number in [0.1, 500] mm (read-only)
-    bearing1_pitch_diameter_mm: 39.0398  # pitch diameter D (more than d) [mm]; a number in [1, 5000] mm (read-only)
-    bearing1_contact_angle_deg: 0.0  # contact angle alpha [deg]; a number in [0, 89] deg (read-only)
-    bearing2_fault: none  # localized fault of shaft 2's bearing: none, outer (race), inner (race), ball (a rolling element) or cage; one of 'none', 'outer', 'inner', 'ball', 'cage'
-    bearing2_impulse_ns: 0.0  # impulse of each impact of that fault (at the centre of the load zone); 0: healthy [N s]; a number in [0, 100] N s
-    bearing2_wear_n: 0.0  # distributed wear of shaft 2's bearing: RMS of the broadband force it adds, at 1000 rpm of its shaft (in proportion to the speed); 0: unworn [N]; a number in [0, 100000] N
-    bearing2_elements: 9  # rolling elements of shaft 2's bearing; an integer in [3, 100] (read-only)
-    bearing2_element_diameter_mm: 7.94004  # rolling element diameter d [mm]; a number in [0.1, 500] mm (read-only)
-    bearing2_pitch_diameter_mm: 39.0398  # pitch diameter D (more than d) [mm]; a number in [1, 5000] mm (read-only)
-    bearing2_contact_angle_deg: 0.0  # contact angle alpha [deg]; a number in [0, 89] deg (read-only)
+    bearing1_fault: none  # localized fault of shaft 1's bearing (its input-side support): none, outer (race), inner (race), ball (a rolling element) or cage; one of 'none', 'outer', 'inner', 'ball', 'cage'
+    bearing1_impulse_ns: 0.0  # impulse of each impact of bearing 1's fault (at the centre of the load zone); 0: healthy [N s]; a number in [0, 100] N s
+    bearing1_wear_n: 0.0  # distributed wear of shaft 1's bearing (its input-side support): RMS of the broadband force it adds, at 1000 rpm of its shaft (in proportion to the speed); 0: unworn [N]; a number in [0, 100000] N
+    bearing1_elements: 9  # rolling elements of shaft 1's bearing (its input-side support); an integer in [3, 100] (read-only)
+    bearing1_element_diameter_mm: 7.94004  # bearing 1's rolling element diameter d [mm]; a number in [0.1, 500] mm (read-only)
+    bearing1_pitch_diameter_mm: 39.0398  # bearing 1's pitch diameter D (more than d) [mm]; a number in [1, 5000] mm (read-only)
+    bearing1_contact_angle_deg: 0.0  # bearing 1's contact angle alpha [deg]; a number in [0, 89] deg (read-only)
+    bearing1b_fault: none  # localized fault of shaft 1's second bearing (its other support): none, outer (race), inner (race), ball (a rolling element) or cage; one of 'none', 'outer', 'inner', 'ball', 'cage'
+    bearing1b_impulse_ns: 0.0  # impulse of each impact of bearing 1b's fault (at the centre of the load zone); 0: healthy [N s]; a number in [0, 100] N s
+    bearing1b_wear_n: 0.0  # distributed wear of shaft 1's second bearing (its other support): RMS of the broadband force it adds, at 1000 rpm of its shaft (in proportion to the speed); 0: unworn [N]; a number in [0, 100000] N
+    bearing1b_elements: 9  # rolling elements of shaft 1's second bearing (its other support); an integer in [3, 100] (read-only)
+    bearing1b_element_diameter_mm: 7.94004  # bearing 1b's rolling element diameter d [mm]; a number in [0.1, 500] mm (read-only)
+    bearing1b_pitch_diameter_mm: 39.0398  # bearing 1b's pitch diameter D (more than d) [mm]; a number in [1, 5000] mm (read-only)
+    bearing1b_contact_angle_deg: 0.0  # bearing 1b's contact angle alpha [deg]; a number in [0, 89] deg (read-only)
+    bearing2_fault: none  # localized fault of shaft 2's bearing (its input-side support): none, outer (race), inner (race), ball (a rolling element) or cage; one of 'none', 'outer', 'inner', 'ball', 'cage'
+    bearing2_impulse_ns: 0.0  # impulse of each impact of bearing 2's fault (at the centre of the load zone); 0: healthy [N s]; a number in [0, 100] N s
+    bearing2_wear_n: 0.0  # distributed wear of shaft 2's bearing (its input-side support): RMS of the broadband force it adds, at 1000 rpm of its shaft (in proportion to the speed); 0: unworn [N]; a number in [0, 100000] N
+    bearing2_elements: 9  # rolling elements of shaft 2's bearing (its input-side support); an integer in [3, 100] (read-only)
+    bearing2_element_diameter_mm: 7.94004  # bearing 2's rolling element diameter d [mm]; a number in [0.1, 500] mm (read-only)
+    bearing2_pitch_diameter_mm: 39.0398  # bearing 2's pitch diameter D (more than d) [mm]; a number in [1, 5000] mm (read-only)
+    bearing2_contact_angle_deg: 0.0  # bearing 2's contact angle alpha [deg]; a number in [0, 89] deg (read-only)
+    bearing2b_fault: none  # localized fault of shaft 2's second bearing (its other support): none, outer (race), inner (race), ball (a rolling element) or cage; one of 'none', 'outer', 'inner', 'ball', 'cage'
+    bearing2b_impulse_ns: 0.0  # impulse of each impact of bearing 2b's fault (at the centre of the load zone); 0: healthy [N s]; a number in [0, 100] N s
+    bearing2b_wear_n: 0.0  # distributed wear of shaft 2's second bearing (its other support): RMS of the broadband force it adds, at 1000 rpm of its shaft (in proportion to the speed); 0: unworn [N]; a number in [0, 100000] N
+    bearing2b_elements: 9  # rolling elements of shaft 2's second bearing (its other support); an integer in [3, 100] (read-only)
+    bearing2b_element_diameter_mm: 7.94004  # bearing 2b's rolling element diameter d [mm]; a number in [0.1, 500] mm (read-only)
+    bearing2b_pitch_diameter_mm: 39.0398  # bearing 2b's pitch diameter D (more than d) [mm]; a number in [1, 5000] mm (read-only)
+    bearing2b_contact_angle_deg: 0.0  # bearing 2b's contact angle alpha [deg]; a number in [0, 89] deg (read-only)
+    bearing3_fault: none  # localized fault of shaft 3's bearing (its input-side support): none, outer (race), inner (race), ball (a rolling element) or cage; one of 'none', 'outer', 'inner', 'ball', 'cage'
+    bearing3_impulse_ns: 0.0  # impulse of each impact of bearing 3's fault (at the centre of the load zone); 0: healthy [N s]; a number in [0, 100] N s
+    bearing3_wear_n: 0.0  # distributed wear of shaft 3's bearing (its input-side support): RMS of the broadband force it adds, at 1000 rpm of its shaft (in proportion to the speed); 0: unworn [N]; a number in [0, 100000] N
+    bearing3_elements: 9  # rolling elements of shaft 3's bearing (its input-side support); an integer in [3, 100] (read-only)
+    bearing3_element_diameter_mm: 7.94004  # bearing 3's rolling element diameter d [mm]; a number in [0.1, 500] mm (read-only)
+    bearing3_pitch_diameter_mm: 39.0398  # bearing 3's pitch diameter D (more than d) [mm]; a number in [1, 5000] mm (read-only)
+    bearing3_contact_angle_deg: 0.0  # bearing 3's contact angle alpha [deg]; a number in [0, 89] deg (read-only)
+    bearing3b_fault: none  # localized fault of shaft 3's second bearing (its other support): none, outer (race), inner (race), ball (a rolling element) or cage; one of 'none', 'outer', 'inner', 'ball', 'cage'
+    bearing3b_impulse_ns: 0.0  # impulse of each impact of bearing 3b's fault (at the centre of the load zone); 0: healthy [N s]; a number in [0, 100] N s
+    bearing3b_wear_n: 0.0  # distributed wear of shaft 3's second bearing (its other support): RMS of the broadband force it adds, at 1000 rpm of its shaft (in proportion to the speed); 0: unworn [N]; a number in [0, 100000] N
+    bearing3b_elements: 9  # rolling elements of shaft 3's second bearing (its other support); an integer in [3, 100] (read-only)
+    bearing3b_element_diameter_mm: 7.94004  # bearing 3b's rolling element diameter d [mm]; a number in [0.1, 500] mm (read-only)
+    bearing3b_pitch_diameter_mm: 39.0398  # bearing 3b's pitch diameter D (more than d) [mm]; a number in [1, 5000] mm (read-only)
+    bearing3b_contact_angle_deg: 0.0  # bearing 3b's contact angle alpha [deg]; a number in [0, 89] deg (read-only)
+    bearing4_fault: none  # localized fault of shaft 4's bearing (its input-side support): none, outer (race), inner (race), ball (a rolling element) or cage; one of 'none', 'outer', 'inner', 'ball', 'cage'
+    bearing4_impulse_ns: 0.0  # impulse of each impact of bearing 4's fault (at the centre of the load zone); 0: healthy [N s]; a number in [0, 100] N s
+    bearing4_wear_n: 0.0  # distributed wear of shaft 4's bearing (its input-side support): RMS of the broadband force it adds, at 1000 rpm of its shaft (in proportion to the speed); 0: unworn [N]; a number in [0, 100000] N
+    bearing4_elements: 9  # rolling elements of shaft 4's bearing (its input-side support); an integer in [3, 100] (read-only)
+    bearing4_element_diameter_mm: 7.94004  # bearing 4's rolling element diameter d [mm]; a number in [0.1, 500] mm (read-only)
+    bearing4_pitch_diameter_mm: 39.0398  # bearing 4's pitch diameter D (more than d) [mm]; a number in [1, 5000] mm (read-only)
+    bearing4_contact_angle_deg: 0.0  # bearing 4's contact angle alpha [deg]; a number in [0, 89] deg (read-only)
+    bearing4b_fault: none  # localized fault of shaft 4's second bearing (its other support): none, outer (race), inner (race), ball (a rolling element) or cage; one of 'none', 'outer', 'inner', 'ball', 'cage'
+    bearing4b_impulse_ns: 0.0  # impulse of each impact of bearing 4b's fault (at the centre of the load zone); 0: healthy [N s]; a number in [0, 100] N s
+    bearing4b_wear_n: 0.0  # distributed wear of shaft 4's second bearing (its other support): RMS of the broadband force it adds, at 1000 rpm of its shaft (in proportion to the speed); 0: unworn [N]; a number in [0, 100000] N
+    bearing4b_elements: 9  # rolling elements of shaft 4's second bearing (its other support); an integer in [3, 100] (read-only)
+    bearing4b_element_diameter_mm: 7.94004  # bearing 4b's rolling element diameter d [mm]; a number in [0.1, 500] mm (read-only)
+    bearing4b_pitch_diameter_mm: 39.0398  # bearing 4b's pitch diameter D (more than d) [mm]; a number in [1, 5000] mm (read-only)
+    bearing4b_contact_angle_deg: 0.0  # bearing 4b's contact angle alpha [deg]; a number in [0, 89] deg (read-only)
     bearing_slip: 0.015  # random slip: standard deviation of each impact's interval, as a fraction of its period (1-2 % in real bearings); a number in [0, 0.1] (read-only)
     bearing_housing_frequency_hz: 4000.0  # resonance of the bearing housing that the impacts ring, before the casing path [Hz]; a number in [100, 100000] Hz (read-only)
     bearing_housing_damping: 0.03  # damping ratio of that resonance; a number in [0.001, 1] (read-only)

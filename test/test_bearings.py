@@ -143,7 +143,8 @@ def test_the_ground_truth_carries_the_bearing_fault_with_its_onset() -> None:
     box.set_params({"bearing2_fault": "ball", "bearing2_impulse_ns": 0.03})
     box.step(400)
     (fault,) = box.condition(0.12)["bearing_faults"]
-    assert fault["type"] == "ball" and fault["bearing"] == 2 and fault["severity"] == 0.03
+    assert fault["type"] == "ball" and fault["severity"] == 0.03
+    assert (fault["bearing"], fault["shaft"], fault["support"]) == ("2", 2, 1)
     assert fault["impact_order"] == pytest.approx(4.7135, rel=1e-4)
     box.set_params({"bearing2_impulse_ns": 0.0})
     assert box.condition(0.2)["bearing_faults"] == []
@@ -206,3 +207,51 @@ def test_distributed_wear_adds_broadband_vibration_growing_with_speed() -> None:
     box = GearboxRun({"bearing2_wear_n": 30.0})
     box.step(400)
     assert box.condition(0.02)["wear"]["bearing2_wear_n"] == 30.0
+
+
+def test_every_shaft_of_a_train_rests_on_two_bearings_each_at_its_own_frequencies() -> None:
+    from gear_sim_ros.analysis.envelope import peak_near, squared_envelope_spectrum
+    from gear_sim_ros.model.runner import GearboxRun
+
+    # the PHM 2009 spur train on the default pair: shaft 3 turns at 1/3 x 48/80 of shaft 1
+    train = {"stages": 2, "teeth1": 32, "teeth2": 96, "base_radius2_m": 0.15,
+             "stage2_teeth1": 48, "stage2_teeth2": 80,
+             "stage2_base_radius2_m": 0.05 * 80 / 48, "configure_by": "physical"}
+    other = Geometry(12, 10.0, 52.0, 15.0)      # shaft 3's other support: another bearing
+    geometry = {"bearing3b_elements": other.elements,
+                "bearing3b_element_diameter_mm": other.element_diameter_mm,
+                "bearing3b_pitch_diameter_mm": other.pitch_diameter_mm,
+                "bearing3b_contact_angle_deg": other.contact_angle_deg}
+    for name, kind, g in (("3", "outer", Geometry.skf_6205()), ("3b", "inner", other)):
+        box = GearboxRun({**train, **geometry, f"bearing{name}_fault": kind,
+                          f"bearing{name}_impulse_ns": 0.1})
+        blk = box.step(100000)
+        (truth,) = box.condition(float(blk.time_s[-1]))["bearing_faults"]
+        assert (truth["bearing"], truth["shaft"], truth["type"]) == (name, 3, kind)
+        shaft3_hz = float(np.mean(blk.shaft_speed(3)[-50000:])) / 60.0
+        f_defect = g.impact_order(kind) * shaft3_hz
+        a = blk.acceleration[blk.accel_time_s > 0.5]
+        freqs, ses = squared_envelope_spectrum(a, 51200.0, (3000.0, 6000.0))
+        f_peak, peak = peak_near(freqs, ses, f_defect)
+        background = np.median(ses[(freqs > 5.0) & (freqs < 1000.0)])
+        assert abs(f_peak - f_defect) < 0.01 * f_defect and peak > 4 * background, name
+    # a shaft's two alike bearings: the same lines, but each fault its own slips
+    one, other_support = (_run({"configure_by": "physical", f"bearing{b}_fault": "outer",
+                                f"bearing{b}_impulse_ns": 0.02}, [4000]).acceleration
+                          for b in ("1", "1b"))
+    assert not np.array_equal(one, other_support)
+    assert np.std(one) == pytest.approx(np.std(other_support), rel=0.1)
+
+
+def test_a_bearing_on_a_shaft_the_train_does_not_have_is_refused() -> None:
+    from gear_sim_ros.errors import ParameterError
+    from gear_sim_ros.model.schema import resolve
+
+    with pytest.raises(ParameterError, match=r"bearing 3 is on shaft 3.*shafts 1 \.\. 2"):
+        resolve({"bearing3_fault": "outer"})
+    with pytest.raises(ParameterError, match="bearing4b_wear_n"):
+        resolve({"preset": "phm09_two_stage", "bearing4b_wear_n": 5.0})
+    box = StreamingIntegrator({"bearing2_fault": "outer", "bearing2_impulse_ns": 0.01})
+    with pytest.raises(ParameterError, match="bearing 3"):
+        box.set_params({"bearing3_fault": "inner"})
+    assert box.params["bearing2_fault"] == "outer", "a refused change leaves the others"

@@ -206,9 +206,12 @@ parameters:
     ("units: 2\nseed: 1\nduration_s: 1\nfaults:\n  - {fault: bearing2_ball, tooth: {value: 3},"
      " onset_s: {value: 0.1}, initial: {value: 0.01}, rate_per_s: {value: 0}}\n",
      ["faults[0].tooth", "bearing's fault", "no tooth"]),
+    ("units: 2\nseed: 1\nduration_s: 1\nfaults:\n  - {fault: bearing5_outer,"
+     " onset_s: {value: 0.1}, initial: {value: 0.01}, rate_per_s: {value: 0}}\n",
+     ["faults[0].fault", "bearing1_outer", "bearing4b_cage"]),
     ("units: 2\nseed: 1\nduration_s: 1\nfaults:\n  - {fault: bearing3_outer,"
      " onset_s: {value: 0.1}, initial: {value: 0.01}, rate_per_s: {value: 0}}\n",
-     ["faults[0].fault", "bearing1_outer"]),
+     ["bearing 3 is on shaft 3", "shafts 1 .. 2"]),
     ("units: 0\nseed: 1\nduration_s: 1\n", ["units", ">= 1"]),
     ("units: 2\nseed: 1\nduration_s: 1\nchannels: [accel]\n", ["channels", "'accel'"]),
 ])

@@ -131,7 +131,8 @@ def test_gear_sim_envelope_marks_the_line_of_the_fault(tmp_path: object) -> None
     tail = res.stdout.split("background: ", 1)[1]
     lines = dict(item.rsplit(" ", 1) for item in tail.split(", "))
     values = {k: float(v) for k, v in lines.items()}
-    assert max(values, key=lambda k: values[k]) == "bearing1_bpfo", values
+    # shaft 1's two bearings are alike: their lines are one, named by both
+    assert max(values, key=lambda k: values[k]) == "bearing1/1b_bpfo", values
     bad = run_cli("envelope", str(d / "outer.mcap"), "-o", str(d / "x.png"), "--band", "9,3")
     assert bad.returncode == 2 and "LOW,HIGH" in bad.stderr
 

@@ -203,6 +203,8 @@ def test_a_data_set_template_names_a_later_stage_gear(tmp_path: object) -> None:
 def test_the_indicator_stream_reads_every_shaft_of_a_train() -> None:
     from gear_sim_ros.analysis.condition import GearboxView, IndicatorSettings, IndicatorStream
 
+    names: dict[int, dict[str, str]] = {}
+
     def rows(extra: dict[str, object]) -> dict[int, list[dict[str, float]]]:
         v = resolve({**TRAIN, **extra})
         b = _run({**TRAIN, **extra}, 3.0)
@@ -217,14 +219,22 @@ def test_the_indicator_stream_reads_every_shaft_of_a_train() -> None:
         out: dict[int, list[dict[str, float]]] = {}
         for w in stream.windows():
             out.setdefault(w.shaft, []).append(w.values)
+            names[w.shaft] = w.bearing
         return out
 
     healthy = rows({})
     faulty = rows({"stage2_crack2_severity": 0.5})
     assert set(healthy) == {1, 2, 3} and len(healthy[3]) >= 1
-    assert np.isnan(healthy[3][0]["bpfo"])             # no bearing modelled on shaft 3
     assert faulty[3][-1]["fm4"] > 1.3 * healthy[3][-1]["fm4"]
-    assert faulty[1][-1]["fm4"] == pytest.approx(healthy[1][-1]["fm4"], rel=0.15)
+    assert names[1]["bpfo"] == "1/1b", "a shaft's two alike bearings share their lines"
+    # shaft 3's two bearings, of two geometries: a fault of its second shows on shaft 3's
+    # row, named; it stays open there while healthy (bearing 3's line is the larger)
+    other = {"bearing3b_elements": 12, "bearing3b_element_diameter_mm": 10.0,
+             "bearing3b_pitch_diameter_mm": 52.0, "bearing3b_contact_angle_deg": 15.0}
+    rows(other)
+    assert names[3]["bpfo"] == "3"
+    worn = rows({**other, "bearing3b_fault": "outer", "bearing3b_impulse_ns": 1.0})
+    assert names[3]["bpfo"] == "3b" and worn[3][-1]["bpfo"] > healthy[3][-1]["bpfo"]
 
 
 def test_gear_sim_gears_reads_every_gear_of_a_recorded_train(tmp_path: object) -> None:

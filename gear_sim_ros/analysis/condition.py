@@ -38,8 +38,8 @@ from gear_sim_ros.analysis.tsa import (
 )
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.model import stages
-from gear_sim_ros.model.bearings import Geometry
-from gear_sim_ros.model.indicator_names import BEARING_FAULTS, INDICATORS
+from gear_sim_ros.model.bearings import Geometry, on_shaft
+from gear_sim_ros.model.indicator_names import INDICATORS
 from gear_sim_ros.model.schema import resolve
 from gear_sim_ros.model.sensor import TACHO_HIGH_V
 
@@ -90,35 +90,41 @@ class GearboxView:
     teeth: tuple[int, int]
     tacho_shaft: int = 1
     ppr: int = 1
-    # Each shaft's bearing's defect orders (bpfo, bpfi, bsf, ftf per revolution); a shaft
-    # past the second has no bearing modelled ({}: its bearing indicators are NaN).
-    bearings: tuple[dict[str, float], ...] = (
-        Geometry.skf_6205().orders(), Geometry.skf_6205().orders())
+    # Each shaft's bearings' defect orders (bpfo, bpfi, bsf, ftf per revolution), by the
+    # bearing's name ({}: none known, its bearing indicators are NaN).
+    bearings: tuple[dict[str, dict[str, float]], ...] = (
+        {"1": Geometry.skf_6205().orders(), "1b": Geometry.skf_6205().orders()},
+        {"2": Geometry.skf_6205().orders(), "2b": Geometry.skf_6205().orders()})
     shaft_gears: tuple[tuple[int, ...], ...] = ()
     shaft_speeds: tuple[float, ...] = ()
 
     @classmethod
     def from_params(cls, v: Mapping[str, Any]) -> GearboxView:
         """From the gearbox's parameters (a recording from before the bearings: the default
-        bearing on each shaft; from before trains: one stage)."""
+        bearings on each shaft; from before trains: one stage)."""
         defaults = resolve({})
         full = {**defaults, **v}
-        bearings = tuple(Geometry.from_params(full, b).orders() for b in (1, 2))
+        bearings = tuple({b: Geometry.from_params(full, b).orders() for b in on_shaft(k)}
+                         for k in range(1, stages.count(full) + 2))
         if stages.count(full) == 1:
             return cls((int(v["teeth1"]), int(v["teeth2"])), int(v["tacho_shaft"]),
-                       int(v["tacho_ppr"]), (bearings[0], bearings[1]))
+                       int(v["tacho_ppr"]), bearings)
         gears: dict[int, list[int]] = {}
         for g in stages.gears(full):
             gears.setdefault(g["shaft"], []).append(g["teeth"])
         shafts = sorted(gears)
         return cls((int(v["teeth1"]), int(v["teeth2"])), int(v["tacho_shaft"]),
-                   int(v["tacho_ppr"]), (*bearings, *({},) * (len(shafts) - 2)),
+                   int(v["tacho_ppr"]), bearings,
                    tuple(tuple(gears[k]) for k in shafts),
                    tuple(stages.shaft_speed_ratios(full)))
 
     @property
     def shafts(self) -> tuple[int, ...]:
         return tuple(range(1, len(self.shaft_gears) + 1)) if self.shaft_gears else (1, 2)
+
+    def bearings_on(self, shaft: int) -> dict[str, dict[str, float]]:
+        """The defect orders of ``shaft``'s bearings, by name ({} if none is known)."""
+        return self.bearings[shaft - 1] if shaft <= len(self.bearings) else {}
 
     def gears_on(self, shaft: int) -> tuple[int, ...]:
         """Teeth of the gears on ``shaft``, its own mesh order first."""
@@ -140,6 +146,8 @@ class WindowResult:
     values: dict[str, float]
     average: Array
     baseline: bool           # in the baseline period
+    # the bearing each bearing indicator is of ("1", "1b", "1/1b" when they share a geometry)
+    bearing: dict[str, str] = field(default_factory=dict)
 
     def row(self) -> dict[str, float | int]:
         return {"time_s": self.time_s, "shaft": self.shaft, "start_s": self.start_s,
@@ -259,7 +267,8 @@ class IndicatorStream:
         # indicators are shaft 1's exactly (the same angles, the same orders): computed once.
         # Not when their bearings differ: each bearing's indicators sit at its own orders.
         self.twins = (len(self.shafts) == 2 and gearbox.teeth[0] == gearbox.teeth[1]
-                      and gearbox.bearings[0] == gearbox.bearings[1])
+                      and list(gearbox.bearings[0].values())
+                      == list(gearbox.bearings[1].values()))
         if self.twins:
             self.ensembles[2] = self.ensembles[1]
         self.start_s = math.nan       # start of the first window: the baseline begins here
@@ -337,10 +346,12 @@ class IndicatorStream:
             return "lost"
         t0, x = sig.span(float(times[0]), float(times[-1]))
         revs = sample_at(t0, sig.rate, x, times[:-1]).reshape(m, n)
-        raw = x[math.ceil((times[0] - t0) * sig.rate):math.floor((times[-1] - t0) * sig.rate) + 1]
-        return self._indicators(shaft, revs, times, raw)
+        first = math.ceil((times[0] - t0) * sig.rate)
+        raw = x[first:math.floor((times[-1] - t0) * sig.rate) + 1]
+        return self._indicators(shaft, revs, times, raw, t0 + first / sig.rate)
 
-    def _indicators(self, shaft: int, revs: Array, times: Array, raw: Array) -> WindowResult:
+    def _indicators(self, shaft: int, revs: Array, times: Array, raw: Array,
+                    raw_t0: float) -> WindowResult:
         s = self.settings
         z = self.bands[shaft].mesh_order
         dec = decompose(synchronous_average(revs), self.bands[shaft])
@@ -362,16 +373,15 @@ class IndicatorStream:
         values["env_shaft1"], values["env_shaft2"] = ind.envelope_order_levels(
             revs, z, s.ser_sidebands, orders)
         values.update(ind.raw_indicators(raw))
-        speed_hz = s.revolutions / (end - start) if end > start else math.nan
-        bearing = self.gearbox.bearings[shaft - 1]
-        values.update(ind.bearing_indicators(revs, dec.average, speed_hz, s.envelope_band_hz,
-                                             bearing) if bearing
-                      else dict.fromkeys(BEARING_FAULTS, math.nan))
+        lines, bearing = ind.bearing_indicators(raw, raw_t0, self.signal.rate, times,
+                                                dec.average, s.envelope_band_hz,
+                                                self.gearbox.bearings_on(shaft))
+        values.update(lines)
         values = {k: values[k] for k in INDICATORS}
         if in_baseline:
             ens.add_values(values)
         rpm = 60.0 * s.revolutions / (end - start) if end > start else float("nan")
-        return WindowResult(shaft, start, end, rpm, values, dec.average, in_baseline)
+        return WindowResult(shaft, start, end, rpm, values, dec.average, in_baseline, bearing)
 
     def windows(self) -> list[WindowResult]:
         """Every window now covered, in order, each sample in one window per shaft."""
@@ -420,7 +430,10 @@ class IndicatorStream:
     def _with_twin(self, w: WindowResult) -> list[WindowResult]:
         if not self.twins:
             return [w]
-        return [w, dataclasses.replace(w, shaft=2, values=dict(w.values))]
+        names = dict(zip(self.gearbox.bearings_on(1), self.gearbox.bearings_on(2), strict=False))
+        bearing = {k: "/".join(names.get(b, b) for b in v.split("/"))
+                   for k, v in w.bearing.items()}
+        return [w, dataclasses.replace(w, shaft=2, values=dict(w.values), bearing=bearing)]
 
     def _trim(self, first_needed: Mapping[int, int]) -> None:
         """Drop pulses and samples no window from ``first_needed`` revolutions needs."""

@@ -37,7 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import fft as sfft
 
-from gear_sim_ros.analysis.envelope import squared_envelope_spectrum
+from gear_sim_ros.analysis.envelope import squared_envelope
 from gear_sim_ros.analysis.tsa import Decomposition, band_envelope
 
 Array = NDArray[np.float64]
@@ -191,32 +191,61 @@ def one_record(dec: Decomposition, mesh_order: int, ser_sidebands: int = 6) -> d
     return average_indicators(dec, mesh_order, ser_sidebands, res, env, res.m2, env.m2)
 
 
-def bearing_indicators(revs: Array, average: Array, speed_hz: float,
-                       band_hz: tuple[float, float], orders: Mapping[str, float]
-                       ) -> dict[str, float]:
-    """bpfo, bpfi, bsf, ftf of one window: ``revs`` (M revolutions x N points, the shaft
-    turning at ``speed_hz``), less ``average`` (their synchronous average); ``orders``
-    the bearing's bpfo, bpfi, bsf and ftf per revolution (model/bearings.Geometry)."""
-    m, n = revs.shape
-    nan = {k: float("nan") for k in ("bpfo", "bpfi", "bsf", "ftf")}
-    if not speed_hz > 0.0 or m < 2:
-        return nan
-    lo, hi = band_hz[0] / speed_hz, min(band_hz[1] / speed_hz, 0.5 * n)
-    if not lo < hi:
-        return nan
-    x = (revs - average[np.newaxis, :]).reshape(-1)
-    f, ses = squared_envelope_spectrum(x, float(n), (lo, hi))   # f in orders of the shaft
-    keep = (f > 0.5) & (f < 4.0 * max(orders.values()) + 2.0)
+def bearing_indicators(raw: Array, raw_t0: float, fs: float, times: Array, average: Array,
+                       band_hz: tuple[float, float], bearings: Mapping[str, Mapping[str, float]]
+                       ) -> tuple[dict[str, float], dict[str, str]]:
+    """bpfo, bpfi, bsf, ftf of one window of a shaft, and the bearing each is of.
+
+    ``raw``: the window's signal at ``fs`` from ``raw_t0``; ``times``: when the shaft
+    reaches each of the window's M x N + 1 angles (N per revolution); ``average``: their
+    synchronous average; ``bearings``: each of the shaft's bearings' bpfo, bpfi, bsf and
+    ftf per revolution (model/bearings.Geometry). As envelope analysis is done in the field
+    (Randall & Antoni 2011): the average taken out of the signal at its own rate, the
+    resonance band (fixed in Hz, as a housing mode is) demodulated in time, and only the
+    squared envelope, low-passed, order-tracked to the shaft's angle; so no content above
+    the average's N/2 orders folds into the band, however slowly the shaft turns. Each
+    indicator is the largest of its bearings' lines; bearings of one geometry share theirs
+    ("1/1b")."""
+    n = average.shape[0]
+    m = (times.shape[0] - 1) // n
+    names = {k: "/".join(bearings) for k in ("bpfo", "bpfi", "bsf", "ftf")}
+    nan = {k: float("nan") for k in names}
+    lo, hi = band_hz[0], min(band_hz[1], 0.5 * fs)
+    if m < 2 or not bearings or raw.shape[0] < 64 or not times[-1] > times[0] or not lo < hi:
+        return nan, names
+    speed_hz = m / float(times[-1] - times[0])
+    t = raw_t0 + np.arange(raw.shape[0]) / fs
+    turns = np.interp(t, times, np.arange(times.shape[0]) / n)
+    # the average at each sample, from its Fourier series on an 8x finer grid
+    fine = sfft.irfft(sfft.rfft(average), 8 * n) * 8.0
+    x = raw - np.interp((turns % 1.0) * 8 * n, np.arange(8 * n + 1), np.append(fine, fine[0]))
+    top = max(o for orders in bearings.values() for o in orders.values())
+    points = 1 << max(4, math.ceil(math.log2(2.5 * (4.0 * top + 2.0))))   # per revolution
+    se = squared_envelope(x, fs, (lo, hi))
+    spec = sfft.rfft(se)
+    spec[np.fft.rfftfreq(se.shape[0], 1.0 / fs) > 0.4 * points * speed_hz] = 0.0
+    smooth = sfft.irfft(spec, se.shape[0])
+    env = np.interp(np.interp(np.arange(m * points) / points, np.arange(times.shape[0]) / n,
+                              times), t, smooth)
+    ses = np.abs(sfft.rfft(env - env.mean())) * (2.0 / env.shape[0])
+    f = np.arange(ses.shape[0]) / m                       # in orders of the shaft
+    keep = (f > 0.5) & (f < 4.0 * top + 2.0)
     background = float(np.median(ses[keep])) if np.any(keep) else 0.0
     if not background > 0.0:
-        return nan
+        return nan, names
 
     def line(order: float) -> float:   # the largest bin within a resolution bin of order
         near = np.abs(f - order) <= 1.0 / m
         return float(np.max(ses[near])) if np.any(near) else 0.0
 
-    bpfi = orders["bpfi"]
-    return {"bpfo": line(orders["bpfo"]) / background,
-            "bpfi": (line(bpfi) + line(bpfi - 1.0) + line(bpfi + 1.0)) / background,
-            "bsf": max(line(orders["bsf"]), line(2.0 * orders["bsf"])) / background,
-            "ftf": line(orders["ftf"]) / background}
+    def lines(orders: Mapping[str, float]) -> dict[str, float]:
+        bpfi = orders["bpfi"]
+        return {"bpfo": line(orders["bpfo"]) / background,
+                "bpfi": (line(bpfi) + line(bpfi - 1.0) + line(bpfi + 1.0)) / background,
+                "bsf": max(line(orders["bsf"]), line(2.0 * orders["bsf"])) / background,
+                "ftf": line(orders["ftf"]) / background}
+
+    each = {b: lines(orders) for b, orders in bearings.items()}
+    values = {k: max(v[k] for v in each.values()) for k in names}
+    names = {k: "/".join(b for b, v in each.items() if v[k] == values[k]) for k in names}
+    return values, names

@@ -24,8 +24,10 @@ from gear_sim_ros.analysis.envelope import (
 )
 from gear_sim_ros.errors import GearSimError, RecordingError
 from gear_sim_ros.io.reader import Recording, topic_prefix
-from gear_sim_ros.model.bearings import Geometry
+from gear_sim_ros.model import stages
+from gear_sim_ros.model.bearings import Geometry, on_shaft
 
+STYLES = ("--", ":", "-.", (0, (1, 3)), (0, (5, 1)), (0, (3, 1, 1, 1, 1, 1)))
 DEFECTS = {"bpfo": ("tab:red", "outer"), "bpfi": ("tab:purple", "inner"),
            "bsf": ("tab:orange", "ball"), "ftf": ("tab:green", "cage")}
 
@@ -44,10 +46,11 @@ def envelope_figure(path: str, output: str, namespace: str = "", window_s: float
         prefix = topic_prefix(rec, namespace, "gear/acceleration")
         params = rec.parameters(prefix)
         t, a = rec.series(prefix + "gear/acceleration")
-        wanted = [prefix + f"gear/shaft{b}_speed" for b in (1, 2)]
+        shafts = range(1, stages.count(params) + 2)
+        wanted = [prefix + f"gear/shaft{k}_speed" for k in shafts]
         present = rec.topics()
         got = rec.series_of([w for w in wanted if w in present], optional=wanted)
-        speeds = {b: got[w] for b, w in zip((1, 2), wanted, strict=True) if w in got}
+        speeds = {k: got[w] for k, w in zip(shafts, wanted, strict=True) if w in got}
     fs = float(params["accel_rate_hz"])
     keep = t >= t[-1] - window_s
     if keep.sum() < 4096:
@@ -76,27 +79,34 @@ def envelope_figure(path: str, output: str, namespace: str = "", window_s: float
                   f"; largest SK {kg.peak:.2f} at {kg.band_hz[0]:.0f}-{kg.band_hz[1]:.0f} Hz",
                   fontsize=9)
     top_f = 0.0
-    for b, (_, rpm) in speeds.items():
+    row = 0
+    for shaft, (_, rpm) in speeds.items():
         shaft_hz = float(np.mean(rpm[-max(1, int(window_s * 50)):])) / 60.0
-        orders = Geometry.from_params(params, b).orders()
-        keep_f = (f > 0.5) & (f < min(4.0 * max(orders.values()) * shaft_hz + 2.0 * shaft_hz,
-                                      band[1] - band[0]))   # a band's SES ends at its width
-        background = float(np.median(ses[keep_f]))
-        for name, (colour, _) in DEFECTS.items():
-            hz = orders[name] * shaft_hz
-            top_f = max(top_f, 3.3 * hz)
-            for k in (1, 2, 3):
-                bottom.axvline(k * hz, color=colour, ls="--" if b == 1 else ":", lw=0.8,
-                               alpha=0.9 if k == 1 else 0.4)
-            bottom.text(hz, 1.0 + 0.035 * (b - 1), f"{name}{b}", color=colour, fontsize=7,
-                        ha="center", va="bottom", transform=bottom.get_xaxis_transform())
-            # within slip's 2 %, and at least the resolution of the window
-            tolerance = max(0.02, 1.5 * float(f[1] - f[0]) / hz)
-            lines[f"bearing{b}_{name}"] = peak_near(f, ses, hz, tolerance)[1] / background
+        # the shaft's bearings by geometry: two alike share their lines ("1/1b")
+        alike: dict[Geometry, list[str]] = {}
+        for b in on_shaft(shaft):
+            alike.setdefault(Geometry.from_params(params, b), []).append(b)
+        for geometry, names in alike.items():
+            label, orders = "/".join(names), geometry.orders()
+            keep_f = (f > 0.5) & (f < min(4.0 * max(orders.values()) * shaft_hz + 2.0 * shaft_hz,
+                                          band[1] - band[0]))   # a band's SES ends at its width
+            background = float(np.median(ses[keep_f]))
+            for name, (colour, _) in DEFECTS.items():
+                hz = orders[name] * shaft_hz
+                top_f = max(top_f, 3.3 * hz)
+                for k in (1, 2, 3):
+                    bottom.axvline(k * hz, color=colour, ls=STYLES[row % len(STYLES)], lw=0.8,
+                                   alpha=0.9 if k == 1 else 0.4)
+                bottom.text(hz, 1.0 + 0.035 * row, f"{name}{label}", color=colour, fontsize=7,
+                            ha="center", va="bottom", transform=bottom.get_xaxis_transform())
+                # within slip's 2 %, and at least the resolution of the window
+                tolerance = max(0.02, 1.5 * float(f[1] - f[0]) / hz)
+                lines[f"bearing{label}_{name}"] = peak_near(f, ses, hz, tolerance)[1] / background
+            row += 1
     bottom.plot(f, ses, lw=0.7, color="tab:blue")
     bottom.set_xlim(0, top_f or 500.0)
-    bottom.set_xlabel("frequency [Hz]  (dashed: bearing 1 on shaft 1, dotted: bearing 2; "
-                      "first three harmonics)")
+    bottom.set_xlabel("frequency [Hz]  (each shaft's bearings: dashed shaft 1, dotted 2, "
+                      "dash-dot 3 ...; first three harmonics)")
     bottom.set_ylabel("squared envelope spectrum")
     bottom.set_title(f"SES of {band[0]:.0f}-{band[1]:.0f} Hz", fontsize=9, pad=16)
     try:

@@ -29,19 +29,19 @@ from gear_sim_ros.analysis.condition import (
 )
 from gear_sim_ros.errors import GearSimError, RecordingError
 from gear_sim_ros.io.reader import Recording, topic_prefix
+from gear_sim_ros.model.bearings import FAULT_KINDS
 from gear_sim_ros.model.faults import KINDS, SEVERITY
 from gear_sim_ros.model.indicator_names import INDICATORS
 from gear_sim_ros.model.runner import WEAR
 from gear_sim_ros.model.schema import ParamValue, defaults
-from gear_sim_ros.model.stages import MAX_STAGES, stage_key
+from gear_sim_ros.model.stages import BEARINGS, MAX_STAGES, stage_key
 
 SIGNAL_TOPICS = {"acceleration": "gear/acceleration", "p": "gear/p"}
 # The ground truth in force at each window's time: every fault's severity parameter,
 # the wear parameters and the scenario step.
 # The ground truth per window: each tooth fault's severity, each bearing fault's impulse
 # (bearing<b>_<kind>_ns), the wear, the scenario step.
-BEARING_LABELS = tuple(f"bearing{b}_{k}_ns" for b in (1, 2) for k in ("outer", "inner", "ball",
-                                                                      "cage"))
+BEARING_LABELS = tuple(f"bearing{b}_{k}_ns" for b in BEARINGS for k in FAULT_KINDS)
 # every stage's: crack1_severity .. spall2_depth_um, then stage2_crack1_severity ...
 TOOTH_LABELS = tuple(stage_key(s, f"{k}{g}_{SEVERITY[k]}") for s in range(1, MAX_STAGES + 1)
                      for g in (1, 2) for k in KINDS)
@@ -72,8 +72,14 @@ def labels_at(time_s: float, conditions: list[dict[str, Any]]) -> dict[str, Any]
     out["scenario_step"] = ""
     if current is None:
         return out
-    for k in (*TOOTH_LABELS, *BEARING_LABELS):
+    for k in TOOTH_LABELS:
         out[k] = 0.0
+    # the train's bearings are healthy unless named (its bearings are those with a wear;
+    # a recording from before wear was reported had bearings 1 and 2)
+    wear = current.get("wear", {"bearing1_wear_n": 0.0, "bearing2_wear_n": 0.0})
+    for b in BEARINGS:
+        if f"bearing{b}_wear_n" in wear:
+            out.update({f"bearing{b}_{k}_ns": 0.0 for k in FAULT_KINDS})
     for f in current.get("faults", []):   # recordings from before trains have no stage
         name = stage_key(int(f.get("stage", 1)), f"{f['type']}{f['gear']}_{SEVERITY[f['type']]}")
         out[name] = float(f["severity"])

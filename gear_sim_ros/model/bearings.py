@@ -7,8 +7,10 @@ frequency of the fault's kind, as multiples of the shaft's rotation (so they fol
 shaft angle through a speed ramp), each inter-arrival interval jittered by a random slip
 of 1-2 % of its period; their strength follows the load zone the defect is in.
 
-BearingPath turns the faults of each shaft's bearing into a force on the accelerometer
-path's fine grid (the integrator adds it to the mesh force before the casing path).
+Every shaft of the train rests on two bearings, named by the shaft: bearing k is shaft
+k's input-side support, bearing kb its other one (BEARINGS). BearingPath turns the faults
+of the bearings on a stage's two shafts into a force on the accelerometer path's fine grid
+(the integrator adds it to that stage's mesh force before the casing path).
 """
 
 from __future__ import annotations
@@ -29,6 +31,10 @@ from gear_sim_ros.model.sensor import NOISE_PAGE, noise
 MM_PER_INCH = 25.4
 FAULT_KINDS = ("outer", "inner", "ball", "cage")
 LOAD_EXPONENT = 1.5   # ball bearings: contact load against deflection (Harris); 10/9 rollers
+# A bearing's parameters, bearing<b>_<key>: the fault (live) and the geometry (at start).
+KEYS = ("fault", "impulse_ns", "wear_n", "elements", "element_diameter_mm",
+        "pitch_diameter_mm", "contact_angle_deg")
+HEALTHY = {"fault": "none", "impulse_ns": 0.0, "wear_n": 0.0}
 
 
 @dataclass(frozen=True)
@@ -52,8 +58,8 @@ class Geometry:
                                "in [0, 90)")
 
     @classmethod
-    def from_params(cls, v: Mapping[str, Any], b: int) -> Geometry:
-        """Shaft b's bearing, from the schema's bearing<b>_* values."""
+    def from_params(cls, v: Mapping[str, Any], b: int | str) -> Geometry:
+        """Bearing b (a name of BEARINGS), from the schema's bearing<b>_* values."""
         return cls(int(v[f"bearing{b}_elements"]), float(v[f"bearing{b}_element_diameter_mm"]),
                    float(v[f"bearing{b}_pitch_diameter_mm"]),
                    float(v[f"bearing{b}_contact_angle_deg"]))
@@ -88,17 +94,43 @@ class Geometry:
         return rates[kind]
 
 
+def shaft_of(name: str) -> int:
+    """The shaft bearing ``name`` supports: 2b -> 2."""
+    return int(name.rstrip("b"))
+
+
+def on_shafts(shafts: int) -> tuple[str, ...]:
+    """The bearings of a train with ``shafts`` shafts (stages + 1), in shaft order."""
+    return tuple(b for k in range(1, shafts + 1) for b in on_shaft(k))
+
+
+def on_shaft(shaft: int) -> tuple[str, str]:
+    """Shaft ``shaft``'s two bearings: its input-side support, then its other one."""
+    return f"{shaft}", f"{shaft}b"
+
+
 def active_bearings(v: Mapping[str, Any]) -> list[dict[str, Any]]:
-    """The bearing faults in force, for the ground truth: type, bearing (= its shaft),
-    impulse, and the defect frequency as a multiple of the shaft speed."""
+    """The bearing faults in force, for the ground truth: type, bearing (its name: "1",
+    "1b" ...), its shaft and support (1 input side, 2 the other), impulse, and the defect
+    frequency as a multiple of the shaft speed."""
     out = []
-    for b in (1, 2):
+    for b in on_shafts(int(v.get("stages", 1)) + 1):
         kind, impulse = str(v[f"bearing{b}_fault"]), float(v[f"bearing{b}_impulse_ns"])
         if kind != "none" and impulse > 0.0:
             g = Geometry.from_params(v, b)
-            out.append({"type": kind, "bearing": b, "shaft": b, "severity": impulse,
+            out.append({"type": kind, "bearing": b, "shaft": shaft_of(b),
+                        "support": 2 if b.endswith("b") else 1, "severity": impulse,
                         "unit": "N s", "impact_order": round(g.impact_order(kind), 6)})
     return out
+
+
+def _seeds(seed: int, b: str) -> tuple[int, int]:
+    """The streams of bearing b's slip and of its wear: bearings 1 and 2 keep the ones they
+    had before a shaft had two (their samples are unchanged), the others their own."""
+    if b in ("1", "2"):
+        return 2 ** 31 + 4 * seed + int(b), 2 ** 31 + 4 * seed + 2 + int(b)
+    i = 2 * (shaft_of(b) - 1) + b.endswith("b")   # its place in the train's list
+    return 2 ** 33 + 64 * seed + 2 * i, 2 ** 33 + 64 * seed + 2 * i + 1
 
 
 def load_zone(angle: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -207,66 +239,75 @@ class FineMotion:
 
 
 class BearingPath:
-    """Each shaft's bearing fault as a force on the accelerometer path's fine grid: its
-    impacts (ImpactTrain, following the shaft's revolutions), each an impulse of
-    ``bearing<b>_impulse_ns`` shared out by the load zone, rung through the bearing
-    housing's resonance. Added to the mesh force before the casing path, so the casing
-    mode, the mount and the anti-alias filter act on it too. Seeded by noise_seed and the
-    bearing, cut-independent like the sensor noise; a fault's train starts at the first
-    fine sample after it is set.
+    """The faults of the bearings on a stage's two shafts as a force on the accelerometer
+    path's fine grid: each fault's impacts (ImpactTrain, following its shaft's
+    revolutions), each an impulse of ``bearing<b>_impulse_ns`` shared out by the load zone,
+    rung through the bearing housing's resonance. Added to the stage's mesh force before
+    the casing path, so the casing mode, the mount and the anti-alias filter act on it too.
+    Seeded by noise_seed and the bearing, cut-independent like the sensor noise; a fault's
+    train starts at the first fine sample after it is set.
+
+    ``params`` are the stage's own, as a single pair (stages.stage_values): stage 1 carries
+    the bearings of both its shafts; a later ``stage`` s those of its output shaft only,
+    the train's bearings s+1 and (s+1)b as its own 2 and 2b (its input shaft is the stage
+    before's), and seeds them by their names in the train.
     """
 
-    def __init__(self, params: Mapping[str, Any], fine_rate_hz: float) -> None:
+    def __init__(self, params: Mapping[str, Any], fine_rate_hz: float, stage: int = 1) -> None:
         self.fine_rate_hz = fine_rate_hz
         self.slip = float(params["bearing_slip"])
         self.seed = int(params["noise_seed"])
         self.sos = _resonance_sos(float(params["bearing_housing_frequency_hz"]),
                                   float(params["bearing_housing_damping"]), fine_rate_hz)
         self.zi = np.zeros((self.sos.shape[0], 2))
-        self.geometry = {b: Geometry.from_params(params, b) for b in (1, 2)}
-        self.kind: dict[int, str] = {1: "none", 2: "none"}
-        self.impulse: dict[int, float] = {1: 0.0, 2: 0.0}
-        self.wear: dict[int, float] = {1: 0.0, 2: 0.0}
-        self.trains: dict[int, ImpactTrain | None] = {1: None, 2: None}
+        # each bearing carried here (its name in the stage's params), with the gear its shaft
+        # turns with, and its name in the train
+        self.gear = {b: g for g in ((1, 2) if stage == 1 else (2,)) for b in on_shaft(g)}
+        self.train_name = {b: b if stage == 1 else f"{stage + 1}{b[1:]}" for b in self.gear}
+        self.geometry = {b: Geometry.from_params(params, b) for b in self.gear}
+        self.kind = dict.fromkeys(self.gear, "none")
+        self.impulse = dict.fromkeys(self.gear, 0.0)
+        self.wear = dict.fromkeys(self.gear, 0.0)
+        self.trains: dict[str, ImpactTrain | None] = dict.fromkeys(self.gear)
         self.set_params(params)
 
     def set_params(self, params: Mapping[str, Any]) -> None:
-        for b in (1, 2):
+        for b in self.gear:
             kind = str(params[f"bearing{b}_fault"])
             if kind != self.kind[b]:
                 self.kind[b], self.trains[b] = kind, None   # a new train from the next block
             self.impulse[b] = float(params[f"bearing{b}_impulse_ns"])
             self.wear[b] = float(params[f"bearing{b}_wear_n"])
 
-    def _faulty(self, b: int) -> bool:
+    def _faulty(self, b: str) -> bool:
         return self.kind[b] != "none" and self.impulse[b] > 0.0
 
     @property
     def active(self) -> bool:
         """A fault or wear acts, or the housing still rings from one."""
-        return (self._faulty(1) or self._faulty(2) or self.wear[1] > 0.0 or self.wear[2] > 0.0
+        return (any(self._faulty(b) or self.wear[b] > 0.0 for b in self.gear)
                 or bool(np.any(np.abs(self.zi) > 1e-15)))
 
     def force(self, first_fine: int, motion: FineMotion) -> NDArray[np.float64]:
         """The force (N) on the block's fine samples, from first_fine on."""
         n_fine = motion.mesh_revs.shape[0]
         impulses = np.zeros(n_fine)
-        for b in (1, 2):
+        for b, g in self.gear.items():
             if not (self._faulty(b) or self.wear[b] > 0.0):
                 continue
-            u_fine = motion.mesh_revs / motion.teeth[b - 1]
+            u_fine = motion.mesh_revs / motion.teeth[g - 1]
+            slip_seed, wear_seed = _seeds(self.seed, self.train_name[b])
             if self.wear[b] > 0.0:
                 # Distributed wear: white force of RMS wear x (speed / 1000 rpm), seeded by the
                 # fine sample's index (cut-independent), rung like the impacts.
-                rpm = np.abs(motion.mesh_rate_rpm) / motion.teeth[b - 1]
-                impulses += (self.wear[b] * rpm / 1000.0
-                             * noise(2 ** 31 + 4 * self.seed + 2 + b, first_fine, n_fine))
+                rpm = np.abs(motion.mesh_rate_rpm) / motion.teeth[g - 1]
+                impulses += self.wear[b] * rpm / 1000.0 * noise(wear_seed, first_fine, n_fine)
             if not self._faulty(b):
                 continue
             train = self.trains[b]
             if train is None:
                 train = ImpactTrain(self.geometry[b].impact_order(self.kind[b]), self.slip,
-                                    2 ** 31 + 4 * self.seed + b, first_turn=float(u_fine[0]))
+                                    slip_seed, first_turn=float(u_fine[0]))
                 self.trains[b] = train
             _, u = train.until(float(u_fine[-1]))
             # Each impact at the first fine sample the shaft reaches it by: the same sample
@@ -277,7 +318,7 @@ class BearingPath:
         _ring(impulses, self.sos, self.zi)
         return impulses
 
-    def _share(self, b: int, turns: NDArray[np.float64]) -> NDArray[np.float64]:
+    def _share(self, b: str, turns: NDArray[np.float64]) -> NDArray[np.float64]:
         """Each impact's share of the largest load: an inner-race defect turns with the
         shaft through the load zone (centred at angle 0), a rolling element's with the cage;
         an outer-race defect sits at the zone's centre; a cage fault is not load-bound."""

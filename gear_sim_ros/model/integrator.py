@@ -177,15 +177,16 @@ class StreamingIntegrator:
     The output step is 2 pi natural_frequency_hz / sample_rate_hz in tau, fixed for
     the integrator's life. Model parameters may change between calls. With
     ``sensors`` the casing accelerometer runs too (it needs the fine mesh force).
-    ``part_of_train``: this is a later stage of a train, whose acceleration is its
-    noise-free share (the train adds the sensor's noise and ADC to the sum).
+    ``stage`` > 1: this is that later stage of a train, with ``params`` its own as a single
+    pair (stages.stage_values); its acceleration is its noise-free share (the train adds the
+    sensor's noise and ADC to the sum) and it carries its output shaft's bearings.
     """
 
     def __init__(self, params: Mapping[str, Any] | None = None,
                  state: NDArray[np.float64] | None = None, sensors: bool = True,
-                 part_of_train: bool = False) -> None:
+                 stage: int = 1) -> None:
         self.params = resolve(params)
-        self.part_of_train = part_of_train
+        self.part_of_train = stage > 1
         self.pair = GearPair.from_resolved(self.params)
         self.scale = Scale.from_values(self.params)
         self.fs = float(self.params["sample_rate_hz"])
@@ -204,9 +205,9 @@ class StreamingIntegrator:
         self.fine_every = _fine_every(self.substeps, self.fs, fa)
         fine_rate = self.fs * self.substeps / self.fine_every
         self.accel = Accelerometer(self.params, fine_rate) if sensors else None
-        self.bearings = BearingPath(self.params, fine_rate) if sensors else None
+        self.bearings = BearingPath(self.params, fine_rate, stage) if sensors else None
         self.downstream = [StreamingIntegrator(stage_values(self.params, s, RANGES),
-                                               sensors=sensors, part_of_train=True)
+                                               sensors=sensors, stage=s)
                            for s in range(2, stage_count(self.params) + 1)]
         self._sum = _AccelSum(1 + len(self.downstream)) if self.downstream and sensors else None
         self._pack()

@@ -44,10 +44,11 @@ import numpy as np
 import yaml
 
 from gear_sim_ros.errors import ParameterError
+from gear_sim_ros.model.bearings import FAULT_KINDS
 from gear_sim_ros.model.faults import SEVERITY
 from gear_sim_ros.model.scenario import Scenario, ScenarioError
 from gear_sim_ros.model.schema import ParamSpec, ParamValue, defaults, spec
-from gear_sim_ros.model.stages import FAULT_TEMPLATES, fault_template, stage_key
+from gear_sim_ros.model.stages import BEARINGS, FAULT_TEMPLATES, fault_template, stage_key
 
 DISTRIBUTIONS = ("value", "uniform", "integer", "normal", "lognormal", "choice")
 CHANNELS = ("p", "velocity", "mesh_force", "backlash", "dte_um", "mesh_force_n",
@@ -104,8 +105,7 @@ class Distribution:
         return lo, hi
 
 
-BEARING_TEMPLATES = tuple(f"bearing{b}_{k}" for b in (1, 2) for k in ("outer", "inner", "ball",
-                                                                      "cage"))
+BEARING_TEMPLATES = tuple(f"bearing{b}_{k}" for b in BEARINGS for k in FAULT_KINDS)
 
 
 def severity_of(fault: str) -> str:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 from gear_sim_ros.errors import ParameterError
+from gear_sim_ros.model.bearings import on_shafts
 
 STEEL_KG_M3 = 7850.0
 PRESSURE_ANGLE = math.radians(20.0)
@@ -68,7 +69,7 @@ PRESETS: dict[str, dict[str, float | int | str]] = {
         **_flanks(""), **_flanks("stage2_"), "bc_um": 50.0, "stage2_bc_um": 50.0,
         "input_speed_rpm": 1800.0, "input_torque_nm": 20.0,
         "tacho_ppr": 10, "accel_rate_hz": 200000.0 / 3.0,
-        **{f"bearing{b}_{k}": v for b in (1, 2) for k, v in (
+        **{f"bearing{b}_{k}": v for b in on_shafts(3) for k, v in (
             ("elements", 8), ("element_diameter_mm", 0.3125 * 25.4),
             ("pitch_diameter_mm", 1.319 * 25.4), ("contact_angle_deg", 0.0))}},
 }

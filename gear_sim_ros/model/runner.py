@@ -16,23 +16,26 @@ import math
 from collections.abc import Iterator, Mapping
 from typing import Any
 
-from gear_sim_ros.model.bearings import active_bearings
+from gear_sim_ros.model.bearings import active_bearings, shaft_of
 from gear_sim_ros.model.integrator import Block, StreamingIntegrator
 from gear_sim_ros.model.scenario import NATIVE_RAMPS, TICK_S, Event, Scenario
 from gear_sim_ros.model.schema import RANGES, ParamValue, resolve
-from gear_sim_ros.model.stages import MAX_STAGES, gear_faults, stage_key
+from gear_sim_ros.model.stages import BEARINGS, MAX_STAGES, gear_faults, stage_key
 
 CONDITION_INTERVAL_S = 1.0   # a ramping severity or wear is reported at least this often
 # The wear in the ground truth: every stage's flanks (a train's later stages too), the bearings.
 WEAR = ("ra1", "ra2", "d1", "d2", *(stage_key(s, k) for s in range(2, MAX_STAGES + 1)
                                     for k in ("ra1", "ra2", "d1", "d2")),
-        "bearing1_wear_n", "bearing2_wear_n")
+        *(f"bearing{b}_wear_n" for b in BEARINGS))
 Change = tuple[int, int, dict[str, ParamValue], float, str]  # sample, order, values, ramp, label
 
 
 def _stage_of(name: str) -> int:
-    """The stage a parameter belongs to: stage<s>_... is s, any other 1."""
+    """The stage a parameter belongs to: stage<s>_... is s, a bearing's the stage that
+    carries its shaft (bearing3_* is stage 2's), any other 1."""
     head = name.split("_", 1)[0]
+    if head.startswith("bearing"):
+        return max(1, shaft_of(head[7:]) - 1)
     return int(head[5:]) if head.startswith("stage") and head[5:].isdigit() else 1
 
 
@@ -53,7 +56,7 @@ class GearboxRun:
         self.offset = 0                    # samples the scenario clock was paused for
         self.paused = False
         self.step_label = "start" if scenario is not None else "live"
-        self.onsets: dict[tuple[str, int, int], float] = {}
+        self.onsets: dict[tuple[str, int | str, int], float] = {}
         self._pending: list[dict[str, Any]] = []
         self._last_report = -math.inf
         self._plan = self._changes() if scenario is not None else iter(())

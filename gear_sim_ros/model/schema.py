@@ -13,11 +13,13 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 from gear_sim_ros.errors import ParameterError
+from gear_sim_ros.model.bearings import FAULT_KINDS
+from gear_sim_ros.model.bearings import shaft_of as bearing_shaft
 from gear_sim_ros.model.faults import check_teeth
 from gear_sim_ros.model.gearbox import PAIRS, derive
 from gear_sim_ros.model.indicator_names import MEANING
 from gear_sim_ros.model.presets import PRESETS, preset
-from gear_sim_ros.model.stages import MAX_STAGES, STAGE_KEYS, stage_key
+from gear_sim_ros.model.stages import BEARINGS, MAX_STAGES, STAGE_KEYS, stage_key
 from gear_sim_ros.model.stages import check as check_stages
 
 Kind = Literal["float", "int", "str", "bool"]
@@ -117,6 +119,31 @@ def _f(name: str, default: float, lo: float, hi: float, unit: str, text: str,
 def _i(name: str, default: int, lo: int, hi: int, unit: str, text: str,
        scope: Scope = "model", read_only: bool = False) -> ParamSpec:
     return ParamSpec(name, "int", default, text, unit, lo, hi, scope=scope, read_only=read_only)
+
+
+def _bearing_specs(b: str) -> tuple[ParamSpec, ...]:
+    """Bearing b's parameters (b: "1", "1b" ..., stages.BEARINGS): every bearing has the
+    same ranges and defaults; a train's bearings past its shafts must stay healthy."""
+    shaft = bearing_shaft(b)
+    which = (f"shaft {shaft}'s second bearing (its other support)" if b.endswith("b")
+             else f"shaft {shaft}'s bearing (its input-side support)")
+    return (
+        ParamSpec(f"bearing{b}_fault", "str", "none", f"localized fault of {which}: none, "
+                  "outer (race), inner (race), ball (a rolling element) or cage",
+                  choices=("none", *FAULT_KINDS), scope="faults"),
+        _f(f"bearing{b}_impulse_ns", 0.0, 0.0, 100.0, "N s", f"impulse of each impact of "
+           f"bearing {b}'s fault (at the centre of the load zone); 0: healthy", "faults"),
+        _f(f"bearing{b}_wear_n", 0.0, 0.0, 1.0e5, "N", f"distributed wear of {which}: RMS of "
+           "the broadband force it adds, at 1000 rpm of its shaft (in proportion to the "
+           "speed); 0: unworn", "faults"),
+        _i(f"bearing{b}_elements", 9, 3, 100, "", f"rolling elements of {which}", "gearbox",
+           read_only=True),
+        _f(f"bearing{b}_element_diameter_mm", 7.94004, 0.1, 500.0, "mm", f"bearing {b}'s "
+           "rolling element diameter d", "gearbox", read_only=True),
+        _f(f"bearing{b}_pitch_diameter_mm", 39.0398, 1.0, 5000.0, "mm", f"bearing {b}'s pitch "
+           "diameter D (more than d)", "gearbox", read_only=True),
+        _f(f"bearing{b}_contact_angle_deg", 0.0, 0.0, 89.0, "deg", f"bearing {b}'s contact "
+           "angle alpha", "gearbox", read_only=True))
 
 
 _DERIVED = 0.0  # placeholder: the default of a physical member is derived below
@@ -219,25 +246,9 @@ SCHEMA: tuple[ParamSpec, ...] = (
            "deviation on that tooth's flank; 0: healthy", "faults"),
         _f(f"spall{g}_width", 0.3, 0.05, 1.0, "", "fraction of the tooth's mesh cycle the "
            "spall spans", "faults"))),
-    # Rolling-element bearings, one per shaft (gear_sim_ros/model/bearings.py): geometry at
+    # Rolling-element bearings, two per shaft (gear_sim_ros/model/bearings.py): geometry at
     # start (default SKF 6205-2RS, the CWRU data set's drive-end bearing), a localized fault live.
-    *(spec_ for b in (1, 2) for spec_ in (
-        ParamSpec(f"bearing{b}_fault", "str", "none", f"localized fault of shaft {b}'s bearing: "
-                  "none, outer (race), inner (race), ball (a rolling element) or cage",
-                  choices=("none", "outer", "inner", "ball", "cage"), scope="faults"),
-        _f(f"bearing{b}_impulse_ns", 0.0, 0.0, 100.0, "N s", "impulse of each impact of that "
-           "fault (at the centre of the load zone); 0: healthy", "faults"),
-        _f(f"bearing{b}_wear_n", 0.0, 0.0, 1.0e5, "N", f"distributed wear of shaft {b}'s "
-           "bearing: RMS of the broadband force it adds, at 1000 rpm of its shaft (in "
-           "proportion to the speed); 0: unworn", "faults"),
-        _i(f"bearing{b}_elements", 9, 3, 100, "", f"rolling elements of shaft {b}'s bearing",
-           "gearbox", read_only=True),
-        _f(f"bearing{b}_element_diameter_mm", 7.94004, 0.1, 500.0, "mm", "rolling element "
-           "diameter d", "gearbox", read_only=True),
-        _f(f"bearing{b}_pitch_diameter_mm", 39.0398, 1.0, 5000.0, "mm", "pitch diameter D "
-           "(more than d)", "gearbox", read_only=True),
-        _f(f"bearing{b}_contact_angle_deg", 0.0, 0.0, 89.0, "deg", "contact angle alpha",
-           "gearbox", read_only=True))),
+    *(spec_ for b in BEARINGS for spec_ in _bearing_specs(b)),
     _f("bearing_slip", 0.015, 0.0, 0.1, "", "random slip: standard deviation of each "
        "impact's interval, as a fraction of its period (1-2 % in real bearings)", "sensor",
        read_only=True),

@@ -21,6 +21,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from gear_sim_ros.errors import ParameterError
+from gear_sim_ros.model import bearings
 from gear_sim_ros.model.faults import KINDS, active, check_teeth, fault_names
 from gear_sim_ros.model.gearbox import derive
 
@@ -35,8 +36,8 @@ STAGE_KEYS = ("teeth1", "teeth2", "ra1", "ra2", "d1", "d2", "b0", "epsilon", "ze
 FIXED_KEYS = ("teeth1", "teeth2", "natural_frequency_hz", "base_radius1_m", "base_radius2_m",
               "inertia1_kgm2", "inertia2_kgm2", "mesh_stiffness_n_per_m",
               "casing_frequency_hz", "casing_damping")
-NO_BEARINGS = {"bearing1_fault": "none", "bearing2_fault": "none", "bearing1_wear_n": 0.0,
-               "bearing2_wear_n": 0.0}
+# Every bearing of the largest train: shaft k's two supports, k and kb.
+BEARINGS = bearings.on_shafts(MAX_STAGES + 1)
 
 
 def stage_key(stage: int, name: str) -> str:
@@ -92,7 +93,11 @@ def stage_values(values: Mapping[str, Any], stage: int,
         return dict(values)
     prev = stage_values(values, stage - 1, ranges)
     out = {k: v for k, v in values.items() if not k.startswith("stage")}
-    out.update(NO_BEARINGS)
+    # its bearings: the train's on its output shaft, as a single pair's shaft 2's
+    for b in BEARINGS:
+        out.update({f"bearing{b}_{k}": v for k, v in bearings.HEALTHY.items()})
+    for local, own in zip(bearings.on_shaft(2), bearings.on_shaft(stage + 1), strict=True):
+        out.update({f"bearing{local}_{k}": values[f"bearing{own}_{k}"] for k in bearings.KEYS})
     out["stages"] = 1
     for name in STAGE_KEYS:
         out[name] = values[stage_key(stage, name)]
@@ -112,13 +117,20 @@ def stage_values(values: Mapping[str, Any], stage: int,
 
 
 def check(values: Mapping[str, Any], ranges: Mapping[str, tuple[float, float]]) -> None:
-    """Every stage works out, and the tachometer reads a shaft the train has."""
+    """Every stage works out, and the tachometer and the bearing faults are on shafts the
+    train has."""
     n = count(values)
     shafts = n + 1
     if int(values["tacho_shaft"]) > shafts:
         raise ParameterError(
             f"'tacho_shaft' = {values['tacho_shaft']!r} but a train of {n} stage(s) has "
             f"shafts 1 .. {shafts}")
+    for b in BEARINGS[2 * shafts:]:
+        if values[f"bearing{b}_fault"] != "none" or float(values[f"bearing{b}_wear_n"]) > 0:
+            raise ParameterError(
+                f"bearing {b} is on shaft {bearings.shaft_of(b)}, but a train of {n} stage(s) "
+                f"has shafts 1 .. {shafts}: 'bearing{b}_fault' must be none and "
+                f"'bearing{b}_wear_n' 0")
     for s in range(2, n + 1):
         stage_values(values, s, ranges)
 

@@ -164,7 +164,7 @@ class ConditionMonitor:
                           f"{self.settings.baseline_s:g} s from the first window")
         elif names:
             st.message = ", ".join(
-                f"{_label(n, w.shaft)} {w.values[n]:.4g} >= "
+                f"{_label(n, w)} {w.values[n]:.4g} >= "
                 f"{limits[n][1 if w.values[n] >= limits[n][1] else 0]:.4g}"
                 for n in names[:4]) + (f" (+{len(names) - 4} more)" if len(names) > 4 else "")
         else:
@@ -179,8 +179,9 @@ class ConditionMonitor:
         return st
 
 
-def _label(name: str, shaft: int) -> str:
-    """An indicator as a status names it: a bearing's names the bearing and the fault."""
+def _label(name: str, w: WindowResult) -> str:
+    """An indicator as a status names it: a bearing's names the bearing (or the shaft's
+    bearings that share its line) and the fault."""
     if name in BEARING_FAULTS:
-        return f"bearing {shaft} {BEARING_FAULTS[name]} ({name})"
+        return f"bearing {w.bearing.get(name, w.shaft)} {BEARING_FAULTS[name]} ({name})"
     return name
