@@ -29,7 +29,7 @@ from bench_detection import ONSET_S, baseline, feed  # the same healthy run and 
 from gear_sim_ros.model.schema import defaults, resolve
 
 KINDS = {"outer": "bpfo", "inner": "bpfi", "ball": "bsf", "cage": "ftf"}
-IMPULSES = (1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2, 0.1)   # N s per impact
+IMPULSES = (1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2, 0.1, 0.3)   # N s per impact
 
 
 def main() -> None:

@@ -204,8 +204,8 @@ def bearing_indicators(raw: Array, raw_t0: float, fs: float, times: Array, avera
     resonance band (fixed in Hz, as a housing mode is) demodulated in time, and only the
     squared envelope, low-passed, order-tracked to the shaft's angle; so no content above
     the average's N/2 orders folds into the band, however slowly the shaft turns. Each
-    indicator is the largest of its bearings' lines; bearings of one geometry share theirs
-    ("1/1b")."""
+    line is over the squared envelope's mean; each indicator is the largest of its
+    bearings' lines; bearings of one geometry share theirs ("1/1b")."""
     n = average.shape[0]
     m = (times.shape[0] - 1) // n
     names = {k: "/".join(bearings) for k in ("bpfo", "bpfi", "bsf", "ftf")}
@@ -229,9 +229,11 @@ def bearing_indicators(raw: Array, raw_t0: float, fs: float, times: Array, avera
                               times), t, smooth)
     ses = np.abs(sfft.rfft(env - env.mean())) * (2.0 / env.shape[0])
     f = np.arange(ses.shape[0]) / m                       # in orders of the shaft
-    keep = (f > 0.5) & (f < 4.0 * top + 2.0)
-    background = float(np.median(ses[keep])) if np.any(keep) else 0.0
-    if not background > 0.0:
+    # Each line over the squared envelope's mean (the SES at 0): the degree of
+    # cyclostationarity (Raad, Antoni & Sidahmed, MSSP 2008). Over the SES's median, a
+    # fault's own slip-smeared harmonics raised the background faster than its line.
+    mean = float(env.mean())
+    if not mean > 0.0:
         return nan, names
 
     def line(order: float) -> float:   # the largest bin within a resolution bin of order
@@ -240,10 +242,10 @@ def bearing_indicators(raw: Array, raw_t0: float, fs: float, times: Array, avera
 
     def lines(orders: Mapping[str, float]) -> dict[str, float]:
         bpfi = orders["bpfi"]
-        return {"bpfo": line(orders["bpfo"]) / background,
-                "bpfi": (line(bpfi) + line(bpfi - 1.0) + line(bpfi + 1.0)) / background,
-                "bsf": max(line(orders["bsf"]), line(2.0 * orders["bsf"])) / background,
-                "ftf": line(orders["ftf"]) / background}
+        return {"bpfo": line(orders["bpfo"]) / mean,
+                "bpfi": (line(bpfi) + line(bpfi - 1.0) + line(bpfi + 1.0)) / mean,
+                "bsf": max(line(orders["bsf"]), line(2.0 * orders["bsf"])) / mean,
+                "ftf": line(orders["ftf"]) / mean}
 
     each = {b: lines(orders) for b, orders in bearings.items()}
     values = {k: max(v[k] for v in each.values()) for k in names}

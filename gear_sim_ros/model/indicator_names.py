@@ -29,7 +29,8 @@ MEANING = {
     "raw_kurtosis": "kurtosis of the raw window",
     "raw_crest_factor": "peak over RMS of the raw window",
     "raw_peak_to_peak": "peak to peak of the raw window",
-    "bpfo": "squared envelope spectrum of the shaft's bearing band at BPFO, over its background",
+    "bpfo": "squared envelope spectrum of the shaft's bearing band at BPFO, over the squared "
+            "envelope's mean (degree of cyclostationarity)",
     "bpfi": "the same at BPFI with its shaft-rate sidebands",
     "bsf": "the same at BSF or 2 BSF, the larger",
     "ftf": "the same at FTF",
