@@ -143,6 +143,29 @@ def kernel_rtf(params: dict[str, object], seconds: float = 3.0) -> float:
     return n / fs / (time.perf_counter() - t0)
 
 
+def bearing_cost(kind: str, fs: float, rounds: int = 15) -> float:
+    """The integrator's CPU seconds per simulated second that a 0.02 N s ``kind`` fault on
+    bearing 1 adds at the node's gearbox: a healthy and a faulty integrator stepped in
+    turns (a second of each per round, 400-sample blocks as the node does), the median
+    difference. Interleaved in one process, it is not lost in the machine's drift between
+    two node runs, as the node's own CPU difference is."""
+    rig = {"configure_by": "physical", "sample_rate_hz": fs}
+    healthy = StreamingIntegrator(rig)
+    faulty = StreamingIntegrator({**rig, "bearing1_fault": kind, "bearing1_impulse_ns": 0.02})
+    blocks = round(fs / 400)
+    diffs = []
+    for r in range(rounds + 1):
+        cost = []
+        for integ in (healthy, faulty):
+            t0 = time.process_time()
+            for _ in range(blocks):
+                integ.step(400)
+            cost.append(time.process_time() - t0)
+        if r:                       # the first round loads the caches
+            diffs.append((cost[1] - cost[0]) * fs / (blocks * 400))
+    return float(np.median(diffs))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=60.0)
@@ -151,8 +174,9 @@ def main() -> None:
                     help="plot_rate_hz:=0 (no gear/plot/* streams), to see what they cost")
     ap.add_argument("--free-only", action="store_true", help="only the free-running run")
     ap.add_argument("--bearing-fault", choices=("outer", "inner", "ball", "cage"),
-                    help="also the real-time run with this fault on shaft 1's bearing "
-                         "(0.02 N s), to see what the bearings cost")
+                    help="also what this fault on shaft 1's bearing (0.02 N s) costs: three "
+                         "pairs of healthy and faulty node runs, and the two integrators "
+                         "interleaved in one process")
     args = ap.parse_args()
     if args.no_plot:
         EXTRA.append("plot_rate_hz:=0.0")
@@ -168,12 +192,23 @@ def main() -> None:
         return
     rt = real_time_run(args.duration, fs, rate)
     faulty = None
+    pairs: list[float] = []
     if args.bearing_fault:
-        EXTRA.extend([f"bearing1_fault:={args.bearing_fault}", "bearing1_impulse_ns:=0.02"])
-        faulty = real_time_run(args.duration, fs, rate)
-        del EXTRA[-2:]
+        # healthy and faulty node runs in turns, in alternating order (H F, F H, H F): the
+        # machine's drift between runs is as large as what is measured
+        fault = [f"bearing1_fault:={args.bearing_fault}", "bearing1_impulse_ns:=0.02"]
+        for k in range(3):
+            cpu = {}
+            for with_fault in ((False, True) if k % 2 == 0 else (True, False)):
+                EXTRA.extend(fault if with_fault else [])
+                run = real_time_run(args.duration / 2, fs, rate)
+                del EXTRA[len(EXTRA) - (len(fault) if with_fault else 0):]
+                cpu[with_fault] = run["cpu"]
+                faulty = run if with_fault else faulty
+            pairs.append(cpu[True] / cpu[False])
     bare = kernel_rtf({"natural_frequency_hz": 1000.0, "sample_rate_hz": fs})
     bare_rig = kernel_rtf({"configure_by": "physical", "sample_rate_hz": fs})
+    extra = bearing_cost(args.bearing_fault, fs) if args.bearing_fault else 0.0
     rclpy.try_shutdown()
     block_ms = 1000.0 / rate
     print(f"real time, default physical gearbox (f_n = 6.47 kHz), {fs:g} Hz output, 11 "
@@ -192,9 +227,13 @@ def main() -> None:
           f"{block_ms + 5:.0f} ms = one block period + 5 ms)")
     print(f"  exit status on SIGINT       {rt['exit']:.0f}")
     if faulty is not None:
-        print(f"  with a {args.bearing_fault} fault on bearing 1: {100 * faulty['cpu']:.1f} % of "
-              f"one core, {faulty['cpu'] / rt['cpu']:.3f} of the healthy run's (target <= 1.10), "
+        print(f"  with a {args.bearing_fault} fault on bearing 1 (0.02 N s): node CPU "
+              f"{', '.join(f'{r:.3f}' for r in pairs)} of the healthy run's in three "
+              f"alternating pairs of {args.duration / 2:g} s, median {np.median(pairs):.3f}; "
               f"RTF {faulty['rtf']:.4f}, lost {faulty['lost_max']:.0f}")
+        print(f"  the bearings' own cost (integrators interleaved in one process): "
+              f"+{100 * extra:.2f} % of one core, {(rt['cpu'] + extra) / rt['cpu']:.3f} of the "
+              f"healthy node's CPU   (target <= 1.10)")
     print(f"free-running, f_n = 1 kHz: node {free:.1f}x real time; bare kernel {bare:.1f}x in "
           f"this run   (target >= 20x)")
     sys.stdout.flush()
