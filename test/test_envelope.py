@@ -41,13 +41,13 @@ def _masked_fault(kind: str, seconds: float = 4.0, seed: int = 1) -> np.ndarray:
     return np.asarray(fault + gear + noise)
 
 
-@pytest.mark.parametrize("kind", ["outer", "inner", "ball"])
+@pytest.mark.parametrize("kind", ["outer", "inner", "ball", "cage"])
 def test_the_ses_shows_the_defect_line_the_raw_spectrum_hides(kind: str) -> None:
     x = _masked_fault(kind)
-    f_defect = Geometry.skf_6205().impact_order(kind) * SHAFT_HZ
+    f_defect = Geometry.skf_6205().impact_order(kind) * SHAFT_HZ   # the cage's: 10 Hz
     freqs, ses = squared_envelope_spectrum(x, FS, (4000.0, 8000.0))
     f_peak, a_peak = peak_near(freqs, ses, f_defect)
-    background = np.median(ses[(freqs > 20.0) & (freqs < 500.0)])
+    background = np.median(ses[(freqs > 5.0) & (freqs < 500.0)])
     assert abs(f_peak - f_defect) < 0.02 * f_defect and a_peak > 5 * background
     if kind == "ball":   # this synthetic ball fault lacks its cage-rate modulation (issue 22,
         return           # next), and its line at 2 BSF stays visible in the raw spectrum
