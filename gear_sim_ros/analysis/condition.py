@@ -464,14 +464,21 @@ class IndicatorStream:
 
 def exceeded(values: Mapping[str, float], limits: Mapping[str, tuple[float, float]]) -> tuple[
         int, list[str]]:
-    """(level 0/1/2, the indicators at or above their threshold, worst first)."""
-    level, names = 0, list[str]()
+    """(level 0/1/2, the indicators at or above their threshold, the furthest beyond first).
+
+    How far: in steps of its thresholds' spacing past the WARN one, (x - warn) / (error -
+    warn); for learnt thresholds (mean + 5 and + 10 sd) that is the z-score less 5, so a
+    status names first what is least like the healthy baseline."""
+    level, over = 0, list[tuple[float, str]]()
     for name, x in values.items():
         warn, error = limits.get(name, (math.nan, math.nan))
         if math.isfinite(error) and x >= error:
             level = 2
-            names.insert(0, name)
-        elif math.isfinite(warn) and x >= warn:
-            level = max(level, 1)
-            names.append(name)
-    return level, names
+        elif not (math.isfinite(warn) and x >= warn):
+            continue
+        level = max(level, 1)
+        step = error - warn if math.isfinite(error) and math.isfinite(warn) and error > warn \
+            else 1.0
+        over.append(((x - warn) / step if math.isfinite(warn) else math.inf, name))
+    over.sort(key=lambda item: -item[0])
+    return level, [name for _, name in over]
