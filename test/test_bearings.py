@@ -255,3 +255,21 @@ def test_a_bearing_on_a_shaft_the_train_does_not_have_is_refused() -> None:
     with pytest.raises(ParameterError, match="bearing 3"):
         box.set_params({"bearing3_fault": "inner"})
     assert box.params["bearing2_fault"] == "outer", "a refused change leaves the others"
+
+
+def test_a_scenario_on_a_preset_train_faults_a_bearing_of_its_third_shaft(tmp_path: object
+                                                                          ) -> None:
+    from pathlib import Path
+
+    from gear_sim_ros.model.runner import GearboxRun
+    from gear_sim_ros.model.scenario import Scenario
+
+    path = Path(str(tmp_path)) / "shaft3.yaml"
+    path.write_text("seed: 1\ninitial: {preset: phm09_two_stage}\nevents:\n"
+                    "  - {at_s: 0.05, set: {bearing3b_fault: outer, bearing3b_impulse_ns: 0.05}}\n")
+    box = GearboxRun(None, Scenario.load(str(path)))
+    assert box.integ.params["stages"] == 2, "the scenario's preset is its gearbox"
+    box.step(round(0.1 * float(box.integ.params["sample_rate_hz"])))
+    faults = [f for c in box.pop_conditions() for f in c["bearing_faults"]]
+    assert faults and faults[-1]["bearing"] == "3b" and faults[-1]["onset_s"] == pytest.approx(
+        0.05, abs=1e-3)

@@ -260,17 +260,20 @@ def plot_trend(ex: Extraction, output: str | Path, warn_sigma: float) -> None:
     plt.close(fig)
 
 
-def first_alarms(ex: Extraction, warn_sigma: float, shaft: int = 1) -> list[dict[str, Any]]:
-    """For each indicator, the first window after the baseline at or above its derived
-    WARN threshold, with the ground truth then: earliest first."""
-    limits = thresholds(ex, shaft, warn_sigma)
+def first_alarms(ex: Extraction, warn_sigma: float) -> list[dict[str, Any]]:
+    """For each indicator, the first window of any shaft after the baseline at or above
+    that shaft's derived WARN threshold, with the ground truth then (every fault in force,
+    of any gear or bearing): earliest first."""
+    shafts = sorted({int(r["shaft"]) for r in ex.rows})
+    limits = {k: thresholds(ex, k, warn_sigma) for k in shafts}
     out = []
     for name in INDICATORS:
-        hit = next((r for r in ex.rows if r["shaft"] == shaft and not r["baseline"]
-                    and r[name] >= limits[name]), None)
+        hit = next((r for r in ex.rows if not r["baseline"]
+                    and r[name] >= limits[int(r["shaft"])][name]), None)
         if hit is not None:
-            faults = {k: hit[k] for k in LABELS[:2 * len(KINDS)] if hit[k]}
-            out.append({"indicator": name, "time_s": hit["time_s"], "value": hit[name],
-                        "threshold": limits[name], "faults": faults,
-                        "scenario_step": hit["scenario_step"]})
+            faults = {k: hit[k] for k in (*TOOTH_LABELS, *BEARING_LABELS)
+                      if math.isfinite(hit[k]) and hit[k] != 0.0}
+            out.append({"indicator": name, "shaft": int(hit["shaft"]), "time_s": hit["time_s"],
+                        "value": hit[name], "threshold": limits[int(hit["shaft"])][name],
+                        "faults": faults, "scenario_step": hit["scenario_step"]})
     return sorted(out, key=lambda a: a["time_s"])

@@ -44,12 +44,13 @@ def _print_first_alarms(ex: Any, args: argparse.Namespace) -> None:
         "indicator_warn_sigma"])
     alarms = first_alarms(ex, sigma)
     if not alarms:
-        print(f"gear_sim: no indicator of shaft 1 reached baseline mean + {sigma:g} sd",
+        print(f"gear_sim: no indicator of any shaft reached baseline mean + {sigma:g} sd",
               file=sys.stderr)
     for a in alarms:
         truth = ", ".join(f"{k} {v:g}" for k, v in a["faults"].items()) or "no fault recorded"
-        print(f"gear_sim: first WARN of {a['indicator']:<16} at {a['time_s']:9.3f} s "
-              f"({a['value']:.4g} >= {a['threshold']:.4g}); {truth}", file=sys.stderr)
+        print(f"gear_sim: first WARN of {a['indicator']:<16} on shaft {a['shaft']} at "
+              f"{a['time_s']:9.3f} s ({a['value']:.4g} >= {a['threshold']:.4g}); {truth}",
+              file=sys.stderr)
 
 
 def cmd_report(args: argparse.Namespace) -> int:
