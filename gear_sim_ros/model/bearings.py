@@ -8,9 +8,10 @@ shaft angle through a speed ramp), each inter-arrival interval jittered by a ran
 of 1-2 % of its period; their strength follows the load zone the defect is in.
 
 Every shaft of the train rests on two bearings, named by the shaft: bearing k is shaft
-k's input-side support, bearing kb its other one (BEARINGS). BearingPath turns the faults
-of the bearings on a stage's two shafts into a force on the accelerometer path's fine grid
-(the integrator adds it to that stage's mesh force before the casing path).
+k's input-side support, bearing kb its other one (on_shaft; the largest train's are
+stages.BEARINGS). BearingPath turns the faults of the bearings on a stage's two shafts
+into a force on the accelerometer path's fine grid (the integrator adds it to that
+stage's mesh force before the casing path).
 """
 
 from __future__ import annotations
@@ -59,7 +60,7 @@ class Geometry:
 
     @classmethod
     def from_params(cls, v: Mapping[str, Any], b: int | str) -> Geometry:
-        """Bearing b (a name of BEARINGS), from the schema's bearing<b>_* values."""
+        """Bearing b ("1", "1b" ...), from the schema's bearing<b>_* values."""
         return cls(int(v[f"bearing{b}_elements"]), float(v[f"bearing{b}_element_diameter_mm"]),
                    float(v[f"bearing{b}_pitch_diameter_mm"]),
                    float(v[f"bearing{b}_contact_angle_deg"]))
