@@ -92,9 +92,8 @@ class GearboxView:
     ppr: int = 1
     # Each shaft's bearings' defect orders (bpfo, bpfi, bsf, ftf per revolution), by the
     # bearing's name ({}: none known, its bearing indicators are NaN).
-    bearings: tuple[dict[str, dict[str, float]], ...] = (
-        {"1": Geometry.skf_6205().orders(), "1b": Geometry.skf_6205().orders()},
-        {"2": Geometry.skf_6205().orders(), "2b": Geometry.skf_6205().orders()})
+    bearings: tuple[dict[str, dict[str, float]], ...] = tuple(
+        dict.fromkeys(on_shaft(k), Geometry.skf_6205().orders()) for k in (1, 2))
     shaft_gears: tuple[tuple[int, ...], ...] = ()
     shaft_speeds: tuple[float, ...] = ()
 
@@ -472,13 +471,14 @@ def exceeded(values: Mapping[str, float], limits: Mapping[str, tuple[float, floa
     level, over = 0, list[tuple[float, str]]()
     for name, x in values.items():
         warn, error = limits.get(name, (math.nan, math.nan))
-        if math.isfinite(error) and x >= error:
-            level = 2
-        elif not (math.isfinite(warn) and x >= warn):
+        at_error = math.isfinite(error) and x >= error
+        if not (at_error or (math.isfinite(warn) and x >= warn)):
             continue
-        level = max(level, 1)
-        step = error - warn if math.isfinite(error) and math.isfinite(warn) and error > warn \
-            else 1.0
-        over.append(((x - warn) / step if math.isfinite(warn) else math.inf, name))
+        level = max(level, 2 if at_error else 1)
+        if not math.isfinite(warn):
+            over.append((math.inf, name))      # only an ERROR threshold: it comes first
+        else:
+            step = error - warn if math.isfinite(error) and error > warn else 1.0
+            over.append(((x - warn) / step, name))
     over.sort(key=lambda item: -item[0])
     return level, [name for _, name in over]

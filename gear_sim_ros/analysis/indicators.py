@@ -215,7 +215,8 @@ def bearing_indicators(raw: Array, raw_t0: float, fs: float, times: Array, avera
         return nan, names
     speed_hz = m / float(times[-1] - times[0])
     t = raw_t0 + np.arange(raw.shape[0]) / fs
-    turns = np.interp(t, times, np.arange(times.shape[0]) / n)
+    angles = np.arange(times.shape[0]) / n                 # revolutions at ``times``
+    turns = np.interp(t, times, angles)
     # the average at each sample, from its Fourier series on an 8x finer grid
     fine = sfft.irfft(sfft.rfft(average), 8 * n) * 8.0
     x = raw - np.interp((turns % 1.0) * 8 * n, np.arange(8 * n + 1), np.append(fine, fine[0]))
@@ -225,8 +226,7 @@ def bearing_indicators(raw: Array, raw_t0: float, fs: float, times: Array, avera
     spec = sfft.rfft(se)
     spec[np.fft.rfftfreq(se.shape[0], 1.0 / fs) > 0.4 * points * speed_hz] = 0.0
     smooth = sfft.irfft(spec, se.shape[0])
-    env = np.interp(np.interp(np.arange(m * points) / points, np.arange(times.shape[0]) / n,
-                              times), t, smooth)
+    env = np.interp(np.interp(np.arange(m * points) / points, angles, times), t, smooth)
     ses = np.abs(sfft.rfft(env - env.mean())) * (2.0 / env.shape[0])
     f = np.arange(ses.shape[0]) / m                       # in orders of the shaft
     # Each line over the squared envelope's mean (the SES at 0): the degree of

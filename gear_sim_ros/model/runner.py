@@ -18,9 +18,8 @@ from typing import Any
 
 from gear_sim_ros.model.bearings import active_bearings, shaft_of
 from gear_sim_ros.model.integrator import Block, StreamingIntegrator
-from gear_sim_ros.model.presets import preset
 from gear_sim_ros.model.scenario import NATIVE_RAMPS, TICK_S, Event, Scenario
-from gear_sim_ros.model.schema import RANGES, ParamValue, resolve, spec
+from gear_sim_ros.model.schema import RANGES, ParamValue, resolve, with_preset
 from gear_sim_ros.model.stages import BEARINGS, MAX_STAGES, gear_faults, stage_key
 
 CONDITION_INTERVAL_S = 1.0   # a ramping severity or wear is reported at least this often
@@ -47,9 +46,7 @@ class GearboxRun:
                  scenario: Scenario | None = None, sensors: bool = True) -> None:
         base = resolve(params)
         if scenario is not None:  # the scenario's start over the given values (pairs follow)
-            start = dict(scenario.initial)
-            if "preset" in start:   # its values as if given, under the start's others
-                start = {**preset(str(spec("preset").validate(start["preset"]))), **start}
+            start = with_preset(scenario.initial)   # a preset is its gearbox, at start
             if scenario.seed is not None:
                 start["noise_seed"] = scenario.seed
             base = resolve(start, base=base)

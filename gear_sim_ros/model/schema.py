@@ -444,6 +444,15 @@ def defaults(scopes: Iterable[Scope] | None = None) -> dict[str, ParamValue]:
     return {s.name: s.default for s in SCHEMA if wanted is None or s.scope in wanted}
 
 
+def with_preset(overrides: Mapping[str, Any]) -> dict[str, Any]:
+    """``overrides`` with the values of the preset they name (if any) under them, as if
+    given with them: what a preset means at start."""
+    if "preset" not in overrides:
+        return dict(overrides)
+    named = spec("preset").validate(overrides["preset"])
+    return {**preset(str(named)), **overrides}
+
+
 def resolve(overrides: Mapping[str, Any] | None = None,
             base: Mapping[str, ParamValue] | None = None) -> dict[str, ParamValue]:
     """Defaults (or ``base``) updated with validated ``overrides``; raises ParameterError.
@@ -452,10 +461,8 @@ def resolve(overrides: Mapping[str, Any] | None = None,
     consistent: the member not given follows the one given.
     """
     values = dict(base) if base is not None else defaults()
-    if base is None and overrides and "preset" in overrides:
-        # the preset's values under the others given, as if given with them
-        named = spec("preset").validate(overrides["preset"])
-        overrides = {**preset(str(named)), **overrides}
+    if base is None and overrides:
+        overrides = with_preset(overrides)
     for name, value in (overrides or {}).items():
         values[name] = spec(name).validate(value)
     derive(values, set(overrides or {}), RANGES)
