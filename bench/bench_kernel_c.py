@@ -13,8 +13,9 @@ the same run, medians of alternated repeats:
 - StreamingIntegrator.step (bare: what gear_node calls, Python around the compiled loop, in
   gear_node's blocks of sample_rate_hz / publish_rate_hz samples),
 - kernel.advance alone (the compiled loop, outputs preallocated),
-- the C loop,
-each in RK4 steps/s, the kernel's ratios to C, and the largest difference in p between the
+- the C loop in its two structures of the same arithmetic (rotate all W-M terms, then sum
+  them; or rotate and sum in one pass, as the kernel does), the faster being the baseline,
+each in RK4 steps/s, the kernel's ratios to that C, and the largest difference in p between the
 kernel and C over the run (the same model gives the same samples up to rounding).
 Skips, saying so, without a C compiler.
 """
@@ -91,35 +92,43 @@ def main() -> int:
     integ = StreamingIntegrator(None, sensors=False)
     n = int(args.seconds * integ.fs)
     with tempfile.TemporaryDirectory() as tmp:
-        exe = Path(tmp) / "rk4_reference"
-        subprocess.run([cc, "-O3", "-march=native", "-ffp-contract=off", "-o", str(exe),
-                        str(SOURCE), "-lm"], check=True)
+        exes = {}
+        for variant, flags in (("c", []), ("c_fused", ["-DFUSED"])):
+            exes[variant] = Path(tmp) / f"rk4_{variant}"
+            subprocess.run([cc, "-O3", "-march=native", "-ffp-contract=off", *flags, "-o",
+                            str(exes[variant]), str(SOURCE), "-lm"], check=True)
         text = c_input(integ, n)
         block = round(integ.fs / float(integ.params["publish_rate_hz"]))
         run_step(1000, block)
         run_advance(1000)                                     # compiled before the timing
-        rates: dict[str, list[float]] = {"step": [], "advance": [], "c": []}
+        rates: dict[str, list[float]] = {"step": [], "advance": [], "c": [], "c_fused": []}
+        p_c: dict[str, float] = {}
         for _ in range(args.repeats):                          # alternated: same machine state
             s, k, _ = run_step(n, block)
             rates["step"].append(k / s)
             s, k = run_advance(n)
             rates["advance"].append(k / s)
-            s, k, p_c_last = run_c(exe, text)
-            rates["c"].append(k / s)
+            for variant, exe in exes.items():
+                s, k, p_c[variant] = run_c(exe, text)
+                rates[variant].append(k / s)
         # The trajectories: C's last p against the kernel's (same start, same steps).
         integ2 = StreamingIntegrator(None, sensors=False)
         integ2.step(n)
         p_last = float(integ2.state[0])          # after the last sample, as C prints it
     med = {k: statistics.median(v) for k, v in rates.items()}
-    print(f"{'':34}{'RK4 steps/s':>14}{'/ plain C':>11}   (median of {args.repeats}, "
+    base = max(med["c"], med["c_fused"])
+    print(f"{'':36}{'RK4 steps/s':>14}{'/ plain C':>11}   (median of {args.repeats}, "
           f"{args.seconds:g} s simulated at 20 kHz)")
-    print(f"{f'StreamingIntegrator.step ({block})':34}{med['step']:14.3e}"
-          f"{med['step'] / med['c']:11.3f}")
-    print(f"{'kernel.advance (compiled loop)':34}{med['advance']:14.3e}"
-          f"{med['advance'] / med['c']:11.3f}")
-    print(f"{'plain C, gcc -O3, no contraction':34}{med['c']:14.3e}{1.0:11.3f}")
-    print(f"p after the run: kernel {p_last:.15g}, C {p_c_last:.15g}, |difference| "
-          f"{abs(p_last - p_c_last):.2e}")
+    rows = [(f"StreamingIntegrator.step ({block})", med["step"]),
+            ("kernel.advance (compiled loop)", med["advance"]),
+            ("plain C: rotate, then sum", med["c"]),
+            ("plain C: rotate and sum in one pass", med["c_fused"])]
+    for label, rate in rows:
+        print(f"{label:36}{rate:14.3e}{rate / base:11.3f}")
+    print("(gcc -O3 -march=native, no contraction; the faster C is 1.000)")
+    for variant, p_c_last in p_c.items():
+        print(f"p after the run: kernel {p_last:.15g}, {variant} {p_c_last:.15g}, "
+              f"|difference| {abs(p_last - p_c_last):.2e}")
     print("target: the kernel >= 0.9 of plain C")
     return 0
 

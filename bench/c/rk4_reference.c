@@ -5,7 +5,10 @@
  * gear's angle, the position reading, or on tau), n_sub RK4 steps per output sample, the
  * contact state frozen within a step, the W-M and mesh-phase sines advanced by rotation
  * recurrences at every half step and re-seeded exactly from each sample's phase, the
- * W-M sum in four interleaved partial sums. No kink location: a step whose contact state
+ * W-M sum in four interleaved partial sums. Two structures of the same arithmetic, chosen
+ * at compile time: the plain one rotates all terms and then sums them (gcc vectorises
+ * both loops); -DFUSED rotates and sums in one pass, as the kernel does (kernel/lanes.py).
+ * The bench times both and compares the kernel with the faster. No kink location: a step whose contact state
  * changes is not split (the kernel locates the crossing and splits it; at the default
  * setting, period-1 without impacts, no step changes state, so both give the same samples).
  *
@@ -54,6 +57,21 @@ static inline double wsum(const double *coef, const double *x, int n) {
     return (a0 + a1) + (a2 + a3);
 }
 
+/* Rotate each term's (sin, cos) by its half step, then wsum(coef, s, nk): one pass. */
+static inline double rotated_wsum(double *s, double *c, const double *rs, const double *rc,
+                                  const double *coef, int n) {
+    double a0 = 0, a1 = 0, a2 = 0, a3 = 0, sk;
+    int k = 0;
+#define ROT(i) (sk = s[i] * rc[i] + c[i] * rs[i], c[i] = c[i] * rc[i] - s[i] * rs[i], s[i] = sk)
+    for (; k + 4 <= n; k += 4) {
+        a0 += coef[k] * ROT(k); a1 += coef[k + 1] * ROT(k + 1);
+        a2 += coef[k + 2] * ROT(k + 2); a3 += coef[k + 3] * ROT(k + 3);
+    }
+    for (; k < n; k++) a0 += coef[k] * ROT(k);
+#undef ROT
+    return (a0 + a1) + (a2 + a3);
+}
+
 int main(void) {
     int nk, n_gear1, position, z1, z2, n_sub, model;
     long n;
@@ -89,6 +107,10 @@ int main(void) {
         sink = sa * flank(p, ba, code0, model) + two_zeta * v + p + v + ba;
         double ea = fm + fexc * mc;
         for (int j = 0; j < n_sub; j++) {
+#ifdef FUSED   /* the kernel's structure: rotate and sum in one pass */
+            double bm = b0 - rotated_wsum(s, c, rs, rc, coef, nk);
+            double bb = b0 - rotated_wsum(s, c, rs, rc, coef, nk);
+#else          /* the plain structure: rotate all terms, then sum them */
             double bm = b0, bb = b0, sk;
             for (int k = 0; k < nk; k++) {
                 sk = s[k] * rc[k] + c[k] * rs[k]; c[k] = c[k] * rc[k] - s[k] * rs[k]; s[k] = sk;
@@ -98,6 +120,7 @@ int main(void) {
                 sk = s[k] * rc[k] + c[k] * rs[k]; c[k] = c[k] * rc[k] - s[k] * rs[k]; s[k] = sk;
             }
             bb -= wsum(coef, s, nk);
+#endif
             double x = ms * mrc + mc * mrs; mc = mc * mrc - ms * mrs; ms = x;
             double cm = mc;
             x = ms * mrc + mc * mrs; mc = mc * mrc - ms * mrs; ms = x;

@@ -319,7 +319,9 @@ class StreamingIntegrator:
         ipar[layout.I_FINE_EVERY] = self.fine_every if self.accel is not None else 0
         ipar[layout.I_FAULTY] = int(self.faulty)
         self._fpar, self._ipar = fpar, ipar
-        self._scales, self._coefs = rough.scales, rough.coefficients
+        # C-contiguous: the W-M sums load them as vectors (kernel/lanes.py)
+        self._scales = np.ascontiguousarray(rough.scales, dtype=np.float64)
+        self._coefs = np.ascontiguousarray(rough.coefficients, dtype=np.float64)
 
     def _block(self, out: Array, n: int, fine: Array, events: int, finite: bool,
                alpha: Array, later: tuple[Block, ...] = ()) -> Block:

@@ -8,6 +8,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from gear_sim_ros.model.kernel.lanes import lane_sums, rotate_lane_sums
 from gear_sim_ros.model.kernel.tooth_faults import _tooth_terms
 
 
@@ -28,21 +29,24 @@ def _weighted_sum(coef: NDArray[np.float64], x: NDArray[np.float64]) -> float:
     it (fastmath) would make the rounding depend on the CPU's vector width, so a
     unit would no longer give the same bits on every worker of a cluster.
     """
-    a0 = 0.0
-    a1 = 0.0
-    a2 = 0.0
-    a3 = 0.0
+    a0, a1, a2, a3 = lane_sums(coef, x)
     n = x.shape[0]
-    k = 0
-    while k + 4 <= n:
+    for k in range(n - n % 4, n):
         a0 += coef[k] * x[k]
-        a1 += coef[k + 1] * x[k + 1]
-        a2 += coef[k + 2] * x[k + 2]
-        a3 += coef[k + 3] * x[k + 3]
-        k += 4
-    while k < n:
-        a0 += coef[k] * x[k]
-        k += 1
+    return (a0 + a1) + (a2 + a3)
+
+
+@numba.njit(cache=True, inline="always")
+def _rotated_sum(s: NDArray[np.float64], c: NDArray[np.float64], rs: NDArray[np.float64],
+                 rc: NDArray[np.float64], coef: NDArray[np.float64]) -> float:
+    """Rotate each term's (sin, cos) by its (rs, rc) in place; _weighted_sum(coef, s) after."""
+    a0, a1, a2, a3 = rotate_lane_sums(s, c, rs, rc, coef)
+    n = s.shape[0]
+    for k in range(n - n % 4, n):
+        sk = s[k] * rc[k] + c[k] * rs[k]
+        c[k] = c[k] * rc[k] - s[k] * rs[k]
+        s[k] = sk
+        a0 += coef[k] * sk
     return (a0 + a1) + (a2 + a3)
 
 

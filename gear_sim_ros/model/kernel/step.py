@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 from gear_sim_ros.model.kernel import layout
 from gear_sim_ros.model.kernel.constants import MAX_EVENTS_PER_STEP, ROOT_TOL, TWO_PI
 from gear_sim_ros.model.kernel.contact import _beff, _flank, contact_of, flank_signs
-from gear_sim_ros.model.kernel.forcing import _b_at, _forcing_at, _weighted_sum
+from gear_sim_ros.model.kernel.forcing import _b_at, _forcing_at, _rotated_sum, _weighted_sum
 from gear_sim_ros.model.kernel.tooth_faults import _pair_faults, _planned_terms, _tooth_terms
 
 
@@ -318,16 +318,8 @@ def advance(state: NDArray[np.float64], sample0: int, n: int, fpar: NDArray[np.f
                     rs[k] = x
                 bb -= _weighted_sum(coef, s)
             else:
-                for k in range(nk):
-                    sk = s[k] * rc[k] + c[k] * rs[k]
-                    c[k] = c[k] * rc[k] - s[k] * rs[k]
-                    s[k] = sk
-                bm -= _weighted_sum(coef, s)
-                for k in range(nk):
-                    sk = s[k] * rc[k] + c[k] * rs[k]
-                    c[k] = c[k] * rc[k] - s[k] * rs[k]
-                    s[k] = sk
-                bb -= _weighted_sum(coef, s)
+                bm -= _rotated_sum(s, c, rs, rc, coef)
+                bb -= _rotated_sum(s, c, rs, rc, coef)
             x = ms * mrc + mc * mrs
             mc = mc * mrc - ms * mrs
             ms = x
