@@ -102,20 +102,32 @@ def test_recorded_labels_are_the_condition_in_force_at_each_sample(tmp_path: Pat
     assert bad.returncode == 2 and "outside the recording" in bad.stderr
 
 
+# GOOD 3 s later: a recorder matches gear_node's publishers only after DDS discovery, which
+# took 1.4 s of a live run on a loaded CI machine; the events must come after that.
+LATE = """seed: 1
+initial: {input_speed_rpm: 3000}
+events:
+  - {at_s: 3.2, set: {crack1_tooth: 7, crack1_severity: 0.05}}
+  - {at_s: 3.2, over_s: 0.8, ramp: {crack1_severity: 0.4}}
+  - {at_s: 3.5, over_s: 0.4, ramp: {ra2: 6.4}}
+  - {at_s: 4.1, over_s: 0.3, ramp: {input_speed_rpm: 4000}}
+"""
+
+
 def test_gear_node_runs_the_scenario_live_with_the_offline_samples(tmp_path: Path) -> None:
-    scenario = write(tmp_path, GOOD)
+    scenario = write(tmp_path, LATE)
     live = tmp_path / "live"
     with NodeProcess("recorder_node", "-o", str(live), "/scn/gear/p", "/scn/gear/acceleration",
                      "/scn/gear/condition") as rec:
         time.sleep(2.0)
         with NodeProcess("gear_node", "--ros-args", "-r", "__ns:=/scn", "-p",
                          f"scenario_file:={scenario}") as node:
-            time.sleep(5.0)
+            time.sleep(10.0)
             assert node.stop(signal.SIGINT)[0] == 0
         time.sleep(1.0)
         assert rec.stop(signal.SIGINT)[0] == 0
     offline = tmp_path / "offline.mcap"
-    res = run_cli("simulate", "--scenario", str(scenario), "--duration-s", "3", "-o", str(offline))
+    res = run_cli("simulate", "--scenario", str(scenario), "--duration-s", "6", "-o", str(offline))
     assert res.returncode == 0, res.stderr
     with Recording(live) as a, Recording(offline) as b:
         ta, pa = a.series("/scn/gear/p")
@@ -123,7 +135,7 @@ def test_gear_node_runs_the_scenario_live_with_the_offline_samples(tmp_path: Pat
         sa = a.severity_at(ta, "crack", 1, "scn")
     k = np.rint(ta * 20000).astype(int)
     k = k[k < tb.size]
-    assert k.size > 20000 and k[0] < 0.2 * 20000 + 20000  # the ramp is in what was recorded
+    assert k.size > 20000 and k[0] < 3.2 * 20000  # every event is in what was recorded
     np.testing.assert_array_equal(pa[: k.size], pb[k])
     assert sa.max() == pytest.approx(0.4)
 
