@@ -557,3 +557,85 @@ def test_a_default_live_recording_of_a_single_pair_reports(tmp_path: Path, graph
                  ["gears", str(out), "--window", "2"]):
         res = run_cli(*args)
         assert res.returncode == 0, (args, res.stderr)
+
+
+def test_taken_messages_keep_their_order_and_times_in_level_1_zstd_chunks(
+        tmp_path: Path) -> None:
+    """The recorder's path (BagWriter.write_taken): rclpy's (data, info) pairs, logged at
+    reception and published at source time, in chunks at the level ros2 bag record's MCAP
+    writer uses on Jazzy (python-mcap's own call would use level 3)."""
+    import zstandard
+    from mcap.records import Chunk
+    from mcap.stream_reader import StreamReader
+
+    from gear_sim_ros.io.bag_writer import ZSTD_LEVEL
+
+    out = tmp_path / "taken.mcap"
+    payload = [bytes(range(k % 7, k % 7 + 64)) * 40 for k in range(300)]
+    with BagWriter(out, chunk_bytes=64 * 1024) as bag:
+        bag.add_topic("/gear/p", "std_msgs/msg/Float64MultiArray")
+        for k in range(0, 300, 50):
+            bag.write_taken("/gear/p", [(payload[i], {"received_timestamp": 1000 + 10 * i,
+                                                      "source_timestamp": 995 + 10 * i})
+                                        for i in range(k, k + 50)])
+    with open(out, "rb") as fh:
+        got = [(m.data, m.log_time, m.publish_time, m.sequence)
+               for _, _, m in make_reader(fh).iter_messages(log_time_order=False)]
+    assert got == [(payload[i], 1000 + 10 * i, 995 + 10 * i, i) for i in range(300)]
+    with open(out, "rb") as fh:
+        chunks = [r for r in StreamReader(fh, emit_chunks=True).records if isinstance(r, Chunk)]
+    assert ZSTD_LEVEL == 1 and len(chunks) > 2
+    for chunk in chunks:
+        raw = zstandard.ZstdDecompressor().decompress(chunk.data,
+                                                      max_output_size=chunk.uncompressed_size)
+        assert chunk.data == zstandard.ZstdCompressor(level=1).compress(raw)
+
+
+def test_metadata_yaml_from_its_template_is_the_full_dump(tmp_path: Path) -> None:
+    """metadata.yaml is rewritten at every chunk from a template (BagWriter._metadata_text):
+    it must say what dumping the whole metadata says, as topics and counts come and go."""
+    from gear_sim_ros.io.bag_writer import _DUMPER
+
+    with BagWriter(tmp_path / "bag") as bag:
+        for k, name in enumerate(["/gear/p", "/gear/v", "/clock"]):
+            bag.add_topic(name, "rosgraph_msgs/msg/Clock" if name == "/clock"
+                          else "std_msgs/msg/Float64MultiArray")
+            for i in range(3 + 5 * k):
+                bag.write(name, b"\x00\x01\x00\x00" + bytes(8), 10**18 + 10**7 * (i + 7 * k))
+            bag.flush()   # closes the chunk, rewrites metadata.yaml
+            text = (tmp_path / "bag" / "metadata.yaml").read_text()
+            assert text == yaml.dump(bag.metadata(), Dumper=_DUMPER, sort_keys=False)
+    meta = yaml.safe_load((tmp_path / "bag" / "metadata.yaml").read_text())
+    info = meta["rosbag2_bagfile_information"]
+    assert info["message_count"] == 3 + 8 + 13
+    assert [t["message_count"] for t in info["topics_with_message_count"]] == [3, 8, 13]
+    assert info["starting_time"]["nanoseconds_since_epoch"] == 10**18
+
+
+def test_messages_are_written_as_the_mcap_library_writes_them(tmp_path: Path,
+                                                              monkeypatch: pytest.MonkeyPatch
+                                                              ) -> None:
+    """BagWriter packs each message record itself (the live recorder's hot path); the file
+    must be byte for byte the one mcap's Writer.add_message makes of the same messages."""
+    def library(self: BagWriter, channel_id: int, sequence: int, log_time: int,
+                publish_time: int, data: bytes) -> None:
+        self._writer.add_message(channel_id, log_time=log_time, data=data,  # type: ignore
+                                 publish_time=publish_time, sequence=sequence)
+
+    rng = np.random.default_rng(3)
+    messages = [(f"/gear/{'pv'[k % 2]}", rng.bytes(int(rng.integers(4, 5000))),
+                 10**18 + int(rng.integers(0, 10**10))) for k in range(2000)]  # out of order too
+
+    def record(path: Path) -> bytes:   # the same file name: metadata.yaml names it
+        path.parent.mkdir()
+        with BagWriter(path, chunk_bytes=256 * 1024, chunk_seconds=3.0) as bag:
+            for name in ("/gear/p", "/gear/v"):
+                bag.add_topic(name, "std_msgs/msg/Float64MultiArray")
+            for name, data, t in messages:
+                bag.write(name, data, t, t - 5)
+        return path.read_bytes()
+
+    ours = record(tmp_path / "ours" / "run.mcap")
+    monkeypatch.setattr(BagWriter, "_add_message", library)
+    theirs = record(tmp_path / "theirs" / "run.mcap")
+    assert len(ours) > 1_000_000 and ours == theirs

@@ -18,13 +18,19 @@ from __future__ import annotations
 
 import copy
 import os
+import re
 import shutil
+import struct
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import IO, Any, cast
 
+import mcap.writer
 import yaml
+import zstandard
+from mcap.opcode import Opcode
+from mcap.records import MessageIndex
 from mcap.writer import CompressionType, Writer
 from rosbags.typesys import Stores, get_typestore
 
@@ -77,6 +83,34 @@ class _Times:
     chunk_start_ns: int | None = None
     dirty: bool = False
 
+
+ZSTD_LEVEL = 1
+
+
+class _ChunkZstd:
+    """What mcap 1.6's Writer calls to compress a chunk (zstandard.compress), at ZSTD_LEVEL.
+
+    Its own call takes libzstd's default, level 3. Level 1 is what `ros2 bag record -s mcap`
+    writes on Jazzy (mcap C++'s CompressionLevel::Default); on this project's recordings it
+    compresses 2.3x faster (404 against 176 MB/s) to 7 % more bytes (a ratio of 2.53 against
+    2.72), and compression was a fifth of a live recorder's CPU (docs/performance.md)."""
+
+    def __init__(self, level: int) -> None:
+        self.level = level
+
+    def compress(self, data: bytes) -> bytes:
+        return zstandard.ZstdCompressor(level=self.level).compress(data)
+
+
+mcap.writer.zstandard = _ChunkZstd(ZSTD_LEVEL)   # type: ignore[assignment]
+
+# Placeholders for the numbers in metadata.yaml's template (_metadata_text): no count or
+# time is negative, and each is written after "key: ".
+_SLOT = -9_000_000_000_000_000_000
+_SLOT_RE = re.compile(r"(?<=: )-9000000000000000(\d{3})$", re.MULTILINE)
+
+# An MCAP Message record: opcode, record length, channel id, sequence, log and publish time.
+_MESSAGE = struct.Struct("<BQHIQQ")
 
 _PRIVATE = "_Writer__"   # mcap 1.6's Writer keeps its summary state in private fields
 
@@ -153,6 +187,8 @@ class BagWriter:
         self.topics: dict[str, _Topic] = {}
         self._times = _Times()
         self._writer: Writer | None = None
+        self._statistics: Any = None   # the writer's Statistics record (chunk_count)
+        self._yaml: tuple[int, list[str], list[int]] | None = None   # see _metadata_text
         self._stream: _File | None = None
         self._schemas: dict[str, int] = {}
         self._committed: _Committed | None = None
@@ -196,6 +232,7 @@ class BagWriter:
             self._writer = Writer(cast(IO[Any], self._stream), chunk_size=self.chunk_bytes,
                                   compression=comp)
             self._writer.start(profile="ros2", library="gear_sim_ros")
+            self._statistics = self._stats()
             self._reserved = 0
             self._keep_reserve()
             self._commit()
@@ -220,31 +257,78 @@ class BagWriter:
     def write(self, topic: str, data: bytes, log_time_ns: int,
               publish_time_ns: int | None = None) -> None:
         """Append one serialized message of a registered topic."""
-        writer = self._require()
+        self._append(self._topic(topic), data, log_time_ns,
+                     log_time_ns if publish_time_ns is None else publish_time_ns)
+        self.tick()
+
+    def write_taken(self, topic: str, taken: list[tuple[bytes, dict[str, int]]]) -> None:
+        """Append messages as rclpy's raw take gives them, (data, info), in that order:
+        logged at their reception time, published at their source time."""
+        t = self._topic(topic)
+        for data, info in taken:
+            self._append(t, data, info["received_timestamp"], info["source_timestamp"])
+        self.tick()
+
+    def _topic(self, topic: str) -> _Topic:
+        self._require()
         t = self.topics.get(topic)
         if t is None:
             raise RecordingError(f"topic {topic!r} was not added to {self.path}")
-        chunks = self._chunk_count()
+        return t
+
+    def _append(self, t: _Topic, data: bytes, log_time_ns: int, publish_time_ns: int) -> None:
+        """One message: the per-message path of a live recording (2000 and more a second),
+        so its bookkeeping is a few comparisons; a chunk the writer closed by size is
+        checkpointed, one open for chunk_seconds of recorded time is closed."""
+        writer, stats, times = self._writer, self._statistics, self._times
+        assert writer is not None
+        chunks = stats.chunk_count
         try:
-            writer.add_message(t.channel_id, log_time=log_time_ns, data=data,
-                               publish_time=publish_time_ns if publish_time_ns is not None
-                               else log_time_ns, sequence=t.count)
+            self._add_message(t.channel_id, t.count, log_time_ns, publish_time_ns, data)
         except OSError as exc:
             raise self._failed(exc) from None
         t.count += 1
-        times = self._times
         times.count += 1
-        times.start = log_time_ns if times.start is None else min(times.start, log_time_ns)
-        times.end = max(times.end, log_time_ns)
+        if times.start is None or log_time_ns < times.start:
+            times.start = log_time_ns
+        if log_time_ns > times.end:
+            times.end = log_time_ns
         times.dirty = True
         if times.chunk_start_ns is None:
             times.chunk_start_ns = log_time_ns
-        if self._chunk_count() != chunks:
+        if stats.chunk_count != chunks:
             self._checkpoint()   # the writer closed a full chunk by itself, this message in it
         if log_time_ns - times.chunk_start_ns >= self.chunk_seconds * 1e9:
             self.flush()  # by recorded time: offline runs get the same chunking as live ones
-        else:
-            self.tick()
+
+    def _add_message(self, channel_id: int, sequence: int, log_time: int, publish_time: int,
+                     data: bytes) -> None:
+        """What mcap 1.6's Writer.add_message does to a chunked file, in one pack: its
+        Message object and eight struct calls per message were half of a live recorder's
+        Python time. The same bytes (test_recording.py compares the files)."""
+        stats, builder = self._statistics, _private(self._require(), "chunk_builder")
+        if stats.message_count == 0 or log_time < stats.message_start_time:
+            stats.message_start_time = log_time
+        if log_time > stats.message_end_time:
+            stats.message_end_time = log_time
+        stats.channel_message_counts[channel_id] += 1
+        stats.message_count += 1
+        if builder.num_messages == 0 or log_time < builder.message_start_time:
+            builder.message_start_time = log_time
+        if log_time > builder.message_end_time:
+            builder.message_end_time = log_time
+        index = builder.message_indices.get(channel_id)
+        if index is None:
+            index = builder.message_indices[channel_id] = MessageIndex(channel_id=channel_id,
+                                                                       records=[])
+        buf = builder.record_writer._buffer
+        index.records.append((log_time, buf.tell()))
+        builder.num_messages += 1
+        buf.write(_MESSAGE.pack(Opcode.MESSAGE, 22 + len(data), channel_id, sequence, log_time,
+                                publish_time))
+        buf.write(data)
+        if buf.tell() > self.chunk_bytes:
+            _private(self._require(), "finalize_chunk")()
 
     def tick(self) -> None:
         """Close the chunk in progress if it was opened chunk_seconds ago (wall clock)."""
@@ -357,6 +441,7 @@ class BagWriter:
         del _private(writer, "metadata_indexes")[mark.metadata:]
         del _private(writer, "summary_offsets")[:]   # a finish() cut short
         setattr(writer, _PRIVATE + "statistics", copy.deepcopy(mark.statistics))
+        self._statistics = self._stats()
         builder = _private(writer, "chunk_builder")
         if builder is not None:
             builder.reset()
@@ -379,25 +464,28 @@ class BagWriter:
         """metadata.yaml content, as rosbag2 on Jazzy writes it."""
         times = self._times
         start = times.start or 0
-        duration = max(0, times.end - start)
+        return self._metadata(start, max(0, times.end - start), times.count,
+                              *(t.count for t in self.topics.values()))
+
+    def _metadata(self, start: int, duration: int, count: int, *counts: int) -> dict[str, Any]:
         name = self.mcap_path.name
         return {"rosbag2_bagfile_information": {
             "version": METADATA_VERSION,
             "storage_identifier": "mcap",
             "duration": {"nanoseconds": duration},
             "starting_time": {"nanoseconds_since_epoch": start},
-            "message_count": times.count,
+            "message_count": count,
             "topics_with_message_count": [
                 {"topic_metadata": {"name": t.name, "type": t.msgtype,
                                     "serialization_format": "cdr",
                                     "offered_qos_profiles": t.qos,
                                     "type_description_hash": t.type_hash},
-                 "message_count": t.count} for t in self.topics.values()],
+                 "message_count": c} for t, c in zip(self.topics.values(), counts, strict=True)],
             "compression_format": "",
             "compression_mode": "",
             "relative_file_paths": [name],
             "files": [{"path": name, "starting_time": {"nanoseconds_since_epoch": start},
-                       "duration": {"nanoseconds": duration}, "message_count": times.count}],
+                       "duration": {"nanoseconds": duration}, "message_count": count}],
             "custom_data": None,
             "ros_distro": "jazzy",
         }}
@@ -407,6 +495,28 @@ class BagWriter:
             return
         target = self.path / "metadata.yaml"
         tmp = self.path / ".metadata.yaml.tmp"
-        with open(tmp, "w") as fh:  # libyaml's emitter: this runs once a chunk, live
-            yaml.dump(self.metadata(), fh, Dumper=_DUMPER, sort_keys=False)
+        with open(tmp, "w") as fh:
+            fh.write(self._metadata_text())
         os.replace(tmp, target)
+
+    def _metadata_text(self) -> str:
+        """metadata.yaml's text: metadata() dumped once per set of topics with placeholders
+        for its numbers, which each chunk fills in. Dumping it whole took 8 ms a chunk with
+        55 topics (PyYAML's representer is Python, even with libyaml's emitter)."""
+        n = 3 + len(self.topics)
+        if n > 1000:   # more than the placeholders tell apart
+            return str(yaml.dump(self.metadata(), Dumper=_DUMPER, sort_keys=False))
+        if self._yaml is None or self._yaml[0] != len(self.topics):
+            text = yaml.dump(self._metadata(*(_SLOT - i for i in range(n))), Dumper=_DUMPER,
+                             sort_keys=False)
+            parts = _SLOT_RE.split(text)    # literal, slot, literal, slot, ..., literal
+            self._yaml = (len(self.topics), parts[::2], [int(k) for k in parts[1::2]])
+        times = self._times
+        start = times.start or 0
+        values = [start, max(0, times.end - start), times.count,
+                  *(t.count for t in self.topics.values())]
+        _, literals, slots = self._yaml
+        out = [literals[0]]
+        for slot, literal in zip(slots, literals[1:], strict=True):
+            out += [str(values[slot]), literal]
+        return "".join(out)

@@ -10,10 +10,11 @@ publishers' QoS, as `ros2 bag record` does. SIGINT/SIGTERM finalize the file.
 
 They belong to a hidden second node that no executor spins: DDS queues what arrives
 (KEEP_ALL for reliable topics, so nothing is dropped while it waits) and a timer takes
-every queue empty TAKE_PERIOD_S apart. rclpy's executor rebuilt its wait set of some 30
-subscriptions about 400 times a second to hand the recorder the default topics' 2300
-messages a second, most of its CPU (bench/bench_recorder.py); a message's log time is
-its DDS reception time either way.
+the queues of the topics that have publishers empty TAKE_PERIOD_S apart, every queue at
+each discovery. rclpy's executor rebuilt its wait set of some 30 subscriptions about 400
+times a second to hand the recorder the default topics' 2300 messages a second, most of
+its CPU (bench/bench_recorder.py); a message's log time is its DDS reception time either
+way.
 """
 
 from __future__ import annotations
@@ -44,7 +45,8 @@ from gear_sim_ros.nodes.topics import (
     raw_subscription,
 )
 
-TAKE_PERIOD_S = 0.02   # a recording is not latency-bound: take the queues 50 times a second
+DISCOVER_PERIOD_S = 0.5
+TAKE_PERIOD_S = 0.05   # a recording is not latency-bound: take the queues 20 times a second
 
 
 def _never_called(_: bytes) -> None:
@@ -66,13 +68,14 @@ class RecorderNode(Node):
         self.pattern = re.compile(pattern) if pattern else None
         self.record_all = record_all
         self.subs: dict[str, Any] = {}
+        self.active: list[tuple[str, Any]] = []   # the subscriptions that have publishers
         # A hidden node ("_" prefix) for the subscriptions, never spun (see the module doc).
         self.taker = Node("_recorder_node_takes", namespace=self.get_namespace(),
                           context=self.context, start_parameter_services=False)
         self.failed: RecordingError | None = None
         self._warned_free: int | None = None
         # Housekeeping on the wall clock: discovery and chunk closing never wait for /clock.
-        lifecycle.wall_timer(self, 0.5, self._discover)
+        lifecycle.wall_timer(self, DISCOVER_PERIOD_S, self._discover)
         lifecycle.wall_timer(self, 0.25, self._tick)
         lifecycle.wall_timer(self, TAKE_PERIOD_S, self.take_all)
         lifecycle.wall_timer(self, 2.0, self._check_free_space)
@@ -96,6 +99,11 @@ class RecorderNode(Node):
             if topic in self.subs or not self._wants(topic) or len(types) != 1:
                 continue
             self._subscribe(topic, types[0])
+        # The timer takes from the subscriptions that have publishers; this sweep takes from
+        # all, so what a publisher sent before it left is written within DISCOVER_PERIOD_S.
+        self.take_all(every=True)
+        self.active = [(name, sub) for name, sub in self.subs.items()
+                       if sub is not None and sub.get_publisher_count() > 0]
 
     def _subscribe(self, topic: str, msgtype: str,
                    assumed: tuple[bool, bool] | None = None) -> None:
@@ -111,19 +119,20 @@ class RecorderNode(Node):
         self.subs[topic] = raw_subscription(self.taker, msgtype, topic, _never_called, qos)
         self.get_logger().info(f"subscribed to {topic} [{msgtype}]")
 
-    def take_all(self) -> None:
-        """Write every message queued on any topic, in each topic's order of arrival."""
+    def take_all(self, every: bool = False) -> None:
+        """Write every message queued on the topics that have publishers (``every``: on any
+        topic), in each topic's order of arrival. Most of the default topics have none on a
+        single pair; taking from each 20 times a second was a tenth of the recorder's CPU."""
         if self.failed is not None:
             return
         try:
-            for name, sub in self.subs.items():
+            for name, sub in (self.subs.items() if every else self.active):
                 if sub is None:
                     continue
                 while True:
                     batch = queued(sub)
-                    for data, info in batch:
-                        self.bag.write(name, data, info["received_timestamp"],
-                                       info["source_timestamp"])
+                    if batch:
+                        self.bag.write_taken(name, batch)
                     if len(batch) < DRAIN_MAX:
                         break
         except RecordingError as exc:
@@ -198,7 +207,7 @@ def main(args: list[str] | None = None) -> int:
         pass
     finally:
         if node is not None:
-            node.take_all()   # what arrived before the stop
+            node.take_all(every=True)   # what arrived before the stop
         if node is not None and node.failed is not None:
             code = 1
         try:
