@@ -5,7 +5,9 @@ Run: bash tools/bench.sh node          (about 80 s; --duration to change the rea
 Real time at the default physical gearbox (configure_by physical: the Kahraman-Singh
 rig, f_n = 6.47 kHz), 20 kHz output, every topic on and the accelerometer at
 51.2 kHz: achieved real-time factor, samples received against expected on every
-topic (the accelerometer's on its own grid), CPU of the node process, and the
+topic (the accelerometer's on its own grid), CPU of the node process and, from its
+diagnostics, of its physics (the rest is its messages, pacing and views), beside the same
+integrator in this process paced at the node's block rate and in a busy loop, and the
 publish-to-receive latency (DDS source timestamp to receive time, same clock).
 Free-running (real_time_factor 0) at f_n = 1 kHz: simulated seconds per wall
 second, next to the bare kernel's in this same run (the ceiling the node can reach).
@@ -92,9 +94,11 @@ def real_time_run(duration: float, fs: float, rate: float) -> dict[str, float]:
         v.clear()
     probe.latency_ms.clear()
     probe.pace.clear()
-    c0, w0 = cpu_seconds(proc.pid), time.monotonic()
+    c0, w0, d0 = cpu_seconds(proc.pid), time.monotonic(), len(probe.diag)
     spin_for(node, duration)
-    c1, w1 = cpu_seconds(proc.pid), time.monotonic()
+    c1, w1, d1 = cpu_seconds(proc.pid), time.monotonic(), len(probe.diag)
+    # the node's own account of its integration's CPU, over the reports of the same window
+    physics = [float(d["physics_cpu_percent"]) / 100 for d in probe.diag[d0 + 1:d1]]
     proc.send_signal(signal.SIGINT)
     code = proc.wait(timeout=20)
     spin_for(node, 3.0)  # take every message DDS delivered before the node stopped
@@ -112,6 +116,7 @@ def real_time_run(duration: float, fs: float, rate: float) -> dict[str, float]:
     wall, sim = np.array(probe.pace).T
     rtf = float(np.polyfit(wall - wall[0], sim - sim[0], 1)[0])
     return {"rtf": rtf, "cpu": (c1 - c0) / (w1 - w0),
+            "physics": float(np.mean(physics)) if physics else float("nan"),
             "received": float(t.size), "expected": float(expected), "gaps": float(gaps),
             "accel_received": float(ta.size), "accel_expected": float(ia[-1] - ia[0] + 1),
             "accel_gaps": float(np.sum(np.diff(ia) != 1)),
@@ -141,6 +146,25 @@ def kernel_rtf(params: dict[str, object], seconds: float = 3.0) -> float:
         integ.step(400)
         n += 400
     return n / fs / (time.perf_counter() - t0)
+
+
+def paced_cpu(params: dict[str, object], rate: float, seconds: float = 8.0) -> float:
+    """The integrator's own CPU (this thread's) in fractions of a core, stepped one block
+    per 1/rate s of wall time with sleeps between, as gear_node's timer paces it: on these
+    VMs a block that follows a sleep runs at about half the speed of one in a busy loop."""
+    integ = StreamingIntegrator(params)
+    block = round(float(integ.params["sample_rate_hz"]) / rate)
+    integ.step(block)
+    cpu, n, nxt = 0.0, 0, time.monotonic()
+    end = nxt + seconds
+    while time.monotonic() < end:
+        t0 = time.thread_time()
+        integ.step(block)
+        cpu += time.thread_time() - t0
+        n += 1
+        nxt += 1.0 / rate
+        time.sleep(max(0.0, nxt - time.monotonic()))
+    return cpu * rate / n
 
 
 def bearing_cost(kind: str, fs: float, rounds: int = 15) -> float:
@@ -208,6 +232,7 @@ def main() -> None:
             pairs.append(cpu[True] / cpu[False])
     bare = kernel_rtf({"natural_frequency_hz": 1000.0, "sample_rate_hz": fs})
     bare_rig = kernel_rtf({"configure_by": "physical", "sample_rate_hz": fs})
+    paced = paced_cpu({"configure_by": "physical", "sample_rate_hz": fs}, rate)
     extra = bearing_cost(args.bearing_fault, fs) if args.bearing_fault else 0.0
     rclpy.try_shutdown()
     block_ms = 1000.0 / rate
@@ -217,8 +242,14 @@ def main() -> None:
     print(f"  achieved real-time factor   {rt['rtf']:.4f}   (target 1.000 +- 0.002)")
     print(f"  node CPU                    {100 * rt['cpu']:.1f} % of one core   (target <= 35 %;"
           f" its integrator with sensors alone needs {100 / bare_rig:.1f} %)")
-    print(f"  beyond its integrator       {100 * rt['cpu'] - 100 / bare_rig:.1f} % (messages, "
-          f"pacing, views; target <= the integrator's {100 / bare_rig:.1f} %)")
+    print(f"  its physics, in the node    {100 * rt['physics']:.1f} % (its thread's CPU in "
+          "box.step, as its diagnostics report it)")
+    print(f"  beyond its physics          {100 * (rt['cpu'] - rt['physics']):.1f} % (messages, "
+          f"pacing, views, DDS's threads; target <= its physics' {100 * rt['physics']:.1f} %)")
+    print(f"  the integrator alone        {100 * paced:.1f} % paced at {rate:g} blocks/s in this "
+          f"process (no ROS), {100 / bare_rig:.1f} % in a busy loop")
+    print(f"  beyond the busy loop's      {100 * rt['cpu'] - 100 / bare_rig:.1f} % (the node "
+          "against the integrator at its fastest: an upper bound of the node's own cost)")
     print(f"  samples received/expected   {rt['received']:.0f} / {rt['expected']:.0f}, gaps "
           f"{rt['gaps']:.0f}, worst topic lost {rt['lost_max']:.0f}   (target 0 lost)")
     print(f"  accelerometer samples       {rt['accel_received']:.0f} / "

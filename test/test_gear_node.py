@@ -122,6 +122,7 @@ def test_diagnostics_report_rate_samples_and_overruns(listener: Node,
     assert status.level == DiagnosticStatus.OK
     assert float(values["real_time_factor_achieved"]) == pytest.approx(1.0, abs=0.15)
     assert int(values["samples_published"]) > 0 and "overruns" in values
+    assert 0.0 < float(values["physics_cpu_percent"]) < 100.0   # the integration's own CPU
 
 
 def test_parameters_are_described_with_units_and_ranges(listener: Node,

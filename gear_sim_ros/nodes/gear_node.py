@@ -126,6 +126,7 @@ class GearNode(Node):
         self.last_error = ""
         self.events = 0
         self._diag_wall, self._diag_samples = now, 0
+        self.physics_cpu_s, self._diag_physics = 0.0, 0.0
         # gear_node is a clock source: its timers run on the wall clock, so it streams the
         # same with use_sim_time:=true (where ROS-time timers would wait for a /clock).
         self.timer = lifecycle.wall_timer(self, self._timer_period(), self._on_timer)
@@ -238,7 +239,9 @@ class GearNode(Node):
             self._publish_block()
 
     def _next_block(self) -> Block:
+        t0 = time.thread_time()   # this thread's CPU: what the physics itself costs
         block = self.box.step(self.block_samples)
+        self.physics_cpu_s += time.thread_time() - t0
         if block.finite:
             return block
         # Never publish a non-finite state: keep the finite samples, restart from rest.
@@ -285,7 +288,9 @@ class GearNode(Node):
         fs = float(self.values["sample_rate_hz"])
         rtf = (self.samples_published - self._diag_samples) / fs / max(now - self._diag_wall,
                                                                          1e-9)
+        physics = (self.physics_cpu_s - self._diag_physics) / max(now - self._diag_wall, 1e-9)
         self._diag_wall, self._diag_samples = now, self.samples_published
+        self._diag_physics = self.physics_cpu_s
         status = DiagnosticStatus(name=f"{self.get_fully_qualified_name()}: simulation",
                                   hardware_id=self.get_fully_qualified_name())
         stats = self.pacer.stats
@@ -307,6 +312,9 @@ class GearNode(Node):
             "late_callbacks": str(stats.late_callbacks),
             "non_finite_restarts": str(self.non_finite_restarts),
             "contact_events": str(self.events),
+            # CPU of the integration (gearbox, sensors, scenario) since the last report, in
+            # % of one core: the node's process CPU beyond it is messages, pacing and views
+            "physics_cpu_percent": f"{100 * physics:.2f}",
             "input_speed_rpm": f"{self.last_speed_rpm:.6g}",
             "mesh_frequency_hz": f"{self.integ.scale.mesh_frequency_hz(self.last_omega_h):.6g}",
         }
