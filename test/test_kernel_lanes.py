@@ -58,7 +58,7 @@ def vector_rotated(s: np.ndarray, c: np.ndarray, rs: np.ndarray, rc: np.ndarray,
 
 @numba.njit
 def raw_lanes(coef: np.ndarray, x: np.ndarray) -> tuple[float, float, float, float]:
-    return lane_sums(coef, x)
+    return lane_sums(x, coef)
 
 
 def _terms(rng: np.random.Generator, n: int) -> tuple[np.ndarray, ...]:

@@ -29,7 +29,7 @@ def _weighted_sum(coef: NDArray[np.float64], x: NDArray[np.float64]) -> float:
     it (fastmath) would make the rounding depend on the CPU's vector width, so a
     unit would no longer give the same bits on every worker of a cluster.
     """
-    a0, a1, a2, a3 = lane_sums(coef, x)
+    a0, a1, a2, a3 = lane_sums(x, coef)
     n = x.shape[0]
     for k in range(n - n % 4, n):
         a0 += coef[k] * x[k]
