@@ -201,7 +201,7 @@ def test_condition_indicators_live_rise_on_a_crack_and_raise_the_status(
     learns the baseline over the first 2 s, publishes a row per shaft on
     gear/indicators and each shaft's average, and turns its shaft status to ERROR."""
     from gear_sim_ros.io.layout import TSA_LABELS, unpack_table
-    from gear_sim_ros.model.indicator_names import INDICATORS
+    from gear_sim_ros.model.indicator_names import BEARING_FAULTS, INDICATORS
 
     scenario = tmp_path / "crack.yaml"
     scenario.write_text(CRACK_LIVE)
@@ -226,10 +226,13 @@ def test_condition_indicators_live_rise_on_a_crack_and_raise_the_status(
         # must come before the crack however slowly its start-up goes
         # NB4 is left out of the status: in a healthy hour it flags 0.56 % of windows
         # (bash tools/bench.sh detection), a one-in-three chance over this test's 60
-        # healthy windows; every other indicator has no false alarm there.
+        # healthy windows; every other gear indicator has no false alarm there. So are the
+        # bearing lines: this is a gear crack, and their limits learned over a 2 s baseline
+        # (20 windows) once flagged a healthy window on a CI machine running at half speed.
+        off = [a for n in ("nb4", *BEARING_FAULTS) for lim in ("warn", "error")
+               for a in ("-p", f"{n}_{lim}:=1e300")]
         with NodeProcess("diagnostics_node", "--ros-args", "-r", f"__ns:={ns}",
-                         "-p", "indicator_baseline_s:=2.0", "-p", "nb4_warn:=1e300",
-                         "-p", "nb4_error:=1e300") as diag:
+                         "-p", "indicator_baseline_s:=2.0", *off) as diag:
             spin_until(probe, lambda: bool(started), 60, "diagnostics_node's first status")
             with NodeProcess("gear_node", "--ros-args", "-r", f"__ns:={ns}", "-p",
                              f"scenario_file:={scenario}") as gear:
