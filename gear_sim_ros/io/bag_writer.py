@@ -176,8 +176,12 @@ class BagWriter:
     """
 
     def __init__(self, path: str | Path, compression: str = "zstd",
-                 chunk_seconds: float = 1.0, chunk_bytes: int = 4 * 1024 * 1024) -> None:
+                 chunk_seconds: float = 1.0, chunk_bytes: int = 4 * 1024 * 1024,
+                 custom_data: dict[str, str] | None = None) -> None:
         self.path = Path(path)
+        # metadata.yaml's custom_data (rosbag2's user metadata, strings), and an MCAP
+        # metadata record of the same name: where an imported recording came from
+        self.custom_data = dict(custom_data) if custom_data else None
         if compression not in ("zstd", "lz4", "none"):
             raise RecordingError(f"compression {compression!r}: expected zstd, lz4 or none")
         self.compression = compression
@@ -364,6 +368,8 @@ class BagWriter:
             try:
                 writer.add_metadata("rosbag2", {"serialized_metadata": yaml.safe_dump(
                     self.metadata()["rosbag2_bagfile_information"], sort_keys=False)})
+                if self.custom_data:
+                    writer.add_metadata("custom_data", self.custom_data)
                 writer.finish()
             except OSError as exc:
                 # No room for the last chunk: finish with what the file holds whole.
@@ -486,7 +492,7 @@ class BagWriter:
             "relative_file_paths": [name],
             "files": [{"path": name, "starting_time": {"nanoseconds_since_epoch": start},
                        "duration": {"nanoseconds": duration}, "message_count": count}],
-            "custom_data": None,
+            "custom_data": self.custom_data,
             "ros_distro": "jazzy",
         }}
 

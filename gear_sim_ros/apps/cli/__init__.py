@@ -16,6 +16,7 @@ from collections.abc import Sequence
 
 from gear_sim_ros.apps.cli.analysis import cmd_indicators, cmd_report, cmd_sweep
 from gear_sim_ros.apps.cli.fleet import cmd_dataset
+from gear_sim_ros.apps.cli.measurements import add_diagnose, add_import
 from gear_sim_ros.apps.cli.recordings import cmd_info, cmd_recover
 from gear_sim_ros.apps.cli.schema import cmd_layout, cmd_params, cmd_presets
 from gear_sim_ros.apps.cli.simulate import cmd_replay, cmd_simulate
@@ -141,6 +142,8 @@ def build_parser() -> argparse.ArgumentParser:
                          "(the table of docs/presets.md)")
     pre.add_argument("--seconds", type=float, default=3.0, help="simulated seconds per preset")
     pre.set_defaults(func=cmd_presets)
+    add_import(sub)
+    add_diagnose(sub)
     lay = sub.add_parser("layout", help="the Foxglove layout (JSON) of a gearbox's live view")
     lay.add_argument("--namespace", default="/", help="the gearbox's namespace (default /)")
     lay.add_argument("--format", choices=("foxglove", "lichtblick"), default="foxglove",
@@ -176,10 +179,20 @@ def _envelope(args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        return int(args.func(args))
+        code = int(args.func(args))
+        sys.stdout.flush()
+        return code
     except GearSimError as exc:
         print(f"gear_sim: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:
+        # the reader (head, less) went away: stop quietly, as a Unix filter does; point
+        # stdout at /dev/null so that the interpreter's own flush at exit does not fail again
+        import os
+
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
 

@@ -1,0 +1,427 @@
+"""Bearing diagnosis of one record: which fault, on which bearing, with its evidence.
+
+The method is the benchmark's (Smith & Randall, "Rolling element bearing diagnostics using
+the Case Western Reserve University data: a benchmark study", MSSP 64-65, 2015), each
+of its three envelope analyses run and scored alike, and the strongest one deciding:
+
+- ``raw``: the squared envelope spectrum (SES) of the whole record, no pre-processing;
+- ``cpw``: cepstral pre-whitening (Randall & Sawalhi 2011) and the SES of the whole band;
+- ``drs_kurtogram``: discrete/random separation (Antoni & Randall 2004) removes what
+  repeats (the shaft and line harmonics), the fast kurtogram (Antoni 2007) picks the most
+  impulsive band of the rest, and the SES is that band's.
+
+Each SES is read in *orders* of a shaft speed refined from the signal: a nominal rpm is off
+by 1-2 % and a bearing's own slip shifts its lines by as much, so each fault hypothesis
+searches a speed factor within +-``speed_search`` of the nominal speed, its harmonics
+moving together (a line that does not scale with its harmonic number is not a fault's).
+
+Scoring, one number per fault type and method: the *line strength* of a harmonic is the
+SES power at it over the local background power (a running median of +-``background_hz``,
+which for a stationary Gaussian background makes each bin's ratio exponential with mean 1);
+the score sums log(1 + ratio) over the fault's lines (harmonics, and for an inner race the
+shaft-rate sidebands its rotation through the load zone makes, for a rolling element the
+cage-rate ones). The threshold is the record's own background: the same score, with the
+same speed search, at ``decoys`` orders that are no bearing's or shaft's line; the score
+is reported in robust standard deviations of the decoys (median, 1.4826 MAD) and a fault
+is called when it stands ``threshold_sigma`` of them above their median (5 by default,
+the project's WARN convention, indicator_warn_sigma). Nothing here is fitted to a record.
+
+Pure functions on arrays; no ROS, no files.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import ndimage, signal
+
+from gear_sim_ros.analysis.envelope import fast_kurtogram, prewhiten, squared_envelope
+from gear_sim_ros.errors import GearSimError
+
+Array = NDArray[np.float64]
+FAULTS = ("outer", "inner", "ball", "cage")
+METHODS = ("raw", "cpw", "drs_kurtogram")
+
+
+@dataclass(frozen=True)
+class Settings:
+    """How the diagnosis reads a record; defaults as documented in docs/validation.md."""
+
+    harmonics: int = 4               # lines of each fault's series that are scored
+    speed_search: float = 0.02       # +- fraction of the nominal speed searched
+    background_hz: float = 10.0      # half-width of the running-median background
+    decoys: int = 300                # orders of the record's own background
+    threshold_sigma: float = 5.0     # robust sd above the decoys' median to call a fault
+    drs_window: int = 8192           # samples per segment of the DRS filter estimate
+    drs_delay_s: float = 0.1         # the delay beyond which the random part decorrelates
+    # what FTF lines with no race or element line beside them are called: "ball" (a
+    # rolling element's defect entering the load zone once a cage turn, the usual cause)
+    # or "cage" (a cage defect); the lines cannot tell the two apart
+    ftf_alone: str = "ball"
+
+
+@dataclass(frozen=True)
+class Ses:
+    """A squared envelope spectrum (power), with its running-median background."""
+
+    method: str
+    band_hz: tuple[float, float]
+    frequency_hz: Array
+    power: Array
+    background: Array
+
+
+@dataclass(frozen=True)
+class Hypothesis:
+    """One fault type of one bearing, as one method reads it."""
+
+    bearing: str
+    fault: str
+    method: str
+    score: float
+    sigma: float                     # (score - decoys' median) / decoys' robust sd
+    speed_factor: float              # the refined speed over the nominal
+    lines: list[dict[str, Any]] = field(default_factory=list)
+    threshold: float = 5.0           # what sigma must reach: threshold_sigma, or the top decoy
+
+    @property
+    def margin(self) -> float:
+        """sigma over its threshold: above 1 the hypothesis stands."""
+        return self.sigma / self.threshold
+
+
+@dataclass(frozen=True)
+class BearingDiagnosis:
+    """The call and everything behind it."""
+
+    fault: str                       # one of FAULTS, or "none"
+    bearing: str
+    score: float                     # the deciding hypothesis's sigma
+    threshold: float                 # threshold_sigma
+    method: str
+    speed_hz: float                  # the refined shaft speed of the deciding hypothesis
+    hypotheses: list[Hypothesis]
+    spectra: dict[str, Ses]
+
+    def best(self, fault: str, bearing: str | None = None) -> Hypothesis:
+        """The strongest method's reading of ``fault`` (on ``bearing``, if named)."""
+        pool = [h for h in self.hypotheses if h.fault == fault
+                and (bearing is None or h.bearing == bearing)]
+        if not pool:
+            raise GearSimError(f"no hypothesis for fault {fault!r}")
+        return max(pool, key=lambda h: h.sigma)
+
+
+# A line of a fault's series: (label, harmonic k, family, offset family, offset sign);
+# its order is k x orders[family] + sign x orders[offset family] (or the shaft's 1x).
+Line = tuple[str, int, str, str, int]
+def _noise_line_sd() -> float:
+    """The standard deviation of one line's score, log(1 + r) with r the largest of three
+    bins of an exponential (white Gaussian) background: the floor of the decoys' spread."""
+    x = np.linspace(0.0, 60.0, 200001)
+    pdf = 3.0 * np.exp(-x) * (1.0 - np.exp(-x)) ** 2
+    y = np.log1p(x)
+    w = pdf / np.trapezoid(pdf, x)
+    mean = np.trapezoid(y * w, x)
+    return float(np.sqrt(np.trapezoid((y - mean) ** 2 * w, x)))
+
+
+NOISE_LINE_SD = _noise_line_sd()
+SHAFT_ORDERS = 10   # the shaft harmonics a fault's line must keep clear of
+MAIN = {"outer": "bpfo", "inner": "bpfi", "ball": "bsf", "cage": "ftf"}
+
+
+def line_series(fault: str, harmonics: int) -> list[Line]:
+    """The lines a fault of ``fault`` puts in the SES (after Randall & Antoni, "Rolling
+    element bearing diagnostics - a tutorial", MSSP 25, 2011, section 2):
+
+    - outer: BPFO harmonics; a defect fixed in the load zone is struck alike by every
+      element, so no modulation.
+    - inner: BPFI harmonics with sidebands at +-1x: the defect turns through the load
+      zone with the shaft.
+    - ball: BSF harmonics (a rolling-element defect strikes both races, once each per
+      spin: 2 x BSF and its multiples, the odd ones where the two strikes differ) and
+      the first two FTF harmonics: the element carries its defect in and out of the load
+      zone at the cage's speed, a smooth modulation whose spectrum is its low harmonics.
+    - cage: FTF harmonics 1 .. 4 (from the 7th on they are an outer race's lower
+      sidebands, BPFO - 2 FTF, BPFO - FTF, BPFO for 9 elements). The cage carries the
+      elements, so these lines say "something turning with the cage": see diagnose_bearings.
+    """
+    out: list[Line] = []
+    if fault == "outer":
+        out = [(f"{k}xBPFO", k, "bpfo", "", 0) for k in range(1, harmonics + 1)]
+    elif fault == "inner":
+        for k in range(1, harmonics + 1):
+            out += [(f"{k}xBPFI", k, "bpfi", "", 0), (f"{k}xBPFI-1x", k, "bpfi", "1x", -1),
+                    (f"{k}xBPFI+1x", k, "bpfi", "1x", 1)]
+    elif fault == "ball":
+        out = [(f"{k}xBSF", k, "bsf", "", 0) for k in range(1, harmonics + 1)]
+        out += [(f"{k}xFTF", k, "ftf", "", 0) for k in (1, 2)]
+    elif fault == "cage":
+        out = [(f"{k}xFTF", k, "ftf", "", 0) for k in range(1, 5)]
+    else:
+        raise GearSimError(f"fault {fault!r}: expected one of {', '.join(FAULTS)}")
+    return out
+
+
+def anchor_orders(fault: str, orders: Mapping[str, float]) -> list[float]:
+    """The characteristic line(s) a fault's series hangs on: BPFO, BPFI, FTF; a rolling
+    element's BSF or 2 x BSF (it strikes both races; one or both show)."""
+    main = orders[MAIN[fault]]
+    return [main, 2.0 * main] if fault == "ball" else [main]
+
+
+def series_orders(series: Sequence[Line], orders: Mapping[str, float], fault: str,
+                  main: float | None = None) -> list[tuple[str, float]]:
+    """(label, order) of each line; with ``main`` given, the fault's characteristic order
+    replaced by it and every other family scaled with it (a decoy: the same structure)."""
+    scale = 1.0 if main is None else main / orders[MAIN[fault]]
+    out = []
+    for label, k, family, off, sign in series:
+        o = k * orders[family] * scale
+        if off:
+            o += sign * (1.0 if off == "1x" else orders[off])
+        out.append((label, o))
+    return out
+
+
+def ses_power(x: Array, fs: float, band_hz: tuple[float, float], method: str,
+              background_hz: float) -> Ses:
+    """The SES (power) of ``band_hz`` of x and its running-median background."""
+    se = squared_envelope(x, fs, band_hz)
+    n = se.shape[0]
+    power = np.abs(np.fft.rfft(se - np.mean(se))) ** 2
+    f = np.asarray(np.fft.rfftfreq(n, 1.0 / fs), dtype=np.float64)
+    half = max(2, round(background_hz / float(f[1])))
+    # the median of an exponential variable is ln 2 of its mean
+    bg = ndimage.median_filter(power, size=2 * half + 1, mode="nearest") / np.log(2.0)
+    bg = np.maximum(bg, np.finfo(float).tiny)
+    return Ses(method, (float(band_hz[0]), float(band_hz[1])), f, power, bg)
+
+
+def drs_random(x: Array, fs: float, window: int, delay_s: float) -> Array:
+    """The random part of x by discrete/random separation (Antoni & Randall, MSSP 2004):
+    H(f) = S_xy(f) / S_yy(f), y being x delayed by more than the random part's correlation
+    length, passes what repeats (shaft and line harmonics, gear meshes) and not what does
+    not; x minus its H-filtered self is the random part, which holds the bearing's impacts
+    (their slip decorrelates them over the delay). H is estimated by Welch averaging of
+    ``window``-sample Hann segments and applied to the whole record's spectrum."""
+    n = x.shape[0]
+    delay = round(delay_s * fs)
+    window = min(window, max(256, (n - delay) // 8))
+    if n - delay < 4 * window:
+        return np.asarray(x - np.mean(x), dtype=np.float64)
+    xd, yd = x[delay:], x[:-delay]
+    _, sxy = signal.csd(yd, xd, fs=fs, window="hann", nperseg=window,
+                        noverlap=3 * window // 4, detrend="constant")
+    _, syy = signal.welch(yd, fs=fs, window="hann", nperseg=window, noverlap=3 * window // 4,
+                          detrend="constant")
+    h = np.abs(sxy) / np.maximum(syy, np.finfo(float).tiny)
+    h = np.clip(h, 0.0, 1.0)
+    spec = np.fft.rfft(x - np.mean(x))
+    grid = np.linspace(0.0, 1.0, spec.shape[0])
+    h_full = np.interp(grid, np.linspace(0.0, 1.0, h.shape[0]), h)
+    return np.asarray(np.fft.irfft(spec * (1.0 - h_full), n), dtype=np.float64)
+
+
+def spectra(x: Array, fs: float, widest_hz: float, settings: Settings = Settings()
+            ) -> dict[str, Ses]:
+    """The three methods' SES of x. The kurtogram's band is kept at least ``widest_hz``
+    wide: a band's SES ends at its width, and the fault's harmonics must fit in it."""
+    x = np.asarray(x, dtype=np.float64)
+    nyq = 0.5 * fs
+    whole = (0.0, nyq)
+    out = {"raw": ses_power(x, fs, whole, "raw", settings.background_hz),
+           "cpw": ses_power(prewhiten(x), fs, whole, "cpw", settings.background_hz)}
+    rnd = drs_random(x, fs, settings.drs_window, settings.drs_delay_s)
+    max_level = int(np.clip(np.floor(np.log2(nyq / max(widest_hz, 1.0))), 1, 6))
+    kg = fast_kurtogram(rnd, fs, max_level)
+    out["drs_kurtogram"] = ses_power(rnd, fs, kg.band_hz, "drs_kurtogram",
+                                     settings.background_hz)
+    return out
+
+
+def distinct(series: Sequence[tuple[str, float]], orders: Mapping[str, float], fault: str,
+             harmonics: int, search: float) -> list[bool]:
+    """Which lines of a series no other source shares: a line within half the speed search of
+    one of the shaft's first SHAFT_ORDERS orders or of another fault's characteristic line
+    (its first ``harmonics`` multiples) says nothing of this fault (the cage's 5th harmonic,
+    1.991x for the 6205, would read the shaft's 2x). Its decoys drop the same lines."""
+    own = {family for _, _, family, _, _ in line_series(fault, harmonics)}
+    others = [k * o for name, o in orders.items() if name not in own
+              for k in range(1, harmonics + 1)]
+    keep = []
+    for _, o in series:
+        tol = 0.5 * search * o
+        shaft = abs(o - round(o)) <= tol and 1 <= round(o) <= SHAFT_ORDERS
+        keep.append(not shaft and not any(abs(o - x) <= tol for x in others))
+    return keep if any(keep) else [True] * len(series)
+
+
+def anchor_level(bins: int, false_alarm: float = 0.01) -> float:
+    """The power ratio that the largest of ``bins`` bins of an exponential (white
+    Gaussian) background exceeds with probability ``false_alarm``."""
+    return float(-np.log(1.0 - (1.0 - false_alarm) ** (1.0 / max(bins, 1))))
+
+
+def _series_score(ratio: Array, df: float, shaft_hz: float, series: Sequence[tuple[str, float]],
+                  anchors: Sequence[float], search: float
+                  ) -> tuple[float, float, list[int]]:
+    """(score, speed factor, the bin of each line) of a line series read as a person reads
+    an SES: first its characteristic line (an ``anchors`` order: the fault frequency) must
+    stand in the speed search's window, at the 1 % false-alarm level of that window's
+    largest bin; each such peak fixes the speed, and every line of the series then counts
+    log(1 + ratio) at its multiple of that speed (within one bin per harmonic of the
+    anchor, how far the anchor's own bin leaves it). With no anchor standing, the score is
+    the anchor's own largest bin's alone: its harmonics are not searched for."""
+    top = ratio.shape[0] - 2
+    best: tuple[float, float, list[int]] | None = None
+    fallback: tuple[float, float, list[int]] | None = None
+    for a in anchors:
+        lo = max(1, int(np.floor((1.0 - search) * a * shaft_hz / df)))
+        hi = min(top, int(np.ceil((1.0 + search) * a * shaft_hz / df)))
+        if hi <= lo:
+            continue
+        window = ratio[lo:hi + 1]
+        j = lo + int(np.argmax(window))
+        if fallback is None or np.log1p(ratio[j]) > fallback[0]:
+            fallback = (float(np.log1p(ratio[j])), j * df / (a * shaft_hz),
+                        [j] * len(series))
+        level = anchor_level(hi - lo + 1)
+        peaks = [k for k in range(lo, hi + 1) if ratio[k] >= level
+                 and ratio[k] >= ratio[k - 1] and ratio[k] >= ratio[k + 1]]
+        for k in peaks:
+            factor = k * df / (a * shaft_hz)
+            total, at = 0.0, []
+            for _, o in series:
+                c = round(o * shaft_hz * factor / df)
+                w = max(1, int(np.ceil(o / a)))
+                if c - w < 1 or c + w > top:
+                    at.append(min(max(c, 1), top))
+                    continue
+                seg = ratio[c - w:c + w + 1]
+                i = int(np.argmax(seg))
+                total += float(np.log1p(seg[i]))
+                at.append(c - w + i)
+            if best is None or total > best[0]:
+                best = (total, factor, at)
+    if best is not None:
+        return best
+    if fallback is None:
+        return 0.0, 1.0, [1] * len(series)
+    return fallback
+
+
+def decoy_orders(orders: Mapping[str, float], count: int, harmonics: int,
+                 search: float, lo: float = 1.2, hi: float | None = None,
+                 sidebands: bool = True) -> Array:
+    """``count`` orders in [lo, hi] (default: up to the largest fault order) whose first
+    ``harmonics`` multiples stay more than twice the speed search away from every bearing
+    line's multiples, and which are no shaft order themselves: a decoy shares no line with a
+    fault, and its series is what the record's background alone gives such a series."""
+    top = max(orders.values()) * 1.05 if hi is None else hi
+    centres = [k * o for o in orders.values() for k in range(1, 2 * harmonics + 1)]
+    # and the first harmonics' sidebands at the shaft's 1x (an inner race's modulation)
+    offsets = (-1.0, 1.0) if sidebands else ()
+    lines = np.array(centres + [k * o + s for o in orders.values() for k in (1, 2)
+                                for s in offsets])
+    grid = np.linspace(lo, top, 20 * count)
+    keep = np.ones(grid.shape[0], dtype=bool)
+    for k in range(1, harmonics + 1):
+        kg = k * grid
+        keep &= np.min(np.abs(kg[:, None] - lines[None, :]), axis=1) > search * kg
+    keep &= np.abs(grid - np.rint(grid)) > 2.0 * search * grid
+    if keep.sum() < count // 4:
+        raise GearSimError("the bearing's lines leave no room for the background's decoy "
+                           "orders; reduce the speed search")
+    kept = grid[keep]
+    pick = np.linspace(0, kept.shape[0] - 1, min(count, kept.shape[0])).astype(int)
+    return np.asarray(kept[pick], dtype=np.float64)
+
+
+def read_hypotheses(ses: Ses, shaft_hz: float, bearing: str, orders: Mapping[str, float],
+                    settings: Settings = Settings()) -> list[Hypothesis]:
+    """Every fault type of one bearing, as one SES reads it, against its own decoys: the
+    same series of lines at orders that belong to no bearing line and no shaft order."""
+    h = settings.harmonics
+    decoys = decoy_orders(orders, settings.decoys, h, settings.speed_search)
+    # the cage's series lies below 1x: its decoys are orders of the same range
+    cage_decoys = decoy_orders(orders, settings.decoys, 3, settings.speed_search, 0.15, 0.95,
+                               sidebands=False)
+    ratio = ses.power / ses.background
+    out = []
+    for fault in FAULTS:
+        full = series_orders(line_series(fault, h), orders, fault)
+        mask = distinct(full, orders, fault, h, settings.speed_search)
+        series = [line for line, k in zip(full, mask, strict=True) if k]
+        df = float(ses.frequency_hz[1])
+        search = settings.speed_search
+        score, factor, at = _series_score(ratio, df, shaft_hz, series,
+                                          anchor_orders(fault, orders), search)
+        null = []
+        for d in cage_decoys if fault == "cage" else decoys:
+            ds = [line for line, k in zip(series_orders(line_series(fault, h), orders, fault,
+                                                        d), mask, strict=True) if k]
+            scale = d / orders[MAIN[fault]]
+            null.append(_series_score(ratio, df, shaft_hz, ds,
+                                      [o * scale for o in anchor_orders(fault, orders)],
+                                      search)[0])
+        med = float(np.median(null))
+        mad = 1.4826 * float(np.median(np.abs(np.asarray(null) - med)))
+        # never narrower than white noise would make it: a record whose decoys all read
+        # alike (a clean, flat background) must not turn a small excess into many sd
+        spread = max(mad, NOISE_LINE_SD * np.sqrt(len(series)))
+        sigma = (score - med) / spread
+        # the record's own tail: the fault must also stand above every one of its decoys
+        # (an empirical false-alarm rate under 1 in len(null) for this hypothesis)
+        threshold = max(settings.threshold_sigma, (max(null) - med) / spread)
+        lines = [{"line": label, "order": float(o), "frequency_hz": float(ses.frequency_hz[j]),
+                  "over_background": float(ratio[j])}
+                 for (label, o), j in zip(series, at, strict=True)]
+        out.append(Hypothesis(bearing, fault, ses.method, score, sigma, factor, lines,
+                              threshold))
+    return out
+
+
+def diagnose_bearings(x: Array, fs: float, shaft_hz: float,
+                      bearings: Mapping[str, Mapping[str, float]],
+                      settings: Settings = Settings()) -> BearingDiagnosis:
+    """Diagnose the bearings (name -> defect orders of the shaft, as Geometry.orders())
+    of a record ``x`` sampled at ``fs`` on a shaft turning at about ``shaft_hz``."""
+    if not np.all(np.isfinite(x)):
+        raise GearSimError("the record has NaN or infinite samples; diagnose a clean record")
+    if shaft_hz <= 0.0 or not np.isfinite(shaft_hz):
+        raise GearSimError(f"shaft speed {shaft_hz!r} Hz: expected a positive speed")
+    if not bearings:
+        raise GearSimError("no bearing geometry: nothing to diagnose")
+    if settings.ftf_alone not in ("ball", "cage"):
+        raise GearSimError(f"ftf_alone {settings.ftf_alone!r}: expected ball or cage")
+    top = max(o for orders in bearings.values() for o in orders.values())
+    widest = (settings.harmonics + 1.5) * top * shaft_hz * (1.0 + settings.speed_search)
+    if widest >= 0.5 * fs:
+        raise GearSimError(f"shaft speed {shaft_hz:g} Hz: the bearing's {settings.harmonics} "
+                           f"harmonics reach {widest:.0f} Hz, above half the sample rate "
+                           f"({0.5 * fs:g} Hz)")
+    n_needed = int(5 * fs / (min(o for orders in bearings.values() for o in orders.values())
+                             * shaft_hz))
+    if x.shape[0] < max(4096, n_needed):
+        raise GearSimError(f"{x.shape[0]} samples: the diagnosis needs at least "
+                           f"{max(4096, n_needed)} (5 periods of the slowest defect line)")
+    specs = spectra(x, fs, widest, settings)
+    hyps = [hyp for name, orders in bearings.items() for ses in specs.values()
+            for hyp in read_hypotheses(ses, shaft_hz, name, orders, settings)]
+    # the cage is the diagnosis of exclusion: its FTF lines come with a race or element
+    # fault too (unequal elements modulate an outer race's impacts, the load zone a ball's)
+    races = [hh for hh in hyps if hh.fault != "cage"]
+    best = max(races, key=lambda hh: hh.margin)
+    if best.margin < 1.0:
+        best = max(hyps, key=lambda hh: hh.margin)
+    called = best.margin >= 1.0
+    fault = best.fault if best.fault != "cage" else settings.ftf_alone
+    return BearingDiagnosis(fault if called else "none", best.bearing if called else "",
+                            best.sigma, best.threshold, best.method,
+                            shaft_hz * best.speed_factor, hyps, specs)

@@ -1,0 +1,185 @@
+"""gear_sim diagnose: the fault a recording's accelerometer shows, with its evidence.
+
+Reads gear/acceleration, each shaft's recorded speed and the machine (gear/parameters) of
+a recording, simulated or imported alike, and runs analysis/bearing_diagnosis on every
+bearing of every shaft with a recorded speed (bearings of the same geometry on one shaft
+share their lines and are read once, named "1/1b").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from gear_sim_ros.analysis.bearing_diagnosis import (
+    BearingDiagnosis,
+    Hypothesis,
+    diagnose_bearings,
+)
+from gear_sim_ros.errors import GearSimError, RecordingError
+from gear_sim_ros.io.measurement import clipped_runs
+from gear_sim_ros.io.reader import Recording, topic_prefix
+from gear_sim_ros.model import stages
+from gear_sim_ros.model.bearings import Geometry, on_shaft
+
+COLOURS = {"outer": "tab:red", "inner": "tab:purple", "ball": "tab:orange",
+           "cage": "tab:green"}
+
+
+@dataclass
+class RecordingDiagnosis:
+    path: str
+    diagnosis: BearingDiagnosis
+    shafts_hz: dict[str, float]          # bearing label -> nominal shaft speed
+    notes: list[str] = field(default_factory=list)
+
+    def deciding(self) -> Hypothesis:
+        d = self.diagnosis
+        pool = [h for h in d.hypotheses if h.method == d.method]
+        key = d.fault if d.fault != "none" else max(pool, key=lambda h: h.sigma).fault
+        return max((h for h in pool if h.fault == key), key=lambda h: h.sigma)
+
+    def summary(self) -> dict[str, Any]:
+        d = self.diagnosis
+        h = self.deciding()
+        evidence = sorted(h.lines, key=lambda ln: -ln["over_background"])[:6]
+        per_fault = {f: {x.method: {"score": round(x.sigma, 2),
+                                    "threshold": round(x.threshold, 2)}
+                         for x in d.hypotheses if x.fault == f and x.bearing == h.bearing}
+                     for f in ("outer", "inner", "ball", "cage")}
+        return {"fault": d.fault, "bearing": d.bearing if d.fault != "none" else "",
+                "score": round(d.score, 3), "threshold": d.threshold,
+                "evidence": [{k: (round(v, 3) if isinstance(v, float) else v)
+                              for k, v in ln.items()} for ln in evidence],
+                "method": d.method,
+                "speed_hz": round(self.shafts_hz.get(h.bearing, 0.0) * h.speed_factor, 4),
+                "nominal_speed_hz": round(self.shafts_hz.get(h.bearing, 0.0), 4),
+                "scores": per_fault, "notes": self.notes,
+                "units": "score and threshold in robust standard deviations of the record's "
+                         "own background (decoy orders)"}
+
+    def report(self) -> list[str]:
+        s = self.summary()
+        head = (f"{self.path}: {s['fault']}" + (f" on bearing {s['bearing']}" if s["bearing"]
+                                                else "")
+                + f" (score {s['score']:.1f} against threshold {s['threshold']:g}, by "
+                  f"{s['method']}; shaft {s['speed_hz']:.3f} Hz, nominal "
+                  f"{s['nominal_speed_hz']:.3f} Hz)")
+        lines = [head, "  strongest lines of the deciding hypothesis (SES power over its "
+                 "background):"]
+        lines += [f"    {e['line']:>12} {e['frequency_hz']:9.2f} Hz  {e['over_background']:8.1f}x"
+                  for e in s["evidence"]]
+        lines.append("  each fault type's score / threshold by method:")
+        for fault, by in s["scores"].items():
+            lines.append(f"    {fault:6} " + "  ".join(
+                f"{m} {v['score']:6.1f}/{v['threshold']:<5.1f}" for m, v in by.items()))
+        return lines
+
+
+def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0
+                       ) -> RecordingDiagnosis:
+    with Recording(path) as rec:
+        prefix = topic_prefix(rec, namespace, "gear/acceleration")
+        params = rec.parameters(prefix)
+        present = rec.topics()
+        shafts = range(1, stages.count(params) + 2)
+        wanted = {k: prefix + f"gear/shaft{k}_speed" for k in shafts}
+        got = rec.series_of([prefix + "gear/acceleration",
+                             *[w for w in wanted.values() if w in present]],
+                            optional=list(wanted.values()))
+        conditions = rec.conditions(namespace)
+    t, a = got[prefix + "gear/acceleration"]
+    notes: list[str] = []
+    if window_s > 0:
+        keep = t >= t[-1] - window_s
+        t, a = t[keep], a[keep]
+    fs = float(params["accel_rate_hz"])
+    clipped = clipped_runs(a)
+    if clipped:
+        notes.append(f"{len(clipped)} clipped sections in the analysed samples (the first at "
+                     f"{t[clipped[0][0]]:.3f} s, {sum(e - s for s, e in clipped)} samples): "
+                     "the saturated samples are analysed as recorded")
+    for c in conditions:
+        if c.get("clipped_s"):
+            notes.append(f"the import marked {len(c['clipped_s'])} clipped sections")
+            break
+    # an imported measurement names its bearings; the schema's defaults for the others
+    # are not the machine's, so only those named are read (all, if none was named)
+    named = next((set(c.get("bearings") or {}) for c in conditions if c.get("measured")),
+                 set())
+    if conditions and conditions[0].get("measured") and not named:
+        notes.append("no bearing was named at import: bearing 1 read as the default "
+                     "geometry (SKF 6205-2RS); give --bearing at import")
+        named = {"1"}
+    bearings: dict[str, dict[str, float]] = {}
+    speeds: dict[str, float] = {}
+    reference = None
+    for k, topic in wanted.items():
+        if topic not in got:
+            continue
+        ts, rpm = got[topic]
+        sel = (ts >= t[0]) & (ts <= t[-1])
+        hz = float(np.mean(rpm[sel] if sel.any() else rpm)) / 60.0
+        if hz <= 0:
+            continue
+        reference = reference or hz
+        alike: dict[tuple[float, ...], list[str]] = {}
+        for b in on_shaft(k):
+            if named and b not in named:
+                continue
+            g = Geometry.from_params(params, b)
+            key = (g.elements, round(g.element_diameter_mm, 3),
+                   round(g.pitch_diameter_mm, 3), round(g.contact_angle_deg, 3))
+            alike.setdefault(key, []).append(b)
+        for names in alike.values():
+            geometry = Geometry.from_params(params, names[0])
+            label = "/".join(names)
+            # in orders of the first shaft's speed, so one speed search serves them all
+            ratio = hz / reference
+            bearings[label] = {n: o * ratio for n, o in geometry.orders().items()}
+            speeds[label] = hz
+    if not bearings or reference is None:
+        raise RecordingError(f"{path}: no shaft speed recorded (gear/shaft<k>_speed): the "
+                             "bearing lines cannot be placed")
+    result = diagnose_bearings(a - np.mean(a), fs, reference, bearings)
+    return RecordingDiagnosis(path, result, speeds, notes)
+
+
+def plot_diagnosis(result: RecordingDiagnosis, output: str) -> None:
+    """The SES that decided, the deciding fault's lines marked, each over its background."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    d = result.diagnosis
+    h = result.deciding()
+    ses = d.spectra[d.method]
+    top = max(ln["frequency_hz"] for ln in h.lines) * 1.15
+    keep = ses.frequency_hz <= top
+    fig, ax = plt.subplots(figsize=(10, 4.8), constrained_layout=True)
+    ax.plot(ses.frequency_hz[keep], ses.power[keep] / ses.background[keep], lw=0.6,
+            color="tab:blue", label="SES power over its running-median background")
+    for ln in h.lines:
+        ax.axvline(ln["frequency_hz"], color=COLOURS.get(h.fault, "k"), ls="--", lw=0.8,
+                   alpha=0.7)
+        ax.text(ln["frequency_hz"], 1.0, ln["line"], rotation=90, fontsize=7, va="top",
+                ha="right", color=COLOURS.get(h.fault, "k"),
+                transform=ax.get_xaxis_transform())
+    ax.set_yscale("log")
+    ax.set_xlim(0, top)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("SES power / background")
+    lo, hi = ses.band_hz
+    call = d.fault if d.fault != "none" else f"none (the strongest: {h.fault})"
+    ax.set_title(f"{result.path}: {call}, score {d.score:.1f} (threshold {d.threshold:g}) "
+                 f"by {d.method}, band {lo:.0f}-{hi:.0f} Hz, shaft "
+                 f"{d.speed_hz:.3f} Hz", fontsize=9)
+    ax.legend(loc="upper right", fontsize=8)
+    try:
+        fig.savefig(output, dpi=120)
+    except (OSError, ValueError) as exc:
+        raise GearSimError(f"{output}: cannot write the figure: {exc}") from None
+    plt.close(fig)

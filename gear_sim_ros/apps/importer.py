@@ -1,0 +1,341 @@
+"""gear_sim import: a user's measurement file made a recording like the ones gear_node writes.
+
+    gear_sim import 105.mat -o rec105 --channel X105_DE_time --fs 12000 --units g \
+        --rpm 1797 --bearing 6205
+
+The recording (rosbag2 directory with MCAP, or one .mcap file) holds the topics and
+layouts of a gear_node recording: gear/acceleration (m/s^2) on the measurement's own grid,
+gear/shaft1_speed (rpm) and gear/tacho (V) on the same grid, /clock, gear/parameters (the
+machine: the file's rate, the speed, the bearing geometry, a preset's gears if given) and
+gear/condition (the truth: unknown, or the --label given). Its metadata (metadata.yaml's
+custom_data and an MCAP metadata record) names the source file, its SHA-256, the channel
+and every import option. Nothing is written unless the whole file reads and checks clean:
+the recording is written under a temporary name beside its target and renamed at the end.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from numpy.typing import NDArray
+
+from gear_sim_ros.analysis.tsa import rising_edges
+from gear_sim_ros.errors import GearSimError
+from gear_sim_ros.io.bag_writer import STORE, BagWriter, qos_profile
+from gear_sim_ros.io.layout import ACCEL_TOPIC, CONDITION_TOPIC, PARAMETERS_TOPIC
+from gear_sim_ros.io.measurement import (
+    MeasurementError,
+    clipped_runs,
+    read_channel,
+    read_scalar,
+    sha256,
+)
+from gear_sim_ros.io.offline import CLOCK, FLOAT64_MULTI_ARRAY, STRING, block_cdr, clock_cdr
+from gear_sim_ros.model.bearing_catalogue import bearing, parse_geometry
+from gear_sim_ros.model.bearings import FAULT_KINDS, Geometry
+from gear_sim_ros.model.schema import ParamValue, resolve
+from gear_sim_ros.model.sensor import TACHO_DUTY, TACHO_HIGH_V
+
+G = 9.80665
+UNITS = ("g", "m/s2", "mm/s2", "V")
+_TO_M_S2 = {"g": G, "m/s2": 1.0, "mm/s2": 1e-3}
+LABELS = ("none", *FAULT_KINDS)
+PUBLISH_RATE_HZ = 50.0       # blocks per second, as gear_node's default
+# the options a manifest's columns may set (named as the options, - as _)
+OPTIONS = ("file", "output", "format", "channel", "fs", "units", "sensitivity_mv_per_g",
+           "rpm", "shaft_hz", "tacho", "ppr", "preset", "params", "bearing",
+           "bearing_geometry", "label")
+
+
+class ImportFileError(GearSimError):
+    """A measurement that cannot be imported as asked."""
+
+
+@dataclass
+class ImportOptions:
+    """Every option of one file's import (the command's, or a manifest row's)."""
+
+    file: str
+    output: str
+    format: str | None = None
+    channel: str | None = None
+    fs: str | None = None
+    units: str = "g"
+    sensitivity_mv_per_g: float | None = None
+    rpm: str | None = None
+    shaft_hz: float | None = None
+    tacho: str | None = None
+    ppr: int = 1
+    preset: str | None = None
+    params: str | None = None
+    bearing: list[str] = field(default_factory=list)
+    bearing_geometry: str | None = None
+    label: str | None = None
+
+    def record(self) -> dict[str, Any]:
+        """The options as given, for the recording's metadata."""
+        return {k: v for k, v in self.__dict__.items() if v not in (None, [], "")}
+
+
+@dataclass(frozen=True)
+class Imported:
+    """What an import wrote, for the command's report."""
+
+    output: Path
+    samples: int
+    fs_hz: float
+    speed_rpm: float
+    tacho: str                      # "measured" or "synthesized"
+    clipped: list[tuple[float, float]]
+    bearings: dict[str, str]
+
+
+def _number(text: str | None, what: str, path: str, fmt: str | None) -> float | None:
+    """A number given as such, or the name of the file's field holding it."""
+    if text is None or text == "":
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        pass
+    try:
+        return read_scalar(path, text, fmt)
+    except MeasurementError as exc:
+        raise ImportFileError(f"{what} {text!r}: neither a number nor a field of the file: "
+                           f"{exc}") from None
+
+
+def _acceleration(x: NDArray[np.float64], units: str, sensitivity: float | None
+                  ) -> NDArray[np.float64]:
+    """The samples in m/s^2, as gear_node's gear/acceleration."""
+    if units not in UNITS:
+        raise ImportFileError(f"--units {units!r}: expected one of {', '.join(UNITS)}")
+    if units == "V":
+        if not sensitivity or not sensitivity > 0:
+            raise ImportFileError("--units V needs --sensitivity-mv-per-g N (the accelerometer's "
+                               "sensitivity, e.g. 100)")
+        return np.asarray(x * (1000.0 / sensitivity) * G, dtype=np.float64)
+    return np.asarray(x * _TO_M_S2[units], dtype=np.float64)
+
+
+def _bearings(opts: ImportOptions) -> tuple[dict[str, Geometry], dict[str, str]]:
+    """Bearing name -> geometry, and each one's designation and source, from --bearing
+    (``6205`` for bearing 1, ``1b=6203`` for another) and --bearing-geometry."""
+    out: dict[str, Geometry] = {}
+    names: dict[str, str] = {}
+    for item in opts.bearing:
+        which, sep, design = item.partition("=")
+        b, name = (which.strip(), design.strip()) if sep else ("1", item.strip())
+        if not _bearing_name(b):
+            raise ImportFileError(f"--bearing {item!r}: the bearing is named 1, 1b, 2, 2b ... "
+                               "(shaft k's bearings k and kb)")
+        found, geometry, source = bearing(name)
+        out[b], names[b] = geometry, f"{found} ({source})"
+    if opts.bearing_geometry:
+        out["1"] = parse_geometry(opts.bearing_geometry)
+        names["1"] = f"geometry {opts.bearing_geometry}"
+    return out, names
+
+
+def _bearing_name(b: str) -> bool:
+    return bool(b) and b.rstrip("b").isdigit() and len(b) - len(b.rstrip("b")) <= 1 \
+        and 1 <= int(b.rstrip("b")) <= 4
+
+
+def tacho_speed(level: NDArray[np.float64], fs: float, ppr: int
+                ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(speed in rpm at every sample, pulse times) from a tachometer's level: the rising
+    edges through the level half-way between its low and high (1st and 99th percentiles),
+    as the project's synchronous averaging reads gear/tacho; between pulses the speed is
+    interpolated, held at the ends."""
+    lo, hi = np.percentile(level, [1, 99])
+    if not hi > lo:
+        raise ImportFileError("the tachometer channel is flat: no pulses")
+    t = np.arange(level.shape[0]) / fs
+    edges = rising_edges(t, level, 0.5 * (lo + hi))
+    if edges.shape[0] < 3:
+        raise ImportFileError(f"the tachometer channel has {edges.shape[0]} pulses; at least 3 "
+                           "are needed for a speed")
+    rev = np.diff(edges) * ppr
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    return np.asarray(np.interp(t, mid, 60.0 / rev), dtype=np.float64), edges
+
+
+def synthesized_tacho(rpm: NDArray[np.float64], fs: float, ppr: int) -> NDArray[np.float64]:
+    """gear_node's tacho level from a speed: high while ppr x the shaft's turns (from 0 at
+    the first sample) is in the first TACHO_DUTY of a unit."""
+    turns = np.concatenate(([0.0], np.cumsum(rpm[:-1]) / (60.0 * fs))) * ppr
+    return np.where(turns - np.floor(turns) < TACHO_DUTY, TACHO_HIGH_V, 0.0)
+
+
+def import_file(opts: ImportOptions) -> Imported:
+    """Read, check and write one file; ImportFileError (nothing written) on any problem."""
+    src = Path(opts.file)
+    try:
+        ch = read_channel(src, opts.channel, opts.format)
+    except MeasurementError as exc:
+        raise ImportFileError(str(exc)) from None
+    x = ch.samples
+    bad = np.flatnonzero(~np.isfinite(x))
+    if bad.size:
+        raise ImportFileError(f"{src}: channel {ch.name!r} has {bad.size} NaN or infinite samples "
+                           f"(the first at sample {int(bad[0])}); clean or cut the record "
+                           "before importing")
+    fs = _number(opts.fs, "--fs", opts.file, opts.format)
+    if fs is None:
+        fs = ch.fs_hz
+    if fs is None:
+        raise ImportFileError(f"{src}: no sample rate: the format carries none; give --fs N "
+                           "(Hz) or --fs FIELD (the field holding it)")
+    if not (math.isfinite(fs) and 1000.0 <= fs <= 1.0e6):
+        raise ImportFileError(f"--fs {fs:g}: expected a sample rate in [1000, 1e6] Hz")
+    if x.shape[0] < int(fs):
+        raise ImportFileError(f"{src}: {x.shape[0]} samples are less than one second at "
+                           f"{fs:g} Hz; the analyses need several shaft revolutions")
+    accel = _acceleration(x, opts.units, opts.sensitivity_mv_per_g)
+    geometries, designations = _bearings(opts)
+    # the speed
+    tacho_kind = "synthesized"
+    if opts.tacho:
+        try:
+            tch = read_channel(src, opts.tacho, opts.format)
+        except MeasurementError as exc:
+            raise ImportFileError(f"--tacho: {exc}") from None
+        if tch.samples.shape[0] != x.shape[0]:
+            raise ImportFileError(f"--tacho {opts.tacho!r}: {tch.samples.shape[0]} samples, the "
+                               f"channel {x.shape[0]}: a tachometer must share its grid")
+        if not np.all(np.isfinite(tch.samples)):
+            raise ImportFileError(f"--tacho {opts.tacho!r}: NaN or infinite samples")
+        if opts.ppr < 1:
+            raise ImportFileError(f"--ppr {opts.ppr}: expected 1 or more pulses per revolution")
+        rpm_series, _ = tacho_speed(tch.samples, fs, opts.ppr)
+        tacho = np.asarray(tch.samples, dtype=np.float64)
+        tacho_kind = "measured"
+    else:
+        rpm = _number(opts.rpm, "--rpm", opts.file, opts.format)
+        if rpm is None and opts.shaft_hz is not None:
+            rpm = 60.0 * float(opts.shaft_hz)
+        if rpm is None:
+            raise ImportFileError(f"{src}: no speed: give --rpm N, --shaft-hz N or a "
+                               "tachometer channel (--tacho NAME --ppr N)")
+        rpm_series = np.full(x.shape[0], float(rpm))
+        tacho = synthesized_tacho(rpm_series, fs, opts.ppr)
+    mean_rpm = float(np.mean(rpm_series))
+    _check_speed(mean_rpm, fs, geometries or {"1": Geometry.skf_6205()})
+    clipped = clipped_runs(x)
+    values = _machine(opts, fs, mean_rpm, geometries)
+    truth = _condition(opts, clipped, fs, designations, tacho_kind)
+    meta = {"source_file": str(src.resolve()), "source_sha256": sha256(src),
+            "source_channel": ch.name, "source_units": ch.units or opts.units,
+            "tacho": tacho_kind, "import_options": yaml.safe_dump(opts.record(), sort_keys=False),
+            "clipped_sections": str(len(clipped)), "imported_by": "gear_sim import"}
+    out = Path(opts.output)
+    _write(out, values, fs, accel, rpm_series, tacho, truth, meta)
+    return Imported(out, int(x.shape[0]), float(fs), mean_rpm, tacho_kind,
+                    [(s / fs, e / fs) for s, e in clipped], designations)
+
+
+def _check_speed(rpm: float, fs: float, geometries: Mapping[str, Geometry]) -> None:
+    """A speed the bearing frequencies can use: above 0, its BPFI's fourth harmonic and
+    sidebands under half the sample rate."""
+    if not (math.isfinite(rpm) and rpm > 0.0):
+        raise ImportFileError(f"speed {rpm:g} rpm: expected a positive shaft speed")
+    top = max(g.orders()["bpfi"] for g in geometries.values())
+    if 5.5 * top * rpm / 60.0 >= 0.5 * fs:
+        raise ImportFileError(f"speed {rpm:g} rpm: the bearing's defect lines (BPFI "
+                           f"{top * rpm / 60.0:.0f} Hz and its harmonics) reach past half the "
+                           f"sample rate ({0.5 * fs:g} Hz); is the speed in rpm?")
+    if rpm > 1.0e7:
+        raise ImportFileError(f"speed {rpm:g} rpm: expected at most 1e7 rpm")
+
+
+def _machine(opts: ImportOptions, fs: float, rpm: float, geometries: Mapping[str, Geometry]
+             ) -> dict[str, ParamValue]:
+    """gear/parameters: the preset or params file's gearbox, at the measured speed, with the
+    file's rate and the bearings given, the envelope band inside the file's bandwidth."""
+    from gear_sim_ros.io.paramfile import load_params
+
+    over: dict[str, Any] = {}
+    if opts.preset:
+        over["preset"] = opts.preset
+    if opts.params:
+        over.update(load_params(opts.params))
+    over.update({"configure_by": "physical", "input_speed_rpm": rpm, "accel_rate_hz": fs,
+                 "sample_rate_hz": fs, "publish_rate_hz": PUBLISH_RATE_HZ,
+                 "tacho_ppr": int(opts.ppr), "tacho_shaft": 1})
+    for b, g in geometries.items():
+        over.update({f"bearing{b}_elements": g.elements,
+                     f"bearing{b}_element_diameter_mm": g.element_diameter_mm,
+                     f"bearing{b}_pitch_diameter_mm": g.pitch_diameter_mm,
+                     f"bearing{b}_contact_angle_deg": g.contact_angle_deg})
+    values = resolve(over)
+    values["envelope_band_high_hz"] = min(float(values["envelope_band_high_hz"]), 0.5 * fs)
+    values["envelope_band_low_hz"] = min(float(values["envelope_band_low_hz"]),
+                                         0.25 * float(values["envelope_band_high_hz"]))
+    return values
+
+
+def _condition(opts: ImportOptions, clipped: list[tuple[int, int]], fs: float,
+               designations: Mapping[str, str], tacho_kind: str) -> dict[str, Any]:
+    """gear/condition of a measurement: the truth unknown, or the label given."""
+    label = opts.label or ""
+    if label and label not in LABELS:
+        raise ImportFileError(f"--label {label!r}: expected one of {', '.join(LABELS)}")
+    faults = [] if label in ("", "none") else [
+        {"type": label, "bearing": "1", "shaft": 1, "support": 1, "severity": float("nan"),
+         "unit": "unknown"}]
+    return {"time_s": 0.0, "scenario_step": "measurement", "truth": label or "unknown",
+            "faults": [], "bearing_faults": faults, "measured": True, "tacho": tacho_kind,
+            "bearings": dict(designations),
+            "clipped_s": [[round(s / fs, 6), round(e / fs, 6)] for s, e in clipped]}
+
+
+def _write(out: Path, values: Mapping[str, Any], fs: float, accel: NDArray[np.float64],
+           rpm: NDArray[np.float64], tacho: NDArray[np.float64], truth: dict[str, Any],
+           meta: dict[str, str]) -> None:
+    """The recording, written under a temporary name and renamed when whole."""
+    if out.exists():
+        raise ImportFileError(f"{out} exists already, not overwriting")
+    if not out.parent.is_dir():
+        raise ImportFileError(f"{out}: directory {out.parent} does not exist")
+    # written whole in a private folder beside the target, then renamed into place: a
+    # failure or a kill leaves no recording that looks complete
+    staging = out.with_name(f".{out.name}.importing")
+    if staging.exists():
+        shutil.rmtree(staging, ignore_errors=True)
+    t = np.arange(accel.shape[0]) / fs
+    block = max(1, round(fs / PUBLISH_RATE_HZ))
+    start = time.time_ns()
+    depth = max(10, math.ceil(2 * PUBLISH_RATE_HZ))
+    string = STORE.types[STRING]
+    try:
+        staging.mkdir()
+        with BagWriter(staging / out.name, custom_data=meta) as bag:
+            topics = {"/" + ACCEL_TOPIC: accel, "/gear/shaft1_speed": rpm, "/gear/tacho": tacho}
+            for name in topics:
+                bag.add_topic(name, FLOAT64_MULTI_ARRAY, [qos_profile(depth=depth)])
+            bag.add_topic("/clock", CLOCK, [qos_profile(depth=10)])
+            for name, payload in (("/" + PARAMETERS_TOPIC, dict(values)),
+                                  ("/" + CONDITION_TOPIC, truth)):
+                bag.add_topic(name, STRING, [qos_profile(depth=1, transient_local=True)])
+                text = yaml.safe_dump(payload, sort_keys=False)
+                bag.write(name, bytes(STORE.serialize_cdr(string(data=text), STRING)), start)
+            for lo in range(0, accel.shape[0], block):
+                hi = min(lo + block, accel.shape[0])
+                t_ns = start + round(float(t[hi - 1]) * 1e9)
+                for name, series in topics.items():
+                    bag.write(name, block_cdr(t[lo:hi], series[lo:hi]), t_ns)
+                bag.write("/clock", clock_cdr(float(t[hi - 1])), t_ns)
+        (staging / out.name).rename(out)
+        staging.rmdir()
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise

@@ -1,0 +1,371 @@
+"""Readers of users' measurement files: one channel (and a tachometer) as samples and a rate.
+
+    from gear_sim_ros.io.measurement import read_channel
+    ch = read_channel("105.mat", "X105_DE_time", fs="12000")
+
+Formats (by extension, or named): CSV/TSV and whitespace-separated text (a column by name
+or 0-based index), WAV and FLAC (soundfile), MATLAB v5 (scipy.io) and v7.3 (HDF5, h5py),
+NumPy .npy/.npz, LabVIEW TDMS (npTDMS) and UFF type 58 (pyuff). A channel of a MATLAB
+file is a dotted path into its structs (``rec.accel``); the sample rate is a number, a path
+to the field holding it, or what the format carries (WAV, FLAC, TDMS, UFF).
+
+A user's file is untrusted input: nothing in it is unpickled (``allow_pickle=False``) or
+executed (MATLAB objects and function handles are refused), and a file whose samples would
+not fit in memory is refused with its size before it is read. Every failure is a
+MeasurementError naming the file and what was wrong.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from gear_sim_ros.errors import GearSimError
+
+FORMATS = ("csv", "tsv", "txt", "wav", "flac", "mat", "npy", "npz", "tdms", "uff")
+_EXTENSIONS = {"csv": "csv", "tsv": "tsv", "txt": "txt", "dat": "txt", "asc": "txt",
+               "wav": "wav", "flac": "flac", "mat": "mat", "npy": "npy", "npz": "npz",
+               "tdms": "tdms", "uff": "uff", "unv": "uff"}
+MEMORY_SHARE = 0.25   # a file's samples may take at most this share of the available memory
+
+
+class MeasurementError(GearSimError):
+    """A measurement file that cannot be read as asked."""
+
+
+@dataclass(frozen=True)
+class Channel:
+    """One channel read from a file."""
+
+    samples: NDArray[np.float64]
+    fs_hz: float | None          # the rate the file carries, or None
+    name: str                    # the channel as named in the file
+    units: str = ""              # the units the file states, if any
+
+
+def detect_format(path: str | Path, given: str | None = None) -> str:
+    """The format named, or the one the extension says; MeasurementError otherwise."""
+    if given:
+        if given not in FORMATS:
+            raise MeasurementError(f"--format {given!r}: expected one of {', '.join(FORMATS)}")
+        return given
+    ext = Path(path).suffix.lower().lstrip(".")
+    if ext in _EXTENSIONS:
+        return _EXTENSIONS[ext]
+    raise MeasurementError(f"{path}: unknown format (extension {('.' + ext) if ext else 'none'});"
+                           f" name it with --format {'|'.join(FORMATS)}")
+
+
+def check_size(path: Path, values: int | None = None) -> None:
+    """Refuse a file (or its ``values`` samples) too large for this machine's memory."""
+    size = path.stat().st_size if values is None else 8 * values
+    avail = _available_memory()
+    if avail and size > MEMORY_SHARE * avail:
+        raise MeasurementError(
+            f"{path}: {size / 2 ** 20:.0f} MiB of samples, more than {MEMORY_SHARE:.0%} of "
+            f"the {avail / 2 ** 20:.0f} MiB of memory available; split the file (e.g. by "
+            "time) and import the parts")
+
+
+def _available_memory() -> int:
+    try:
+        import psutil
+
+        return int(psutil.virtual_memory().available)
+    except Exception:  # no psutil: no limit known
+        return 0
+
+
+def read_channel(path: str | Path, channel: str | None, fmt: str | None = None) -> Channel:
+    """The channel ``channel`` of ``path`` (the only one when None and there is one)."""
+    path = Path(path)
+    if not path.is_file():
+        raise MeasurementError(f"{path}: no such file")
+    if path.stat().st_size == 0:
+        raise MeasurementError(f"{path}: the file is empty")
+    check_size(path)
+    kind = detect_format(path, fmt)
+    reader = _READERS[kind]
+    try:
+        ch = reader(path, channel)
+    except MeasurementError:
+        raise
+    except (OSError, ValueError, KeyError, IndexError, TypeError, EOFError,
+            RuntimeError) as exc:
+        raise MeasurementError(f"{path}: cannot be read as {kind}: {exc} (is it truncated, "
+                               "or of another format? --format names it)") from None
+    x = np.asarray(ch.samples, dtype=np.float64).ravel()
+    if x.size == 0:
+        raise MeasurementError(f"{path}: channel {ch.name!r} has no samples")
+    return Channel(x, ch.fs_hz, ch.name, ch.units)
+
+
+def read_scalar(path: str | Path, field: str, fmt: str | None = None) -> float:
+    """A number stored in the file (a MATLAB field such as ``rec.fs``, an .npz array)."""
+    ch = read_channel(path, field, fmt)
+    if ch.samples.size != 1:
+        raise MeasurementError(f"{path}: {field!r} holds {ch.samples.size} values, expected "
+                               "one number")
+    return float(ch.samples[0])
+
+
+def _choose(path: Path, names: list[str], channel: str | None, what: str = "channel") -> str:
+    if channel is None:
+        if len(names) == 1:
+            return names[0]
+        raise MeasurementError(f"{path}: {len(names)} {what}s ({_listing(names)}); choose one "
+                               "with --channel")
+    if channel in names:
+        return channel
+    if channel.isdigit() and int(channel) < len(names):
+        return names[int(channel)]
+    raise MeasurementError(f"{path}: no {what} {channel!r}; there are: {_listing(names)}")
+
+
+def _listing(names: list[str]) -> str:
+    shown = ", ".join(repr(n) for n in names[:40])
+    return shown + (f" and {len(names) - 40} more" if len(names) > 40 else "")
+
+
+# -- text -------------------------------------------------------------------------------
+
+def _text(sep: str | None) -> Callable[[Path, str | None], Channel]:
+    def read(path: Path, channel: str | None) -> Channel:
+        import pandas as pd
+
+        opts: dict[str, Any] = {"sep": r"\s+"} if sep is None else {"sep": sep}
+        head = pd.read_csv(path, nrows=5, header=None, comment="#", **opts)
+        first = head.iloc[0].tolist() if len(head) else []
+        has_header = any(not _is_number(v) for v in first)
+        frame = pd.read_csv(path, header=0 if has_header else None, comment="#", **opts)
+        names = [str(c) for c in frame.columns]
+        name = _choose(path, names, channel, "column")
+        col = frame[frame.columns[names.index(name)]]
+        values = pd.to_numeric(col, errors="coerce").to_numpy(dtype=np.float64)
+        bad = np.flatnonzero(np.isnan(values) & ~col.isna().to_numpy())
+        if bad.size:
+            raise MeasurementError(f"{path}: column {name!r} row {int(bad[0]) + 1}: "
+                                   f"{col.iloc[int(bad[0])]!r} is not a number")
+        return Channel(values, None, name)
+    return read
+
+
+def _is_number(v: Any) -> bool:
+    try:
+        float(v)
+        return True
+    except (TypeError, ValueError):
+        return False
+
+
+# -- audio ------------------------------------------------------------------------------
+
+def _audio(path: Path, channel: str | None) -> Channel:
+    import soundfile as sf
+
+    try:
+        info = sf.info(str(path))
+    except RuntimeError as exc:
+        raise MeasurementError(f"{path}: not a readable sound file: {exc}") from None
+    names = [str(i) for i in range(info.channels)]
+    name = _choose(path, names, channel)
+    check_size(path, info.frames * info.channels)
+    data, rate = sf.read(str(path), dtype="float64", always_2d=True)
+    if data.shape[0] < info.frames:
+        raise MeasurementError(f"{path}: truncated: {data.shape[0]} of the {info.frames} "
+                               "frames its header announces")
+    return Channel(data[:, int(name)], float(rate), name, "full scale")
+
+
+# -- MATLAB -----------------------------------------------------------------------------
+
+def _is_hdf5(path: Path) -> bool:
+    with open(path, "rb") as fh:
+        head = fh.read(1024)
+    return b"\x89HDF\r\n\x1a\n" in head[:8] or head[512:520] == b"\x89HDF\r\n\x1a\n"
+
+
+def _mat(path: Path, channel: str | None) -> Channel:
+    if _is_hdf5(path):
+        return _mat73(path, channel)
+    import scipy.io as sio
+
+    try:
+        listing = sio.whosmat(str(path))
+    except Exception as exc:
+        raise MeasurementError(f"{path}: not a MATLAB file scipy can read: {exc}") from None
+    for name, _, cls in listing:
+        if cls in ("object", "function_handle", "opaque"):
+            raise MeasurementError(f"{path}: variable {name!r} is a MATLAB {cls}; objects are "
+                                   "not read from untrusted files: save plain arrays")
+    total = sum(math.prod(shape) for _, shape, _ in listing)
+    check_size(path, int(total))
+    data = sio.loadmat(str(path), squeeze_me=True, struct_as_record=False,
+                       mat_dtype=False, verify_compressed_data_integrity=True)
+    top = {k: v for k, v in data.items() if not k.startswith("__")}
+    leaves = _mat_leaves(top)
+    target = _choose(path, leaves, channel) if channel is None or channel in leaves else channel
+    value: Any = top
+    parts = target.split(".")
+    for i, part in enumerate(parts):
+        if isinstance(value, dict) and part in value:
+            value = value[part]
+        elif hasattr(value, "_fieldnames") and part in value._fieldnames:
+            value = getattr(value, part)
+        else:
+            raise MeasurementError(f"{path}: no variable or field {'.'.join(parts[:i + 1])!r}; "
+                                   f"there are: {_listing(leaves)}")
+    if hasattr(value, "_fieldnames"):
+        raise MeasurementError(f"{path}: {target!r} is a struct; name one of its fields: "
+                               + _listing([f"{target}.{f}" for f in value._fieldnames]))
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "biuf":
+        raise MeasurementError(f"{path}: {target!r} holds {arr.dtype} values, not numbers")
+    return Channel(arr.astype(np.float64).ravel(), None, target)
+
+
+def _mat_leaves(node: Any, prefix: str = "") -> list[str]:
+    out = []
+    items = node.items() if isinstance(node, dict) else (
+        (f, getattr(node, f)) for f in node._fieldnames)
+    for key, value in items:
+        name = f"{prefix}{key}"
+        if hasattr(value, "_fieldnames"):
+            out += _mat_leaves(value, name + ".")
+        else:
+            out.append(name)
+    return out
+
+
+def _mat73(path: Path, channel: str | None) -> Channel:
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        leaves: list[str] = []
+
+        def visit(name: str, obj: Any) -> None:
+            if isinstance(obj, h5py.Dataset) and not name.startswith("#"):
+                leaves.append(name.replace("/", "."))
+        f.visititems(visit)
+        name = _choose(path, leaves, channel) if channel is None or channel in leaves else channel
+        key = name.replace(".", "/")
+        if key not in f or not isinstance(f[key], h5py.Dataset):
+            raise MeasurementError(f"{path}: no variable or field {name!r}; there are: "
+                                   f"{_listing(leaves)}")
+        ds = f[key]
+        cls = ds.attrs.get("MATLAB_class", b"")
+        cls = cls.decode() if isinstance(cls, bytes) else str(cls)
+        if cls in ("function_handle", "object") or ds.dtype.kind not in "biuf":
+            raise MeasurementError(f"{path}: {name!r} is a MATLAB {cls or ds.dtype}; only "
+                                   "numeric arrays are read")
+        check_size(path, int(ds.size))
+        return Channel(np.asarray(ds[()], dtype=np.float64).ravel(), None, name)
+
+
+# -- NumPy ------------------------------------------------------------------------------
+
+def _npy(path: Path, channel: str | None) -> Channel:
+    try:
+        arr = np.load(path, allow_pickle=False, mmap_mode="r")
+    except ValueError as exc:
+        raise MeasurementError(f"{path}: {exc} (object arrays are not read: they would be "
+                               "unpickled)") from None
+    if arr.dtype.kind not in "biuf":
+        raise MeasurementError(f"{path}: holds {arr.dtype} values, not numbers")
+    if arr.ndim == 2 and min(arr.shape) > 1:
+        cols = [str(i) for i in range(arr.shape[1])]
+        name = _choose(path, cols, channel, "column")
+        return Channel(np.array(arr[:, int(name)], dtype=np.float64), None, name)
+    return Channel(np.array(arr, dtype=np.float64).ravel(), None, channel or "0")
+
+
+def _npz(path: Path, channel: str | None) -> Channel:
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            names = list(z.files)
+            name = _choose(path, names, channel, "array")
+            arr = z[name]
+    except ValueError as exc:
+        raise MeasurementError(f"{path}: {exc} (object arrays are not read: they would be "
+                               "unpickled)") from None
+    if arr.dtype.kind not in "biuf":
+        raise MeasurementError(f"{path}: array {name!r} holds {arr.dtype} values, not numbers")
+    return Channel(np.asarray(arr, dtype=np.float64).ravel(), None, name)
+
+
+# -- LabVIEW TDMS -----------------------------------------------------------------------
+
+def _tdms(path: Path, channel: str | None) -> Channel:
+    from nptdms import TdmsFile
+
+    with TdmsFile.open(str(path)) as f:
+        chans = {f"{g.name}/{c.name}": c for g in f.groups() for c in g.channels()}
+        name = _choose(path, list(chans), channel)
+        c = chans[name]
+        check_size(path, len(c))
+        data = np.asarray(c[:], dtype=np.float64)
+        inc = c.properties.get("wf_increment")
+        units = str(c.properties.get("unit_string", ""))
+    fs = 1.0 / float(inc) if inc else None
+    return Channel(data, fs, name, units)
+
+
+# -- UFF type 58 ------------------------------------------------------------------------
+
+def _uff(path: Path, channel: str | None) -> Channel:
+    import pyuff
+
+    u = pyuff.UFF(str(path))
+    types = list(u.get_set_types())
+    idx = [i for i, t in enumerate(types) if int(t) == 58]
+    if not idx:
+        raise MeasurementError(f"{path}: no UFF type 58 (function at nodal DOF) data set; "
+                               f"the file has types {sorted({int(t) for t in types})}")
+    sets = u.read_sets(idx)
+    sets = sets if isinstance(sets, list) else [sets]
+    names = [str(s.get("id1", "")).strip() or str(i) for i, s in enumerate(sets)]
+    if len(set(names)) < len(names):
+        names = [f"{i}:{n}" for i, n in enumerate(names)]
+    name = _choose(path, names, channel)
+    s = sets[names.index(name)]
+    inc = float(s.get("abscissa_inc", 0.0))
+    data = np.real(np.asarray(s["data"]))
+    return Channel(data.astype(np.float64), 1.0 / inc if inc > 0 else None, name,
+                   str(s.get("ordinate_axis_units_lab", "")).strip())
+
+
+_READERS: dict[str, Callable[[Path, str | None], Channel]] = {
+    "csv": _text(","), "tsv": _text("\t"), "txt": _text(None), "wav": _audio, "flac": _audio,
+    "mat": _mat, "npy": _npy, "npz": _npz, "tdms": _tdms, "uff": _uff}
+
+
+def sha256(path: str | Path) -> str:
+    """The file's SHA-256, read in chunks."""
+    import hashlib
+
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def clipped_runs(x: NDArray[np.float64], min_run: int = 3) -> list[tuple[int, int]]:
+    """Runs of ``min_run`` or more consecutive samples at the record's extreme values (a
+    saturated amplifier or ADC holds its rail): (first, last + 1) sample indices. A genuine
+    signal reaches its maximum once, not several samples running."""
+    out: list[tuple[int, int]] = []
+    for level in (float(np.max(x)), float(np.min(x))):
+        at = np.abs(x - level) <= 1e-9 * max(abs(level), 1e-30)
+        if not at.any():
+            continue
+        d = np.diff(np.concatenate(([0], at.astype(np.int8), [0])))
+        starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
+        out += [(int(s), int(e)) for s, e in zip(starts, ends, strict=True) if e - s >= min_run]
+    return sorted(out)

@@ -1,0 +1,286 @@
+"""gear_sim import and diagnose: every format in, bad input refused with nothing written, the
+real CWRU records named, and gear_sim quiet when piped into head."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from gear_sim_ros.apps.importer import ImportFileError, ImportOptions, import_file, tacho_speed
+from gear_sim_ros.io.measurement import MeasurementError, clipped_runs, read_channel
+from gear_sim_ros.io.reader import Recording
+
+from conftest import ROOT, executable, ros_env, run_cli
+
+FS = 12000.0
+CWRU = ROOT.parent / "shared" / "cwru"
+
+
+def _signal(n: int = 24000, seed: int = 3) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) / FS
+    return 0.3 * np.sin(2 * np.pi * 157.0 * t) + 0.05 * rng.standard_normal(n)
+
+
+def _import(tmp_path: Path, src: Path, **kw: object) -> Recording:
+    opts = ImportOptions(file=str(src), output=str(tmp_path / "rec"), **kw)  # type: ignore[arg-type]
+    import_file(opts)
+    return Recording(tmp_path / "rec")
+
+
+def _accel(rec: Recording) -> np.ndarray:
+    return rec.series("/gear/acceleration")[1]
+
+
+@pytest.mark.parametrize("kind", ["csv", "tsv", "txt", "npy", "npz", "mat", "mat73", "wav",
+                                  "flac", "tdms", "uff"])
+def test_every_format_reads_the_same_samples(tmp_path: Path, kind: str) -> None:
+    x = _signal()
+    rate: dict[str, object] = {"fs": str(FS)}
+    channel: str | None = None
+    if kind in ("csv", "tsv", "txt"):
+        src = tmp_path / f"m.{kind}"
+        sep = {"csv": ",", "tsv": "\t", "txt": " "}[kind]
+        with open(src, "w") as fh:
+            fh.write(sep.join(["time", "accel"]) + "\n")
+            for i, v in enumerate(x):
+                fh.write(f"{i / FS:.6f}{sep}{float(v)!r}\n")
+        channel = "accel"
+    elif kind == "npy":
+        src = tmp_path / "m.npy"
+        np.save(src, x)
+    elif kind == "npz":
+        src = tmp_path / "m.npz"
+        np.savez(src, accel=x, other=x[:10])
+        channel = "accel"
+    elif kind == "mat":
+        import scipy.io as sio
+
+        src = tmp_path / "m.mat"
+        sio.savemat(src, {"rec": {"accel": x[:, None], "fs": FS}, "note": np.array([1.0])})
+        channel, rate = "rec.accel", {"fs": "rec.fs"}
+    elif kind == "mat73":
+        import h5py
+
+        src = tmp_path / "m73.mat"
+        with h5py.File(src, "w", userblock_size=512) as f:
+            f.create_dataset("rec/accel", data=x[None, :])
+            f.create_dataset("rec/fs", data=np.array([[FS]]))
+        with open(src, "r+b") as fh:
+            fh.write(b"MATLAB 7.3 MAT-file, created by a test".ljust(116))
+        channel, rate = "rec.accel", {"fs": "rec.fs"}
+    elif kind in ("wav", "flac"):
+        import soundfile as sf
+
+        src = tmp_path / f"m.{kind}"
+        sf.write(src, np.column_stack([x, -x]), int(FS), subtype="PCM_24")
+        channel, rate = "0", {}
+    elif kind == "tdms":
+        from nptdms import ChannelObject, TdmsWriter
+
+        src = tmp_path / "m.tdms"
+        with TdmsWriter(str(src)) as w:
+            w.write_segment([ChannelObject("Group", "Accel", x,
+                                           properties={"wf_increment": 1.0 / FS}),
+                             ChannelObject("Group", "Other", x)])
+        channel, rate = "Group/Accel", {}
+    else:
+        import pyuff
+
+        src = tmp_path / "m.uff"
+        u = pyuff.UFF(str(src))
+        dset = pyuff.prepare_58(func_type=1, rsp_node=1, rsp_dir=3, ref_node=1, ref_dir=3,
+                                id1="accel", data=x, x=np.arange(x.size) / FS,
+                                abscissa_spacing=1, ordinate_axis_units_lab="g")
+        for axis in ("abscissa", "ordinate", "orddenom", "z_axis"):
+            dset.setdefault(f"{axis}_spec_data_type", 17 if axis == "abscissa" else 12)
+            for key in ("len_unit_exp", "force_unit_exp", "temp_unit_exp"):
+                dset.setdefault(f"{axis}_{key}", 0)
+            dset.setdefault(f"{axis}_axis_lab", "")
+            dset.setdefault(f"{axis}_axis_units_lab", "")
+        u.write_sets(dset, mode="add")
+        channel, rate = "accel", {}
+    rec = _import(tmp_path, src, channel=channel, rpm="1797", units="g", **rate)
+    a = _accel(rec)
+    tol = 2e-6 if kind in ("wav", "flac") else (1e-6 if kind == "uff" else 1e-12)
+    assert a.shape == x.shape
+    assert np.max(np.abs(a / 9.80665 - x)) <= tol * 10 + 1e-15
+    params = rec.parameters()
+    assert params["accel_rate_hz"] == pytest.approx(FS)
+    t, rpm = rec.series("/gear/shaft1_speed")
+    assert np.allclose(rpm, 1797.0) and t.shape == x.shape
+
+
+def test_units_volts_need_a_sensitivity(tmp_path: Path) -> None:
+    src = tmp_path / "v.npy"
+    np.save(src, _signal())
+    with pytest.raises(ImportFileError, match="sensitivity"):
+        _import(tmp_path, src, fs=str(FS), rpm="1797", units="V")
+    rec = _import(tmp_path, src, fs=str(FS), rpm="1797", units="V", sensitivity_mv_per_g=100.0)
+    assert np.allclose(_accel(rec), _signal() * 10.0 * 9.80665)
+
+
+@pytest.mark.parametrize(("make", "message"), [
+    (lambda p: p.with_suffix(".xyz").write_bytes(b"1 2 3"), "unknown format"),
+    (lambda p: p.with_suffix(".csv").write_text(""), "empty"),
+    (lambda p: np.savez(p.with_suffix(".npz"), a=np.ones(20000), b=np.ones(20000)),
+     "2 arrays"),
+    (lambda p: np.save(p.with_suffix(".npy"), np.array([1.0, np.nan] * 10000)), "NaN"),
+    (lambda p: np.save(p.with_suffix(".npy"), np.array([object(), 1], dtype=object),
+                       allow_pickle=True), "unpickled"),
+])
+def test_bad_files_are_refused_and_nothing_is_written(tmp_path: Path, make: object,
+                                                       message: str) -> None:
+    base = tmp_path / "bad"
+    make(base)  # type: ignore[operator]
+    src = next(tmp_path.glob("bad.*"))
+    with pytest.raises((ImportFileError, MeasurementError), match=message):
+        _import(tmp_path, src, fs=str(FS), rpm="1797")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [src.name]
+
+
+def test_truncated_and_rateless_files_are_refused(tmp_path: Path) -> None:
+    import soundfile as sf
+
+    wav = tmp_path / "cut.wav"
+    sf.write(wav, _signal(), int(FS))
+    data = wav.read_bytes()
+    wav.write_bytes(data[: len(data) // 2])
+    with pytest.raises((ImportFileError, MeasurementError), match=r"truncated|cannot be read"):
+        _import(tmp_path, wav, rpm="1797")
+    npy = tmp_path / "x.npy"
+    np.save(npy, _signal())
+    with pytest.raises(ImportFileError, match="no sample rate"):
+        _import(tmp_path, npy, rpm="1797")
+    with pytest.raises(ImportFileError, match="no speed"):
+        _import(tmp_path, npy, fs=str(FS))
+    with pytest.raises(ImportFileError, match="half the sample rate"):
+        _import(tmp_path, npy, fs=str(FS), rpm="179700")
+    assert not (tmp_path / "rec").exists()
+
+
+def test_missing_channel_lists_those_there_are(tmp_path: Path) -> None:
+    src = tmp_path / "m.npz"
+    np.savez(src, de=_signal(), fe=_signal())
+    with pytest.raises(MeasurementError, match=r"no array 'accel'; there are: 'de', 'fe'"):
+        read_channel(src, "accel")
+
+
+def test_clipped_sections_are_found_and_marked(tmp_path: Path) -> None:
+    x = _signal()
+    x[5000:5010] = 1.0      # the rails, beyond anything the signal reaches
+    x[9000:9004] = -1.0
+    assert clipped_runs(x) == [(5000, 5010), (9000, 9004)]
+    src = tmp_path / "clip.npy"
+    np.save(src, x)
+    rec = _import(tmp_path, src, fs=str(FS), rpm="1797")
+    (cond,) = rec.conditions()
+    assert cond["truth"] == "unknown" and len(cond["clipped_s"]) == 2
+    assert cond["clipped_s"][0][0] == pytest.approx(5000 / FS)
+
+
+def test_tacho_gives_the_speed_and_metadata_names_the_source(tmp_path: Path) -> None:
+    n = int(4 * FS)
+    t = np.arange(n) / FS
+    rpm = 1500.0 + 60.0 * t               # a run-up of 60 rpm/s
+    turns = np.cumsum(rpm) / (60.0 * FS)
+    tach = np.where((turns * 2) % 1.0 < 0.5, 5.0, 0.0)   # 2 pulses a revolution
+    speed, _ = tacho_speed(tach, FS, 2)
+    mid = (t > 0.5) & (t < 3.5)
+    # a square pulse's edge is known to a sample: 1/(fs dt) of the speed, 0.5 % here
+    assert np.max(np.abs(speed[mid] / rpm[mid] - 1.0)) < 0.006
+    src = tmp_path / "run.npz"
+    np.savez(src, accel=_signal(n), tacho=tach)
+    opts = ImportOptions(file=str(src), output=str(tmp_path / "run.mcap"), channel="accel",
+                         fs=str(FS), tacho="tacho", ppr=2, label="outer")
+    import_file(opts)
+    rec = Recording(tmp_path / "run.mcap")
+    _, got = rec.series("/gear/tacho")
+    assert np.array_equal(got, tach)
+    (cond,) = rec.conditions()
+    assert cond["tacho"] == "measured" and cond["bearing_faults"][0]["type"] == "outer"
+    from mcap.reader import make_reader
+
+    with open(tmp_path / "run.mcap", "rb") as fh:
+        meta = {m.name: m.metadata for m in make_reader(fh).iter_metadata()}
+    custom = meta["custom_data"]
+    assert custom["source_channel"] == "accel" and len(custom["source_sha256"]) == 64
+    assert yaml.safe_load(custom["import_options"])["ppr"] == 2
+
+
+def test_a_directory_recording_reads_in_rosbags(tmp_path: Path) -> None:
+    from rosbags.highlevel import AnyReader
+
+    src = tmp_path / "m.npy"
+    np.save(src, _signal())
+    _import(tmp_path, src, fs=str(FS), rpm="1797")
+    with AnyReader([tmp_path / "rec"]) as r:
+        topics = {c.topic for c in r.connections}
+        n = sum(1 for _ in r.messages())
+    assert {"/gear/acceleration", "/gear/shaft1_speed", "/gear/tacho", "/gear/parameters",
+            "/gear/condition", "/clock"} <= topics
+    assert n == 4 * 100 + 2
+    meta = yaml.safe_load((tmp_path / "rec" / "metadata.yaml").read_text())
+    assert meta["rosbag2_bagfile_information"]["custom_data"]["source_file"].endswith("m.npy")
+
+
+def test_piped_into_head_exits_quietly() -> None:
+    cmd = f"{executable('gear_sim')} params --markdown | head -n 2"
+    p = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, env=ros_env(),
+                       check=False, timeout=120)
+    assert p.returncode == 0 and len(p.stdout.splitlines()) == 2
+    assert "Traceback" not in p.stderr and "BrokenPipe" not in p.stderr, p.stderr
+
+
+CASES = {"97": ("X097_DE_time", 48000, 1797, "none"), "105": ("X105_DE_time", 12000, 1797,
+                                                              "inner"),
+         "130": ("X130_DE_time", 12000, 1797, "outer"),
+         "3008": ("X3008_DE_time", 12000, 1730, "ball")}
+
+
+@pytest.mark.skipif(not (CWRU / "records.csv").is_file(),
+                    reason="../shared/cwru is not here (the CWRU records are not shipped)")
+@pytest.mark.parametrize("record", list(CASES))
+def test_cwru_records_through_import_and_diagnose(tmp_path: Path, record: str) -> None:
+    import json
+
+    channel, fs, rpm, truth = CASES[record]
+    out = tmp_path / f"rec{record}"
+    p = run_cli("import", str(CWRU / f"{record}.mat"), "-o", str(out), "--channel", channel,
+                "--fs", str(fs), "--units", "g", "--rpm", str(rpm), "--bearing", "6205")
+    assert p.returncode == 0, p.stderr
+    p = run_cli("diagnose", str(out), "--json", "-o", str(tmp_path / "d.png"))
+    assert p.returncode == 0, p.stderr
+    got = json.loads(p.stdout)
+    assert got["fault"] == truth, got
+    assert (got["score"] >= got["threshold"]) == (truth != "none")
+    assert (tmp_path / "d.png").stat().st_size > 10000
+    if truth != "none":
+        assert got["bearing"] == "1" and got["evidence"]     # the one named at import
+
+
+def test_diagnose_names_a_simulated_outer_race_fault(tmp_path: Path) -> None:
+    import json
+
+    rec = tmp_path / "sim"
+    p = run_cli("simulate", "--preset", "industrial", "--duration-s", "2", "--set",
+                "bearing1_fault=outer", "--set", "bearing1_impulse_ns=0.1", "-o", str(rec))
+    assert p.returncode == 0, p.stderr
+    p = run_cli("diagnose", str(rec), "--json")
+    assert p.returncode == 0, p.stderr
+    got = json.loads(p.stdout)
+    assert got["fault"] == "outer", got
+    healthy = tmp_path / "healthy"
+    assert run_cli("simulate", "--preset", "industrial", "--duration-s", "2", "-o",
+                   str(healthy)).returncode == 0
+    got = json.loads(run_cli("diagnose", str(healthy), "--json").stdout)
+    assert got["fault"] == "none", got
+
+
+if __name__ == "__main__":
+    sys.exit(pytest.main([__file__, "-q"]))
