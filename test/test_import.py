@@ -264,7 +264,7 @@ def test_cwru_records_through_import_and_diagnose(tmp_path: Path, record: str) -
         assert got["bearing"] == "1" and got["evidence"]     # the one named at import
 
 
-def test_diagnose_names_a_simulated_outer_race_fault(tmp_path: Path) -> None:
+def test_diagnose_names_simulated_bearing_and_tooth_faults(tmp_path: Path) -> None:
     import json
 
     rec = tmp_path / "sim"
@@ -280,7 +280,51 @@ def test_diagnose_names_a_simulated_outer_race_fault(tmp_path: Path) -> None:
                    str(healthy)).returncode == 0
     got = json.loads(run_cli("diagnose", str(healthy), "--json").stdout)
     assert got["fault"] == "none", got
+    assert all(g["call"] == "none" for g in got["gears"]), got["gears"]
+    chipped = tmp_path / "chipped"             # a missing tooth on the input pinion
+    assert run_cli("simulate", "--preset", "industrial", "--duration-s", "2", "--set",
+                   "chip1_tooth=3", "--set", "chip1_fraction=1.0", "-o",
+                   str(chipped)).returncode == 0
+    got = json.loads(run_cli("diagnose", str(chipped), "--json").stdout)
+    assert got["fault"] == "gear" and got["shaft"] == 1, got
+    assert got["evidence"][0]["fm4"] > got["gears"][0]["kurtosis_threshold"]
 
 
 if __name__ == "__main__":
     sys.exit(pytest.main([__file__, "-q"]))
+
+
+def test_an_imported_recording_replays_into_diagnostics_node(tmp_path: Path) -> None:
+    """A measurement made a recording feeds diagnostics_node live as a gear_node stream
+    does: its condition indicators read the replayed accelerometer at the recorded speed."""
+    import time
+
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    from rosutil import NodeProcess, ros_node, spin_until
+
+    n = int(25 * FS)
+    rng = np.random.default_rng(7)
+    src = tmp_path / "long.npy"
+    np.save(src, 0.05 * rng.standard_normal(n))
+    rec = tmp_path / "long"
+    assert run_cli("import", str(src), "-o", str(rec), "--fs", str(FS), "--rpm", "1500",
+                   "--bearing", "6205").returncode == 0
+    seen: list[dict[str, str]] = []
+    gen = ros_node("test_import_probe")
+    probe = next(gen)
+    try:
+        probe.create_subscription(DiagnosticArray, "/diagnostics", lambda m: seen.extend(
+            {kv.key: kv.value for kv in s.values} for s in m.status
+            if "shaft 1 condition" in s.name), 50)
+        with NodeProcess("diagnostics_node"):
+            time.sleep(2.0)
+            replay = NodeProcess("gear_sim", "replay", str(rec), "--rate", "4", "--delay", "2")
+            spin_until(probe, lambda: replay.proc.poll() is not None, 120, "the replay to end")
+            assert replay.proc.returncode == 0, replay.proc.communicate()[1]
+            spin_until(probe, lambda: any("speed_rpm" in v for v in seen), 20,
+                       "a condition report")
+    finally:
+        next(gen, None)
+    speeds = [float(v["speed_rpm"]) for v in seen if "speed_rpm" in v]
+    assert speeds and abs(speeds[-1] - 1500.0) < 2.0

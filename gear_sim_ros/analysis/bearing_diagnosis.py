@@ -15,16 +15,19 @@ by 1-2 % and a bearing's own slip shifts its lines by as much, so each fault hyp
 searches a speed factor within +-``speed_search`` of the nominal speed, its harmonics
 moving together (a line that does not scale with its harmonic number is not a fault's).
 
-Scoring, one number per fault type and method: the *line strength* of a harmonic is the
-SES power at it over the local background power (a running median of +-``background_hz``,
-which for a stationary Gaussian background makes each bin's ratio exponential with mean 1);
-the score sums log(1 + ratio) over the fault's lines (harmonics, and for an inner race the
-shaft-rate sidebands its rotation through the load zone makes, for a rolling element the
-cage-rate ones). The threshold is the record's own background: the same score, with the
-same speed search, at ``decoys`` orders that are no bearing's or shaft's line; the score
-is reported in robust standard deviations of the decoys (median, 1.4826 MAD) and a fault
-is called when it stands ``threshold_sigma`` of them above their median (5 by default,
-the project's WARN convention, indicator_warn_sigma). Nothing here is fitted to a record.
+Scoring, one number per fault type and method: the *line strength* of a line is the SES
+power at it over the local background power (a running median of +-``background_hz``,
+which for a stationary Gaussian background makes each bin's ratio exponential with mean 1).
+A fault's series (its harmonics, and for an inner race the shaft-rate sidebands its
+rotation through the load zone makes, for a rolling element the cage-rate lines) is read
+as a person reads an SES: its characteristic line must stand in the speed window at the
+1 % false-alarm level of that window; it fixes the speed, and the score sums log(1 +
+ratio) over the series' lines at their multiples of it. The threshold is the record's own
+background: the same reading at ``decoys`` orders that are no bearing's or shaft's line;
+the score is reported in robust standard deviations of the decoys (median, 1.4826 MAD,
+floored at white noise's spread), and a fault is called when it stands ``threshold_sigma``
+of them above their median (5 by default, the project's WARN convention,
+indicator_warn_sigma) and above every decoy. Nothing here is fitted to a record.
 
 Pure functions on arrays; no ROS, no files.
 """
@@ -45,6 +48,7 @@ from gear_sim_ros.errors import GearSimError
 Array = NDArray[np.float64]
 FAULTS = ("outer", "inner", "ball", "cage")
 METHODS = ("raw", "cpw", "drs_kurtogram")
+GEARBOX_METHODS = ("cpw", "drs_kurtogram")
 
 
 @dataclass(frozen=True)
@@ -62,6 +66,10 @@ class Settings:
     # rolling element's defect entering the load zone once a cage turn, the usual cause)
     # or "cage" (a cage defect); the lines cannot tell the two apart
     ftf_alone: str = "ball"
+    # the methods read: a gearbox leaves out "raw" (the meshes' modulation and the tooth
+    # faults' shaft-rate combs dominate a raw envelope; Smith & Randall's method 1 is for a
+    # machine whose bearings dominate it, such as the CWRU rig's motor)
+    methods: tuple[str, ...] = METHODS
 
 
 @dataclass(frozen=True)
@@ -235,13 +243,21 @@ def spectra(x: Array, fs: float, widest_hz: float, settings: Settings = Settings
     x = np.asarray(x, dtype=np.float64)
     nyq = 0.5 * fs
     whole = (0.0, nyq)
-    out = {"raw": ses_power(x, fs, whole, "raw", settings.background_hz),
-           "cpw": ses_power(prewhiten(x), fs, whole, "cpw", settings.background_hz)}
-    rnd = drs_random(x, fs, settings.drs_window, settings.drs_delay_s)
-    max_level = int(np.clip(np.floor(np.log2(nyq / max(widest_hz, 1.0))), 1, 6))
-    kg = fast_kurtogram(rnd, fs, max_level)
-    out["drs_kurtogram"] = ses_power(rnd, fs, kg.band_hz, "drs_kurtogram",
-                                     settings.background_hz)
+    unknown = set(settings.methods) - set(METHODS)
+    if unknown or not settings.methods:
+        raise GearSimError(f"methods {sorted(unknown) or '(none)'}: expected some of "
+                           f"{', '.join(METHODS)}")
+    out = {}
+    if "raw" in settings.methods:
+        out["raw"] = ses_power(x, fs, whole, "raw", settings.background_hz)
+    if "cpw" in settings.methods:
+        out["cpw"] = ses_power(prewhiten(x), fs, whole, "cpw", settings.background_hz)
+    if "drs_kurtogram" in settings.methods:
+        rnd = drs_random(x, fs, settings.drs_window, settings.drs_delay_s)
+        max_level = int(np.clip(np.floor(np.log2(nyq / max(widest_hz, 1.0))), 1, 6))
+        kg = fast_kurtogram(rnd, fs, max_level)
+        out["drs_kurtogram"] = ses_power(rnd, fs, kg.band_hz, "drs_kurtogram",
+                                         settings.background_hz)
     return out
 
 

@@ -16,6 +16,8 @@ import numpy as np
 from gear_sim_ros.analysis.bearing_diagnosis import (
     BearingDiagnosis,
     Hypothesis,
+    GEARBOX_METHODS,
+    Settings,
     diagnose_bearings,
 )
 from gear_sim_ros.errors import GearSimError, RecordingError
@@ -28,12 +30,28 @@ COLOURS = {"outer": "tab:red", "inner": "tab:purple", "ball": "tab:orange",
            "cage": "tab:green"}
 
 
+# The gears' indicators read on a single record, and what they are held against: a localized
+# tooth fault makes the synchronous average's difference signal (FM4) and residual (NA4,
+# normalised by its own variance when the record is its own baseline) impulsive; a healthy
+# one is near Gaussian (kurtosis 3) or below (tones). The threshold is 3 plus
+# threshold_sigma sampling standard deviations of a kurtosis estimated from tsa_points
+# independent points, sqrt(24 / N): no baseline is needed, and small faults that only a
+# trend against a baseline shows (gear_sim indicators, diagnostics_node) are not called.
+GEAR_INDICATORS = ("fm4", "na4")
+
+
 @dataclass
 class RecordingDiagnosis:
     path: str
     diagnosis: BearingDiagnosis
     shafts_hz: dict[str, float]          # bearing label -> nominal shaft speed
     notes: list[str] = field(default_factory=list)
+    gears: list[dict[str, Any]] = field(default_factory=list)
+
+    def gear_call(self) -> dict[str, Any] | None:
+        """The gear reading furthest over its threshold, if any is."""
+        over = [g for g in self.gears if g["call"] != "none"]
+        return max(over, key=lambda g: g["score"]) if over else None
 
     def deciding(self) -> Hypothesis:
         d = self.diagnosis
@@ -44,11 +62,21 @@ class RecordingDiagnosis:
     def summary(self) -> dict[str, Any]:
         d = self.diagnosis
         h = self.deciding()
+        gear = self.gear_call() if d.fault == "none" else None
         evidence = sorted(h.lines, key=lambda ln: -ln["over_background"])[:6]
         per_fault = {f: {x.method: {"score": round(x.sigma, 2),
                                     "threshold": round(x.threshold, 2)}
                          for x in d.hypotheses if x.fault == f and x.bearing == h.bearing}
                      for f in ("outer", "inner", "ball", "cage")}
+        if gear is not None:
+            return {"fault": "gear", "bearing": "", "shaft": gear["shaft"],
+                    "score": gear["score"], "threshold": gear["threshold"],
+                    "evidence": [{k: gear[k] for k in ("shaft", *GEAR_INDICATORS, "windows")}],
+                    "method": "tsa_kurtosis", "speed_hz": round(d.speed_hz, 4),
+                    "nominal_speed_hz": round(d.speed_hz, 4), "scores": per_fault,
+                    "gears": self.gears, "notes": self.notes,
+                    "units": "score and threshold in sampling standard deviations of a "
+                             "Gaussian difference signal's kurtosis"}
         return {"fault": d.fault, "bearing": d.bearing if d.fault != "none" else "",
                 "score": round(d.score, 3), "threshold": d.threshold,
                 "evidence": [{k: (round(v, 3) if isinstance(v, float) else v)
@@ -56,12 +84,20 @@ class RecordingDiagnosis:
                 "method": d.method,
                 "speed_hz": round(self.shafts_hz.get(h.bearing, 0.0) * h.speed_factor, 4),
                 "nominal_speed_hz": round(self.shafts_hz.get(h.bearing, 0.0), 4),
-                "scores": per_fault, "notes": self.notes,
+                "scores": per_fault, "gears": self.gears, "notes": self.notes,
                 "units": "score and threshold in robust standard deviations of the record's "
                          "own background (decoy orders)"}
 
     def report(self) -> list[str]:
         s = self.summary()
+        if s["fault"] == "gear":
+            lines = [f"{self.path}: gear fault on shaft {s['shaft']} (score {s['score']:.1f} "
+                     f"against threshold {s['threshold']:g}, by the synchronous average's "
+                     "kurtosis)"]
+            lines += [f"  shaft {g['shaft']}: FM4 {g['fm4']:.2f}, NA4 {g['na4']:.2f} (median of "
+                      f"{g['windows']} windows; threshold {g['kurtosis_threshold']:.2f}): "
+                      f"{g['call']}" for g in self.gears]
+            return lines
         head = (f"{self.path}: {s['fault']}" + (f" on bearing {s['bearing']}" if s["bearing"]
                                                 else "")
                 + f" (score {s['score']:.1f} against threshold {s['threshold']:g}, by "
@@ -71,6 +107,8 @@ class RecordingDiagnosis:
                  "background):"]
         lines += [f"    {e['line']:>12} {e['frequency_hz']:9.2f} Hz  {e['over_background']:8.1f}x"
                   for e in s["evidence"]]
+        lines += [f"  gears, shaft {g['shaft']}: FM4 {g['fm4']:.2f}, NA4 {g['na4']:.2f} "
+                  f"(threshold {g['kurtosis_threshold']:.2f}): {g['call']}" for g in self.gears]
         lines.append("  each fault type's score / threshold by method:")
         for fault, by in s["scores"].items():
             lines.append(f"    {fault:6} " + "  ".join(
@@ -143,8 +181,50 @@ def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0
     if not bearings or reference is None:
         raise RecordingError(f"{path}: no shaft speed recorded (gear/shaft<k>_speed): the "
                              "bearing lines cannot be placed")
-    result = diagnose_bearings(a - np.mean(a), fs, reference, bearings)
-    return RecordingDiagnosis(path, result, speeds, notes)
+    measured = bool(conditions and conditions[0].get("measured"))
+    has_gears = not measured or bool(conditions[0].get("gears_known"))
+    settings = Settings(methods=GEARBOX_METHODS) if has_gears else Settings()
+    result = diagnose_bearings(a - np.mean(a), fs, reference, bearings, settings)
+    gears: list[dict[str, Any]] = []
+    if measured and not conditions[0].get("gears_known"):
+        notes.append("the machine's gears are not known (no --preset or --params at "
+                     "import): the gears are not diagnosed")
+    elif prefix + "gear/tacho" in present:
+        gears = gear_readings(path, namespace, Settings().threshold_sigma, notes)
+    return RecordingDiagnosis(path, result, speeds, notes, gears)
+
+
+def gear_readings(path: str, namespace: str, sigma: float, notes: list[str]
+                  ) -> list[dict[str, Any]]:
+    """Each shaft's median FM4 and NA4 over the recording's indicator windows, against
+    3 + sigma sqrt(24 / tsa_points) (GEAR_INDICATORS' note)."""
+    from gear_sim_ros.apps.trend import extract
+    from gear_sim_ros.model.schema import defaults
+
+    try:
+        ex = extract(path, "acceleration", namespace)
+    except GearSimError as exc:
+        notes.append(f"the gears are not diagnosed: {exc}")
+        return []
+    points = int(defaults(["diagnostics"])["tsa_points"])
+    sd = float(np.sqrt(24.0 / points))
+    limit = 3.0 + sigma * sd
+    out = []
+    for shaft in sorted({int(r["shaft"]) for r in ex.rows}):
+        values = {}
+        for name in GEAR_INDICATORS:
+            x = ex.column(name, shaft)
+            x = x[np.isfinite(x)]
+            values[name] = float(np.median(x)) if x.size else float("nan")
+        top = max(v for v in values.values() if np.isfinite(v)) if any(
+            np.isfinite(v) for v in values.values()) else float("nan")
+        score = (top - 3.0) / sd if np.isfinite(top) else float("nan")
+        out.append({"shaft": shaft, **{k: round(v, 4) for k, v in values.items()},
+                    "windows": int(ex.column("fm4", shaft).size),
+                    "kurtosis_threshold": round(limit, 4), "score": round(score, 3),
+                    "threshold": sigma, "call": "tooth" if np.isfinite(top) and top >= limit
+                    else "none"})
+    return out
 
 
 def plot_diagnosis(result: RecordingDiagnosis, output: str) -> None:

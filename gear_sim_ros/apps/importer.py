@@ -294,6 +294,7 @@ def _condition(opts: ImportOptions, clipped: list[tuple[int, int]], fs: float,
          "unit": "unknown"}]
     return {"time_s": 0.0, "scenario_step": "measurement", "truth": label or "unknown",
             "faults": [], "bearing_faults": faults, "measured": True, "tacho": tacho_kind,
+            "gears_known": bool(opts.preset or opts.params),
             "bearings": dict(designations),
             "clipped_s": [[round(s / fs, 6), round(e / fs, 6)] for s, e in clipped]}
 
