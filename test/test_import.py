@@ -229,6 +229,27 @@ def test_a_directory_recording_reads_in_rosbags(tmp_path: Path) -> None:
     assert meta["rosbag2_bagfile_information"]["custom_data"]["source_file"].endswith("m.npy")
 
 
+def test_every_tool_reads_an_imported_recording(tmp_path: Path) -> None:
+    """info, envelope, indicators, report, gears and diagnose on a measurement."""
+    src = tmp_path / "m.npy"
+    rng = np.random.default_rng(5)
+    np.save(src, 0.05 * rng.standard_normal(int(12 * FS)))
+    rec = tmp_path / "rec"
+    assert run_cli("import", str(src), "-o", str(rec), "--fs", str(FS), "--rpm", "1500",
+                   "--bearing", "6205", "--label", "none").returncode == 0
+    p = run_cli("info", str(rec))
+    assert p.returncode == 0 and "[measurement]  truth none" in p.stdout, p.stdout
+    for args in (["envelope", str(rec), "-o", str(tmp_path / "e.png")],
+                 ["indicators", str(rec), "-o", str(tmp_path / "i.csv")],
+                 ["report", str(rec), "-o", str(tmp_path / "r.png")],
+                 ["report", "--trend", str(rec), "-o", str(tmp_path / "t.png")],
+                 ["gears", str(rec)], ["diagnose", str(rec), "--json"]):
+        p = run_cli(*args)
+        assert p.returncode == 0, (args, p.stderr)
+    assert "measurement, 12000 Hz, 1500.0 rpm" in run_cli(
+        "report", str(rec), "-o", str(tmp_path / "r2.png")).stdout
+
+
 def test_piped_into_head_exits_quietly() -> None:
     cmd = f"{executable('gear_sim')} params --markdown | head -n 2"
     p = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, env=ros_env(),

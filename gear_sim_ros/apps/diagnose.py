@@ -14,9 +14,9 @@ from typing import Any
 import numpy as np
 
 from gear_sim_ros.analysis.bearing_diagnosis import (
+    GEARBOX_METHODS,
     BearingDiagnosis,
     Hypothesis,
-    GEARBOX_METHODS,
     Settings,
     diagnose_bearings,
 )
