@@ -335,21 +335,27 @@ def _series_score(ratio: Array, df: float, shaft_hz: float, series: Sequence[tup
 def decoy_orders(orders: Mapping[str, float], count: int, harmonics: int,
                  search: float, lo: float = 1.2, hi: float | None = None,
                  sidebands: bool = True) -> Array:
-    """``count`` orders in [lo, hi] (default: up to the largest fault order) whose first
-    ``harmonics`` multiples stay more than twice the speed search away from every bearing
-    line's multiples, and which are no shaft order themselves: a decoy shares no line with a
-    fault, and its series is what the record's background alone gives such a series."""
+    """``count`` orders in [lo, hi] (default: up to the largest fault order) that stay more
+    than twice the speed search away from every bearing line (their windows do not
+    overlap), whose next ``harmonics`` multiples stay one search away, and which are no
+    shaft order themselves: a decoy shares no line with a fault, and its series is what the
+    record's background alone gives such a series."""
     top = max(orders.values()) * 1.05 if hi is None else hi
     centres = [k * o for o in orders.values() for k in range(1, 2 * harmonics + 1)]
     # and the first harmonics' sidebands at the shaft's 1x (an inner race's modulation)
     offsets = (-1.0, 1.0) if sidebands else ()
-    lines = np.array(centres + [k * o + s for o in orders.values() for k in (1, 2)
-                                for s in offsets])
+    sides = [k * o + s for o in orders.values() for k in (1, 2) for s in offsets]
+    lines = np.array(centres + sides)
+    anchors = np.array(centres)
     grid = np.linspace(lo, top, 20 * count)
     keep = np.ones(grid.shape[0], dtype=bool)
     for k in range(1, harmonics + 1):
         kg = k * grid
+        # a decoy's anchor window (its first line +- the search) must not reach a bearing
+        # line's window, or it reads the fault's own peak; its harmonics keep one search off
         keep &= np.min(np.abs(kg[:, None] - lines[None, :]), axis=1) > search * kg
+        if k == 1:
+            keep &= np.min(np.abs(kg[:, None] - anchors[None, :]), axis=1) > 2.0 * search * kg
     keep &= np.abs(grid - np.rint(grid)) > 2.0 * search * grid
     if keep.sum() < count // 4:
         raise GearSimError("the bearing's lines leave no room for the background's decoy "

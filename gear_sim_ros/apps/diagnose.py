@@ -20,6 +20,7 @@ from gear_sim_ros.analysis.bearing_diagnosis import (
     Settings,
     diagnose_bearings,
 )
+from gear_sim_ros.analysis.severity import iso_band_hz, iso_zone, velocity_rms_mm_s
 from gear_sim_ros.errors import GearSimError, RecordingError
 from gear_sim_ros.io.measurement import clipped_runs
 from gear_sim_ros.io.reader import Recording, topic_prefix
@@ -47,6 +48,7 @@ class RecordingDiagnosis:
     shafts_hz: dict[str, float]          # bearing label -> nominal shaft speed
     notes: list[str] = field(default_factory=list)
     gears: list[dict[str, Any]] = field(default_factory=list)
+    severity: dict[str, Any] = field(default_factory=dict)   # ISO 20816-3 velocity RMS
 
     def gear_call(self) -> dict[str, Any] | None:
         """The gear reading furthest over its threshold, if any is."""
@@ -74,7 +76,7 @@ class RecordingDiagnosis:
                     "evidence": [{k: gear[k] for k in ("shaft", *GEAR_INDICATORS, "windows")}],
                     "method": "tsa_kurtosis", "speed_hz": round(d.speed_hz, 4),
                     "nominal_speed_hz": round(d.speed_hz, 4), "scores": per_fault,
-                    "gears": self.gears, "notes": self.notes,
+                    "gears": self.gears, **self.severity, "notes": self.notes,
                     "units": "score and threshold in sampling standard deviations of a "
                              "Gaussian difference signal's kurtosis"}
         return {"fault": d.fault, "bearing": d.bearing if d.fault != "none" else "",
@@ -84,7 +86,8 @@ class RecordingDiagnosis:
                 "method": d.method,
                 "speed_hz": round(self.shafts_hz.get(h.bearing, 0.0) * h.speed_factor, 4),
                 "nominal_speed_hz": round(self.shafts_hz.get(h.bearing, 0.0), 4),
-                "scores": per_fault, "gears": self.gears, "notes": self.notes,
+                "scores": per_fault, "gears": self.gears, **self.severity,
+                "notes": self.notes,
                 "units": "score and threshold in robust standard deviations of the record's "
                          "own background (decoy orders)"}
 
@@ -109,6 +112,11 @@ class RecordingDiagnosis:
                   for e in s["evidence"]]
         lines += [f"  gears, shaft {g['shaft']}: FM4 {g['fm4']:.2f}, NA4 {g['na4']:.2f} "
                   f"(threshold {g['kurtosis_threshold']:.2f}): {g['call']}" for g in self.gears]
+        if self.severity:
+            lo, hi = self.severity["iso_band_hz"]
+            lines.append(f"  ISO 20816-3: zone {self.severity['iso_zone']}: "
+                         f"{self.severity['velocity_rms_mm_s']:.2f} mm/s RMS, {lo:g}-{hi:g} Hz "
+                         "(group 2, rigid foundation)")
         lines.append("  each fault type's score / threshold by method:")
         for fault, by in s["scores"].items():
             lines.append(f"    {fault:6} " + "  ".join(
@@ -191,7 +199,11 @@ def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0
                      "import): the gears are not diagnosed")
     elif prefix + "gear/tacho" in present:
         gears = gear_readings(path, namespace, Settings().threshold_sigma, notes)
-    return RecordingDiagnosis(path, result, speeds, notes, gears)
+    band = iso_band_hz(60.0 * reference)
+    velocity = velocity_rms_mm_s(a, fs, band)
+    severity = {"velocity_rms_mm_s": round(velocity, 4), "iso_zone": iso_zone(velocity),
+                "iso_band_hz": list(band)}
+    return RecordingDiagnosis(path, result, speeds, notes, gears, severity)
 
 
 def gear_readings(path: str, namespace: str, sigma: float, notes: list[str]

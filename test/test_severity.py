@@ -1,0 +1,46 @@
+"""ISO 20816-3 severity: the velocity RMS of an acceleration over the standard's band."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from gear_sim_ros.analysis.severity import (
+    GROUP2_RIGID_MM_S,
+    iso_band_hz,
+    iso_zone,
+    velocity_rms_mm_s,
+)
+from gear_sim_ros.errors import GearSimError
+
+FS = 12000.0
+
+
+def test_a_tone_gives_the_velocity_its_integral_predicts() -> None:
+    t = np.arange(int(10 * FS)) / FS
+    amp, f = 2.0, 29.95          # m/s^2 at the shaft rate
+    a = amp * np.sin(2 * np.pi * f * t)
+    expected = 1000.0 * amp / (2 * np.pi * f) / math.sqrt(2.0)
+    assert velocity_rms_mm_s(a, FS, (10.0, 1000.0)) == pytest.approx(expected, rel=2e-3)
+
+
+def test_only_the_band_counts() -> None:
+    t = np.arange(int(10 * FS)) / FS
+    inside = 1.0 * np.sin(2 * np.pi * 100.0 * t)
+    below = 5.0 * np.sin(2 * np.pi * 4.0 * t)       # under 10 Hz: a slow drift
+    above = 50.0 * np.sin(2 * np.pi * 3000.0 * t)   # a bearing resonance
+    v = velocity_rms_mm_s(inside + below + above, FS, (10.0, 1000.0))
+    assert v == pytest.approx(velocity_rms_mm_s(inside, FS, (10.0, 1000.0)), rel=1e-3)
+    assert iso_band_hz(300.0) == (2.0, 1000.0) and iso_band_hz(1797.0) == (10.0, 1000.0)
+
+
+def test_zones_and_refusals() -> None:
+    assert [iso_zone(v) for v in (0.5, 1.4, 2.1, 2.8, 4.49, 4.5, 9.0)] == \
+        ["A", "B", "B", "C", "C", "D", "D"]
+    assert iso_zone(float("nan")) == ""
+    assert GROUP2_RIGID_MM_S == (1.4, 2.8, 4.5)
+    with pytest.raises(GearSimError, match="boundaries"):
+        iso_zone(1.0, (2.8, 1.4, 4.5))
+    assert math.isnan(velocity_rms_mm_s(np.ones(100), FS, (10.0, 1000.0)))
