@@ -213,6 +213,9 @@
     ser_sidebands: 6  # sidebands on each side of the first mesh harmonic in SER, and the half-width (in orders) of NB4's and the envelope spectrum's band; an integer in [1, 100] (read-only)
     envelope_band_low_hz: 2000.0  # low edge of the band whose squared envelope spectrum gives the bearing indicators (bpfo, bpfi, bsf, ftf) [Hz]; a number in [0, 1e+06] Hz (read-only)
     envelope_band_high_hz: 10000.0  # high edge of that band (at most half the signal's sample rate) [Hz]; a number in [1, 1e+06] Hz (read-only)
+    iso_zone_ab_mm_s: 1.4  # ISO 20816-3 boundary of zones A (newly commissioned) and B (unrestricted long-term operation) [mm/s]; a number in [0.01, 1000] mm/s
+    iso_zone_bc_mm_s: 2.8  # boundary of zones B and C (restricted operation) [mm/s]; a number in [0.01, 1000] mm/s
+    iso_zone_cd_mm_s: 4.5  # boundary of zones C and D (damage likely) [mm/s]; a number in [0.01, 1000] mm/s
     indicator_baseline_s: 20.0  # the first this many seconds of windows are the healthy baseline: NA4's and NB4's ensemble and the derived thresholds' statistics [s]; a number in [0, 1e+07] s (read-only)
     indicator_warn_sigma: 5.0  # derived WARN threshold of each indicator: baseline mean + this many baseline standard deviations [sd]; a number in [0.1, 1000] sd
     indicator_error_sigma: 10.0  # derived ERROR threshold: baseline mean + this many standard deviations [sd]; a number in [0.1, 1000] sd
@@ -260,6 +263,8 @@
     bsf_error: 0.0  # ERROR when bsf (the same at BSF or 2 BSF, the larger) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
     ftf_warn: 0.0  # WARN when ftf (the same at FTF) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
     ftf_error: 0.0  # ERROR when ftf (the same at FTF) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    velocity_rms_mm_s_warn: 0.0  # WARN when velocity_rms_mm_s (RMS of the raw window's velocity over ISO 20816-3's band (10-1000 Hz; 2-1000 Hz below 600 rpm), mm/s; its zone is iso_zone) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
+    velocity_rms_mm_s_error: 0.0  # ERROR when velocity_rms_mm_s (RMS of the raw window's velocity over ISO 20816-3's band (10-1000 Hz; 2-1000 Hz below 600 rpm), mm/s; its zone is iso_zone) reaches this; 0: derived from the baseline; a number in [0, 1e+300]
 /**/foxglove_node:
   ros__parameters:
     address: 127.0.0.1  # address the Foxglove WebSocket server binds to: 127.0.0.1 serves this machine only; 0.0.0.0 or a LAN address lets anyone who can reach it read every forwarded topic and set gear_node's parameters (no authentication); an IP address or host name (read-only)

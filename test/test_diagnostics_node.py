@@ -272,5 +272,9 @@ def test_condition_indicators_live_rise_on_a_crack_and_raise_the_status(
     assert float(v["ser"]) >= float(v["ser_warn"])
     worst = first_error.message.split()[0]                  # the indicator at ERROR comes first
     assert float(v[worst]) >= float(v[f"{worst}_error"]) > float(v[f"{worst}_warn"])
+    # ISO 20816-3's severity closes every status: its zone, velocity and band
+    zone = {kv.key: kv.value for kv in status[-1].values}["iso_zone"]
+    assert zone in "ABCD" and zone and status[-1].message.endswith(" mm/s RMS, 10-1000 Hz")
+    assert f"; zone {zone}: " in status[-1].message
     avg = unpack_pairs(tsa[-1], TSA_LABELS)
     assert avg.first.size == 1024 and avg.first[0] == 0 and avg.first[-1] < 360

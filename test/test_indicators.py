@@ -202,7 +202,7 @@ def test_windows_do_not_depend_on_how_the_stream_is_cut() -> None:
     for wa, wb in zip(a, b, strict=True):
         assert wa.time_s == pytest.approx(wb.time_s, abs=1e-12)
         assert np.allclose(wa.average, wb.average, atol=1e-9)
-        assert wa.values == pytest.approx(wb.values, rel=1e-9)
+        assert wa.values == pytest.approx(wb.values, rel=1e-9, nan_ok=True)
 
 
 def test_second_shaft_revolutions_follow_the_tooth_ratio() -> None:

@@ -27,6 +27,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gear_sim_ros.analysis import indicators as ind
+from gear_sim_ros.analysis.severity import (
+    GROUP2_RIGID_MM_S,
+    iso_band_hz,
+    iso_zone,
+    velocity_rms_mm_s,
+)
 from gear_sim_ros.analysis.tsa import (
     OrderBands,
     decompose,
@@ -69,13 +75,22 @@ class IndicatorSettings:
     ser_sidebands: int = 6
     baseline_s: float = 20.0
     envelope_band_hz: tuple[float, float] = (2000.0, 10000.0)
+    # the signal is an acceleration (m/s^2): its velocity's ISO 20816-3 severity is read
+    acceleration: bool = True
+    iso_zones_mm_s: tuple[float, float, float] = GROUP2_RIGID_MM_S
 
     @classmethod
-    def from_params(cls, v: Mapping[str, Any]) -> IndicatorSettings:
+    def from_params(cls, v: Mapping[str, Any], signal: str | None = None
+                    ) -> IndicatorSettings:
+        kind = signal if signal is not None else str(v.get("indicator_signal",
+                                                           "acceleration"))
         return cls(int(v["tsa_points"]), int(v["tsa_revolutions"]), int(v["tsa_shaft_orders"]),
                    int(v["tsa_sidebands"]), int(v["ser_sidebands"]),
                    float(v["indicator_baseline_s"]),
-                   (float(v["envelope_band_low_hz"]), float(v["envelope_band_high_hz"])))
+                   (float(v["envelope_band_low_hz"]), float(v["envelope_band_high_hz"])),
+                   kind == "acceleration",
+                   (float(v["iso_zone_ab_mm_s"]), float(v["iso_zone_bc_mm_s"]),
+                    float(v["iso_zone_cd_mm_s"])))
 
 
 @dataclass(frozen=True)
@@ -147,10 +162,11 @@ class WindowResult:
     baseline: bool           # in the baseline period
     # the bearing each bearing indicator is of ("1", "1b", "1/1b" when they share a geometry)
     bearing: dict[str, str] = field(default_factory=dict)
+    iso_zone: str = ""       # ISO 20816-3's zone of velocity_rms_mm_s ('' if not read)
 
-    def row(self) -> dict[str, float | int]:
+    def row(self) -> dict[str, float | int | str]:
         return {"time_s": self.time_s, "shaft": self.shaft, "start_s": self.start_s,
-                "speed_rpm": self.speed_rpm, **self.values}
+                "speed_rpm": self.speed_rpm, **self.values, "iso_zone": self.iso_zone}
 
 
 @dataclass
@@ -376,11 +392,16 @@ class IndicatorStream:
                                                 dec.average, s.envelope_band_hz,
                                                 self.gearbox.bearings_on(shaft))
         values.update(lines)
+        rpm = 60.0 * s.revolutions / (end - start) if end > start else float("nan")
+        values["velocity_rms_mm_s"] = (
+            velocity_rms_mm_s(raw, self.signal.rate, iso_band_hz(rpm))
+            if s.acceleration and math.isfinite(rpm) else float("nan"))
         values = {k: values[k] for k in INDICATORS}
         if in_baseline:
             ens.add_values(values)
-        rpm = 60.0 * s.revolutions / (end - start) if end > start else float("nan")
-        return WindowResult(shaft, start, end, rpm, values, dec.average, in_baseline, bearing)
+        zone = iso_zone(values["velocity_rms_mm_s"], s.iso_zones_mm_s)
+        return WindowResult(shaft, start, end, rpm, values, dec.average, in_baseline, bearing,
+                            zone)
 
     def windows(self) -> list[WindowResult]:
         """Every window now covered, in order, each sample in one window per shaft."""

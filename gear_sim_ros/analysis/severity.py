@@ -35,14 +35,14 @@ def velocity_rms_mm_s(acceleration_m_s2: NDArray[np.float64], fs: float,
                       band_hz: tuple[float, float]) -> float:
     """The RMS (mm/s) of the velocity whose derivative is ``acceleration_m_s2`` (m/s^2,
     sampled at ``fs``), over ``band_hz``: Parseval over the band's bins of the one-sided
-    spectrum, each divided by 2 pi f. NaN when the record is too short for the band's low
-    edge (under two of its periods)."""
+    spectrum, each divided by 2 pi f. NaN when the record is shorter than one period of the
+    band's low edge (its spectrum would have no bin at or below it)."""
     x = np.asarray(acceleration_m_s2, dtype=np.float64)
     lo, hi = band_hz
     if not 0.0 < lo < hi:
         raise GearSimError(f"band {lo:g}-{hi:g} Hz: expected 0 < low < high")
     n = x.shape[0]
-    if n < 2 or n / fs < 2.0 / lo:
+    if n < 2 or n / fs < 1.0 / lo:
         return float("nan")
     spec = np.fft.rfft(x - np.mean(x))
     f = np.fft.rfftfreq(n, 1.0 / fs)

@@ -176,7 +176,7 @@ def feature_schema() -> Any:
     fields = [pa.field("unit", pa.int32())]
     for c in FEATURE_COLUMNS:
         kind = pa.int8() if c in ("shaft", "baseline") else (
-            pa.string() if c == "scenario_step" else pa.float64())
+            pa.string() if c in ("scenario_step", "iso_zone") else pa.float64())
         fields.append(pa.field(c, kind))
     return pa.schema(fields)
 

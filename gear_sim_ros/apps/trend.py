@@ -46,7 +46,8 @@ BEARING_LABELS = tuple(f"bearing{b}_{k}_ns" for b in BEARINGS for k in FAULT_KIN
 TOOTH_LABELS = tuple(stage_key(s, f"{k}{g}_{SEVERITY[k]}") for s in range(1, MAX_STAGES + 1)
                      for g in (1, 2) for k in KINDS)
 LABELS = (*TOOTH_LABELS, *BEARING_LABELS, *WEAR, "scenario_step")
-COLUMNS = ("time_s", "shaft", "start_s", "speed_rpm", *INDICATORS, "baseline", *LABELS)
+COLUMNS = ("time_s", "shaft", "start_s", "speed_rpm", *INDICATORS, "iso_zone", "baseline",
+           *LABELS)
 
 
 @dataclass
@@ -101,7 +102,7 @@ def extract(path: str | Path, signal: str = "acceleration", namespace: str = "",
               prefix + "gear/tacho": "tacho", prefix + SIGNAL_TOPICS[signal]: "signal"}
     out = Extraction(str(path), signal)
     analysis = {**defaults(["diagnostics"]), **(overrides or {})}
-    settings = IndicatorSettings.from_params(analysis)
+    settings = IndicatorSettings.from_params(analysis, signal)
     stream: IndicatorStream | None = None
     waiting: list[tuple[str, Any]] = []     # blocks read before the gearbox is known
     gear: dict[str, Any] = dict(defaults())

@@ -8,7 +8,7 @@ from __future__ import annotations
 INDICATORS = ("rms", "kurtosis", "crest_factor", "peak_to_peak", "fm0", "fm4", "m6a", "m8a",
               "na4", "nb4", "er", "ser", "env_shaft1", "env_shaft2",
               "raw_rms", "raw_kurtosis", "raw_crest_factor", "raw_peak_to_peak",
-              "bpfo", "bpfi", "bsf", "ftf")
+              "bpfo", "bpfi", "bsf", "ftf", "velocity_rms_mm_s")
 # What each measures, for the docs, the CSV header comment and diagnostic statuses.
 MEANING = {
     "rms": "RMS of the synchronous average",
@@ -34,6 +34,8 @@ MEANING = {
     "bpfi": "the same at BPFI with its shaft-rate sidebands",
     "bsf": "the same at BSF or 2 BSF, the larger",
     "ftf": "the same at FTF",
+    "velocity_rms_mm_s": "RMS of the raw window's velocity over ISO 20816-3's band (10-1000 Hz; "
+                         "2-1000 Hz below 600 rpm), mm/s; its zone is iso_zone",
 }
 # The bearing fault each bearing indicator points to, for the statuses.
 BEARING_FAULTS = {"bpfo": "outer race", "bpfi": "inner race", "bsf": "rolling element",

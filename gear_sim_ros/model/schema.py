@@ -346,6 +346,14 @@ SCHEMA: tuple[ParamSpec, ...] = (
        scope="diagnostics", read_only=True),
     _f("envelope_band_high_hz", 10000.0, 1.0, 1.0e6, "Hz", "high edge of that band (at most "
        "half the signal's sample rate)", scope="diagnostics", read_only=True),
+    # ISO 20816-3's zones of the velocity RMS (velocity_rms_mm_s): the defaults are its table
+    # for group 2 machines (15-300 kW) on a rigid foundation; flexible: 2.3, 4.5, 7.1
+    _f("iso_zone_ab_mm_s", 1.4, 0.01, 1000.0, "mm/s", "ISO 20816-3 boundary of zones A "
+       "(newly commissioned) and B (unrestricted long-term operation)", scope="diagnostics"),
+    _f("iso_zone_bc_mm_s", 2.8, 0.01, 1000.0, "mm/s", "boundary of zones B and C (restricted "
+       "operation)", scope="diagnostics"),
+    _f("iso_zone_cd_mm_s", 4.5, 0.01, 1000.0, "mm/s", "boundary of zones C and D (damage "
+       "likely)", scope="diagnostics"),
     _f("indicator_baseline_s", 20.0, 0.0, 1.0e7, "s", "the first this many seconds of windows "
        "are the healthy baseline: NA4's and NB4's ensemble and the derived thresholds' statistics",
        scope="diagnostics", read_only=True),

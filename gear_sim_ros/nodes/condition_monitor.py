@@ -34,6 +34,7 @@ from gear_sim_ros.analysis.condition import (
     exceeded,
     warm_up,
 )
+from gear_sim_ros.analysis.severity import iso_band_hz
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.io.layout import (
     ACCEL_TOPIC,
@@ -169,9 +170,13 @@ class ConditionMonitor:
                 for n in names[:4]) + (f" (+{len(names) - 4} more)" if len(names) > 4 else "")
         else:
             st.message = f"{signal}: every indicator below its threshold"
+        if w.iso_zone:   # ISO 20816-3's judgement, after the indicators beyond threshold
+            lo, hi = iso_band_hz(w.speed_rpm)
+            st.message += (f"; zone {w.iso_zone}: {w.values['velocity_rms_mm_s']:.2f} mm/s RMS, "
+                           f"{lo:g}-{hi:g} Hz")
         kv = {"time_s": f"{w.time_s:.6f}", "speed_rpm": f"{w.speed_rpm:.6g}",
               "signal": str(signal), "level_name": LEVEL_NAMES[level],
-              "baseline": str(w.baseline).lower()}
+              "baseline": str(w.baseline).lower(), "iso_zone": w.iso_zone}
         for n in INDICATORS:
             kv[n] = f"{w.values[n]:.6g}"
             kv[f"{n}_warn"], kv[f"{n}_error"] = (f"{x:.6g}" for x in limits[n])
