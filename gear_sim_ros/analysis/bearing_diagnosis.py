@@ -402,8 +402,14 @@ def read_hypotheses(ses: Ses, shaft_hz: float, bearing: str, orders: Mapping[str
         # (an empirical false-alarm rate under 1 in len(null) for this hypothesis)
         threshold = max(settings.threshold_sigma, (max(null) - med) / spread)
         lines = [{"line": label, "order": float(o), "frequency_hz": float(ses.frequency_hz[j]),
-                  "over_background": float(ratio[j])}
+                  "over_background": float(ratio[j]), "counted": True}
                  for (label, o), j in zip(series, at, strict=True)]
+        # the lines left out as shared with another source, where they fall (for the figure)
+        top = ratio.shape[0] - 1
+        lines += [{"line": label, "order": float(o), "frequency_hz": float(ses.frequency_hz[j]),
+                   "over_background": float(ratio[j]), "counted": False}
+                  for (label, o), kept in zip(full, mask, strict=True) if not kept
+                  for j in [min(top, round(o * shaft_hz * factor / df))]]
         out.append(Hypothesis(bearing, fault, ses.method, score, sigma, factor, lines,
                               threshold))
     return out

@@ -65,7 +65,8 @@ class RecordingDiagnosis:
         d = self.diagnosis
         h = self.deciding()
         gear = self.gear_call() if d.fault == "none" else None
-        evidence = sorted(h.lines, key=lambda ln: -ln["over_background"])[:6]
+        evidence = sorted((ln for ln in h.lines if ln["counted"]),
+                          key=lambda ln: -ln["over_background"])[:6]
         per_fault = {f: {x.method: {"score": round(x.sigma, 2),
                                     "threshold": round(x.threshold, 2)}
                          for x in d.hypotheses if x.fault == f and x.bearing == h.bearing}
@@ -250,15 +251,18 @@ def plot_diagnosis(result: RecordingDiagnosis, output: str) -> None:
     h = result.deciding()
     ses = d.spectra[d.method]
     top = max(ln["frequency_hz"] for ln in h.lines) * 1.15
+    # dashed: the lines the score counts; dotted grey: those it leaves out as shared with
+    # another source (a shaft order, another fault's line)
     keep = ses.frequency_hz <= top
     fig, ax = plt.subplots(figsize=(10, 4.8), constrained_layout=True)
     ax.plot(ses.frequency_hz[keep], ses.power[keep] / ses.background[keep], lw=0.6,
             color="tab:blue", label="SES power over its running-median background")
     for ln in h.lines:
-        ax.axvline(ln["frequency_hz"], color=COLOURS.get(h.fault, "k"), ls="--", lw=0.8,
-                   alpha=0.7)
-        ax.text(ln["frequency_hz"], 1.0, ln["line"], rotation=90, fontsize=7, va="top",
-                ha="right", color=COLOURS.get(h.fault, "k"),
+        colour = COLOURS.get(h.fault, "k") if ln["counted"] else "0.55"
+        ax.axvline(ln["frequency_hz"], color=colour, ls="--" if ln["counted"] else ":",
+                   lw=0.8, alpha=0.7)
+        ax.text(ln["frequency_hz"], 0.99, ln["line"] + ("" if ln["counted"] else " (shared)"),
+                rotation=90, fontsize=7, va="top", ha="right", color=colour,
                 transform=ax.get_xaxis_transform())
     ax.set_yscale("log")
     ax.set_xlim(0, top)
@@ -266,10 +270,11 @@ def plot_diagnosis(result: RecordingDiagnosis, output: str) -> None:
     ax.set_ylabel("SES power / background")
     lo, hi = ses.band_hz
     call = d.fault if d.fault != "none" else f"none (the strongest: {h.fault})"
-    ax.set_title(f"{result.path}: {call}, score {d.score:.1f} (threshold {d.threshold:g}) "
+    ax.set_title(f"{result.path}: {call}, score {d.score:.1f} (threshold {d.threshold:.1f}) "
                  f"by {d.method}, band {lo:.0f}-{hi:.0f} Hz, shaft "
                  f"{d.speed_hz:.3f} Hz", fontsize=9)
-    ax.legend(loc="upper right", fontsize=8)
+    ax.legend(loc="lower right", fontsize=8, framealpha=0.9)
+    ax.set_ylim(top=max(10.0, float(np.max(ses.power[keep] / ses.background[keep]))) * 30)
     try:
         fig.savefig(output, dpi=120)
     except (OSError, ValueError) as exc:
