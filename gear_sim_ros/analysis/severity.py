@@ -19,10 +19,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gear_sim_ros.errors import GearSimError
+from gear_sim_ros.model.indicator_names import ISO_GROUP2_FLEXIBLE_MM_S, ISO_GROUP2_RIGID_MM_S
 
 ZONES = ("A", "B", "C", "D")
-GROUP2_RIGID_MM_S = (1.4, 2.8, 4.5)
-GROUP2_FLEXIBLE_MM_S = (2.3, 4.5, 7.1)
+GROUP2_RIGID_MM_S = ISO_GROUP2_RIGID_MM_S
+GROUP2_FLEXIBLE_MM_S = ISO_GROUP2_FLEXIBLE_MM_S
 LOW_SPEED_RPM = 600.0      # below it the band starts at 2 Hz
 
 

@@ -37,8 +37,13 @@ MEANING = {
     "velocity_rms_mm_s": "RMS of the raw window's velocity over ISO 20816-3's band (10-1000 Hz; "
                          "2-1000 Hz below 600 rpm), mm/s; its zone is iso_zone",
 }
+# ISO 20816-3's zone boundaries A/B, B/C, C/D of velocity_rms_mm_s for group 2 machines
+# (15-300 kW): the defaults of iso_zone_*_mm_s, and analysis/severity.py's.
+ISO_GROUP2_RIGID_MM_S = (1.4, 2.8, 4.5)
+ISO_GROUP2_FLEXIBLE_MM_S = (2.3, 4.5, 7.1)
 # The bearing fault each bearing indicator points to, for the statuses.
 BEARING_FAULTS = {"bpfo": "outer race", "bpfi": "inner race", "bsf": "rolling element",
                   "ftf": "cage"}
 
-__all__ = ["BEARING_FAULTS", "INDICATORS", "MEANING"]
+__all__ = ["BEARING_FAULTS", "INDICATORS", "ISO_GROUP2_FLEXIBLE_MM_S", "ISO_GROUP2_RIGID_MM_S",
+           "MEANING"]

@@ -17,7 +17,7 @@ from gear_sim_ros.model.bearings import FAULT_KINDS
 from gear_sim_ros.model.bearings import shaft_of as bearing_shaft
 from gear_sim_ros.model.faults import check_teeth
 from gear_sim_ros.model.gearbox import PAIRS, derive
-from gear_sim_ros.model.indicator_names import MEANING
+from gear_sim_ros.model.indicator_names import ISO_GROUP2_RIGID_MM_S, MEANING
 from gear_sim_ros.model.presets import PRESETS, preset
 from gear_sim_ros.model.stages import BEARINGS, MAX_STAGES, STAGE_KEYS, stage_key
 from gear_sim_ros.model.stages import check as check_stages
@@ -347,13 +347,15 @@ SCHEMA: tuple[ParamSpec, ...] = (
     _f("envelope_band_high_hz", 10000.0, 1.0, 1.0e6, "Hz", "high edge of that band (at most "
        "half the signal's sample rate)", scope="diagnostics", read_only=True),
     # ISO 20816-3's zones of the velocity RMS (velocity_rms_mm_s): the defaults are its table
-    # for group 2 machines (15-300 kW) on a rigid foundation; flexible: 2.3, 4.5, 7.1
-    _f("iso_zone_ab_mm_s", 1.4, 0.01, 1000.0, "mm/s", "ISO 20816-3 boundary of zones A "
-       "(newly commissioned) and B (unrestricted long-term operation)", scope="diagnostics"),
-    _f("iso_zone_bc_mm_s", 2.8, 0.01, 1000.0, "mm/s", "boundary of zones B and C (restricted "
-       "operation)", scope="diagnostics"),
-    _f("iso_zone_cd_mm_s", 4.5, 0.01, 1000.0, "mm/s", "boundary of zones C and D (damage "
-       "likely)", scope="diagnostics"),
+    # for group 2 machines (15-300 kW) on a rigid foundation (ISO_GROUP2_FLEXIBLE_MM_S: on
+    # a flexible one)
+    _f("iso_zone_ab_mm_s", ISO_GROUP2_RIGID_MM_S[0], 0.01, 1000.0, "mm/s", "ISO 20816-3 "
+       "boundary of zones A (newly commissioned) and B (unrestricted long-term operation)",
+       scope="diagnostics"),
+    _f("iso_zone_bc_mm_s", ISO_GROUP2_RIGID_MM_S[1], 0.01, 1000.0, "mm/s", "boundary of zones "
+       "B and C (restricted operation)", scope="diagnostics"),
+    _f("iso_zone_cd_mm_s", ISO_GROUP2_RIGID_MM_S[2], 0.01, 1000.0, "mm/s", "boundary of zones "
+       "C and D (damage likely)", scope="diagnostics"),
     _f("indicator_baseline_s", 20.0, 0.0, 1.0e7, "s", "the first this many seconds of windows "
        "are the healthy baseline: NA4's and NB4's ensemble and the derived thresholds' statistics",
        scope="diagnostics", read_only=True),
