@@ -75,16 +75,15 @@ def cmd_report(args: argparse.Namespace) -> int:
 
     if not math.isfinite(args.window) or args.window <= 0:
         raise GearSimError(f"--window {args.window!r}: expected a finite number > 0 (seconds)")
+    from gear_sim_ros.apps.report import check_figure_path
     from gear_sim_ros.apps.report_measurement import is_measurement, measurement_report
 
+    out = check_figure_path(args.output)     # before any recording is read
     kinds = [is_measurement(p, args.namespace or "") for p in args.recordings]
     if any(kinds):
         if not all(kinds) or args.segments or args.at:
             raise GearSimError("a measurement (no gear/p) is reported alone or with other "
                                "measurements, without --segments or --at")
-        from gear_sim_ros.apps.report import check_figure_path
-
-        out = check_figure_path(args.output)
         for m in measurement_report(args.recordings, out, args.window, args.namespace or ""):
             print(f"{m.name}: measurement, {m.fs_hz:g} Hz, {m.speed_rpm:.1f} rpm, RMS "
                   f"{m.rms:.4g} m/s^2, peak {m.peak:.4g} m/s^2 (last {args.window:g} s)")
