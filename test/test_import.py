@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -233,21 +234,22 @@ def test_every_tool_reads_an_imported_recording(tmp_path: Path) -> None:
     """info, envelope, indicators, report, gears and diagnose on a measurement."""
     src = tmp_path / "m.npy"
     rng = np.random.default_rng(5)
-    np.save(src, 0.05 * rng.standard_normal(int(12 * FS)))
+    np.save(src, 0.05 * rng.standard_normal(int(6 * FS)))
     rec = tmp_path / "rec"
     assert run_cli("import", str(src), "-o", str(rec), "--fs", str(FS), "--rpm", "1500",
                    "--bearing", "6205", "--label", "none").returncode == 0
     p = run_cli("info", str(rec))
     assert p.returncode == 0 and "[measurement]  truth none" in p.stdout, p.stdout
-    for args in (["envelope", str(rec), "-o", str(tmp_path / "e.png")],
-                 ["indicators", str(rec), "-o", str(tmp_path / "i.csv")],
-                 ["report", str(rec), "-o", str(tmp_path / "r.png")],
-                 ["report", "--trend", str(rec), "-o", str(tmp_path / "t.png")],
-                 ["gears", str(rec)], ["diagnose", str(rec), "--json"]):
-        p = run_cli(*args)
+    commands = (["envelope", str(rec), "-o", str(tmp_path / "e.png")],
+                ["indicators", str(rec), "-o", str(tmp_path / "i.csv")],
+                ["report", str(rec), "-o", str(tmp_path / "r.png")],
+                ["report", "--trend", str(rec), "-o", str(tmp_path / "t.png")],
+                ["gears", str(rec)], ["diagnose", str(rec), "--json"])
+    with ThreadPoolExecutor(2) as pool:          # two at a time: the machine's two cores
+        done = list(pool.map(lambda args: run_cli(*args), commands))
+    for args, p in zip(commands, done, strict=True):
         assert p.returncode == 0, (args, p.stderr)
-    assert "measurement, 12000 Hz, 1500.0 rpm" in run_cli(
-        "report", str(rec), "-o", str(tmp_path / "r2.png")).stdout
+    assert "measurement, 12000 Hz, 1500.0 rpm" in done[2].stdout, done[2].stdout
 
 
 def test_piped_into_head_exits_quietly() -> None:
@@ -286,33 +288,35 @@ def test_cwru_records_through_import_and_diagnose(tmp_path: Path, record: str) -
 
 
 def test_diagnose_names_simulated_bearing_and_tooth_faults(tmp_path: Path) -> None:
+    """The industrial preset healthy, with an outer race fault, and with a missing tooth:
+    simulated side by side (two cores), then diagnosed."""
     import json
 
-    rec = tmp_path / "sim"
-    p = run_cli("simulate", "--preset", "industrial", "--duration-s", "2", "--set",
-                "bearing1_fault=outer", "--set", "bearing1_impulse_ns=0.1", "-o", str(rec))
-    assert p.returncode == 0, p.stderr
-    p = run_cli("diagnose", str(rec), "--json")
-    assert p.returncode == 0, p.stderr
-    got = json.loads(p.stdout)
+    runs = {"healthy": [], "outer": ["--set", "bearing1_fault=outer", "--set",
+                                     "bearing1_impulse_ns=0.1"],
+            "chipped": ["--set", "chip1_tooth=3", "--set", "chip1_fraction=1.0"]}
+    procs = {name: subprocess.Popen([executable("gear_sim"), "simulate", "--preset",
+                                     "industrial", "--duration-s", "1.6", *extra, "-o",
+                                     str(tmp_path / name)], stdout=subprocess.DEVNULL,
+                                    stderr=subprocess.PIPE, env=ros_env())
+             for name, extra in runs.items()}
+    for name, proc in procs.items():
+        _, err = proc.communicate(timeout=300)
+        assert proc.returncode == 0, (name, err)
+
+    def diagnose(name: str) -> dict[str, object]:
+        p = run_cli("diagnose", str(tmp_path / name), "--json")
+        assert p.returncode == 0, p.stderr
+        return dict(json.loads(p.stdout))
+
+    got = diagnose("outer")
     assert got["fault"] == "outer", got
-    healthy = tmp_path / "healthy"
-    assert run_cli("simulate", "--preset", "industrial", "--duration-s", "2", "-o",
-                   str(healthy)).returncode == 0
-    got = json.loads(run_cli("diagnose", str(healthy), "--json").stdout)
+    got = diagnose("healthy")
     assert got["fault"] == "none", got
-    assert all(g["call"] == "none" for g in got["gears"]), got["gears"]
-    chipped = tmp_path / "chipped"             # a missing tooth on the input pinion
-    assert run_cli("simulate", "--preset", "industrial", "--duration-s", "2", "--set",
-                   "chip1_tooth=3", "--set", "chip1_fraction=1.0", "-o",
-                   str(chipped)).returncode == 0
-    got = json.loads(run_cli("diagnose", str(chipped), "--json").stdout)
+    assert all(g["call"] == "none" for g in got["gears"]), got["gears"]   # type: ignore
+    got = diagnose("chipped")                      # a missing tooth on the input pinion
     assert got["fault"] == "gear" and got["shaft"] == 1, got
-    assert got["evidence"][0]["fm4"] > got["gears"][0]["kurtosis_threshold"]
-
-
-if __name__ == "__main__":
-    sys.exit(pytest.main([__file__, "-q"]))
+    assert got["evidence"][0]["fm4"] > got["gears"][0]["kurtosis_threshold"]  # type: ignore
 
 
 def test_an_imported_recording_replays_into_diagnostics_node(tmp_path: Path) -> None:
@@ -349,3 +353,7 @@ def test_an_imported_recording_replays_into_diagnostics_node(tmp_path: Path) -> 
         next(gen, None)
     speeds = [float(v["speed_rpm"]) for v in seen if "speed_rpm" in v]
     assert speeds and abs(speeds[-1] - 1500.0) < 2.0
+
+
+if __name__ == "__main__":
+    sys.exit(pytest.main([__file__, "-q"]))
