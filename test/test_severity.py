@@ -44,3 +44,35 @@ def test_zones_and_refusals() -> None:
     with pytest.raises(GearSimError, match="boundaries"):
         iso_zone(1.0, (2.8, 1.4, 4.5))
     assert math.isnan(velocity_rms_mm_s(np.ones(100), FS, (10.0, 1000.0)))
+
+
+def _from_velocity_lines(lines: dict[float, float], f: float = 24.7, seconds: float = 10.0,
+                         noise: float = 0.02) -> np.ndarray:
+    """An acceleration (m/s^2) whose velocity has these shaft-order lines (mm/s RMS)."""
+    t = np.arange(int(seconds * FS)) / FS
+    a = np.zeros(t.size)
+    for order, v in lines.items():
+        w = 2 * np.pi * order * f
+        a += v * math.sqrt(2.0) / 1000.0 * w * np.cos(w * t + 0.3 * order)
+    return a + noise * np.random.default_rng(1).standard_normal(t.size)
+
+
+@pytest.mark.parametrize(("lines", "call"), [
+    ({1: 3.0, 2: 0.3, 3: 0.1}, "unbalance"),
+    ({1: 2.0, 2: 2.5, 3: 0.6}, "misalignment"),
+    ({1: 2.0, 2: 0.8, 3: 0.6, 4: 0.5, 5: 0.5, 6: 0.4, 7: 0.3, 0.5: 0.3, 1.5: 0.25},
+     "looseness"),
+    ({1: 0.9, 2: 0.2}, "none"),                      # zone A: nothing to act on
+    ({1: 1.2, 2: 0.2, 3: 0.1, 12.5: 2.5}, "none"),    # zone B, the energy is not the shaft's
+])
+def test_shaft_faults_are_named_by_their_orders(lines: dict[float, float], call: str) -> None:
+    from gear_sim_ros.analysis.shaft_faults import read_shaft
+
+    a = _from_velocity_lines(lines)
+    overall = velocity_rms_mm_s(a, FS, (10.0, 1000.0))
+    got = read_shaft(a, FS, 24.7 * 1.01, overall, GROUP2_RIGID_MM_S[0])   # nominal 1 % off
+    assert got.call == call, (got.call, got.evidence)
+    assert got.speed_hz == pytest.approx(24.7, abs=0.1)
+    assert got.lines["1x"] == pytest.approx(lines[1], rel=0.02)
+    if 2 in lines:
+        assert got.lines["2x"] == pytest.approx(lines[2], rel=0.02)

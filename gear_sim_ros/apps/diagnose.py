@@ -21,6 +21,7 @@ from gear_sim_ros.analysis.bearing_diagnosis import (
     diagnose_bearings,
 )
 from gear_sim_ros.analysis.severity import iso_band_hz, iso_zone, velocity_rms_mm_s
+from gear_sim_ros.analysis.shaft_faults import ShaftReading, read_shaft
 from gear_sim_ros.errors import GearSimError, RecordingError
 from gear_sim_ros.io.measurement import clipped_runs
 from gear_sim_ros.io.reader import Recording, topic_prefix
@@ -49,6 +50,7 @@ class RecordingDiagnosis:
     notes: list[str] = field(default_factory=list)
     gears: list[dict[str, Any]] = field(default_factory=list)
     severity: dict[str, Any] = field(default_factory=dict)   # ISO 20816-3 velocity RMS
+    shaft: ShaftReading | None = None    # unbalance, misalignment, looseness
 
     def gear_call(self) -> dict[str, Any] | None:
         """The gear reading furthest over its threshold, if any is."""
@@ -71,13 +73,25 @@ class RecordingDiagnosis:
                                     "threshold": round(x.threshold, 2)}
                          for x in d.hypotheses if x.fault == f and x.bearing == h.bearing}
                      for f in ("outer", "inner", "ball", "cage")}
+        shaft = self.shaft.summary() if self.shaft is not None else {}
+        if d.fault == "none" and gear is None and shaft.get("call", "none") != "none":
+            return {"fault": shaft["call"], "bearing": "",
+                    "score": round(float(self.severity["velocity_rms_mm_s"]), 4),
+                    "threshold": self.severity["iso_zone_ab_mm_s"],
+                    "evidence": shaft["evidence"], "method": "velocity_spectrum",
+                    "speed_hz": shaft["speed_hz"], "nominal_speed_hz": round(d.speed_hz, 4),
+                    "scores": per_fault, "gears": self.gears, "shaft_faults": shaft,
+                    **self.severity, "notes": self.notes,
+                    "units": "score: the velocity RMS (mm/s, ISO 20816-3's band); threshold: "
+                             "the zone A/B boundary, above which a shaft fault is called"}
         if gear is not None:
             return {"fault": "gear", "bearing": "", "shaft": gear["shaft"],
                     "score": gear["score"], "threshold": gear["threshold"],
                     "evidence": [{k: gear[k] for k in ("shaft", *GEAR_INDICATORS, "windows")}],
                     "method": "tsa_kurtosis", "speed_hz": round(d.speed_hz, 4),
                     "nominal_speed_hz": round(d.speed_hz, 4), "scores": per_fault,
-                    "gears": self.gears, **self.severity, "notes": self.notes,
+                    "gears": self.gears, "shaft_faults": shaft, **self.severity,
+                    "notes": self.notes,
                     "units": "score and threshold in sampling standard deviations of a "
                              "Gaussian difference signal's kurtosis"}
         return {"fault": d.fault, "bearing": d.bearing if d.fault != "none" else "",
@@ -87,8 +101,8 @@ class RecordingDiagnosis:
                 "method": d.method,
                 "speed_hz": round(self.shafts_hz.get(h.bearing, 0.0) * h.speed_factor, 4),
                 "nominal_speed_hz": round(self.shafts_hz.get(h.bearing, 0.0), 4),
-                "scores": per_fault, "gears": self.gears, **self.severity,
-                "notes": self.notes,
+                "scores": per_fault, "gears": self.gears, "shaft_faults": shaft,
+                **self.severity, "notes": self.notes,
                 "units": "score and threshold in robust standard deviations of the record's "
                          "own background (decoy orders)"}
 
@@ -107,12 +121,22 @@ class RecordingDiagnosis:
                 + f" (score {s['score']:.1f} against threshold {s['threshold']:g}, by "
                   f"{s['method']}; shaft {s['speed_hz']:.3f} Hz, nominal "
                   f"{s['nominal_speed_hz']:.3f} Hz)")
-        lines = [head, "  strongest lines of the deciding hypothesis (SES power over its "
-                 "background):"]
-        lines += [f"    {e['line']:>12} {e['frequency_hz']:9.2f} Hz  {e['over_background']:8.1f}x"
-                  for e in s["evidence"]]
+        if s["method"] == "velocity_spectrum":
+            lines = [f"{self.path}: {s['fault']} ({s['score']:.2f} mm/s RMS, over zone A's "
+                     f"{s['threshold']:g}; by the velocity spectrum's shaft orders)"]
+            lines += [f"  {e}" for e in s["evidence"]]
+        else:
+            lines = [head, "  strongest lines of the deciding hypothesis (SES power over its "
+                     "background):"]
+            lines += [f"    {e['line']:>12} {e['frequency_hz']:9.2f} Hz  "
+                      f"{e['over_background']:8.1f}x" for e in s["evidence"]]
         lines += [f"  gears, shaft {g['shaft']}: FM4 {g['fm4']:.2f}, NA4 {g['na4']:.2f} "
                   f"(threshold {g['kurtosis_threshold']:.2f}): {g['call']}" for g in self.gears]
+        if self.shaft is not None:
+            sh = self.shaft
+            lines.append("  shaft orders (velocity, mm/s RMS): " + ", ".join(
+                f"{k} {v:.3g}" for k, v in sh.lines.items() if sh.present[k])
+                + f"; {sh.call}" + (f" ({'; '.join(sh.evidence)})" if sh.evidence else ""))
         if self.severity:
             lo, hi = self.severity["iso_band_hz"]
             lines.append(f"  ISO 20816-3: zone {self.severity['iso_zone']}: "
@@ -202,9 +226,12 @@ def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0
         gears = gear_readings(path, namespace, Settings().threshold_sigma, notes)
     band = iso_band_hz(60.0 * reference)
     velocity = velocity_rms_mm_s(a, fs, band)
-    severity = {"velocity_rms_mm_s": round(velocity, 4), "iso_zone": iso_zone(velocity),
-                "iso_band_hz": list(band)}
-    return RecordingDiagnosis(path, result, speeds, notes, gears, severity)
+    zones = (float(params["iso_zone_ab_mm_s"]), float(params["iso_zone_bc_mm_s"]),
+             float(params["iso_zone_cd_mm_s"]))
+    severity = {"velocity_rms_mm_s": round(velocity, 4), "iso_zone": iso_zone(velocity, zones),
+                "iso_band_hz": list(band), "iso_zone_ab_mm_s": zones[0]}
+    shaft = read_shaft(a, fs, reference, velocity, zones[0])
+    return RecordingDiagnosis(path, result, speeds, notes, gears, severity, shaft)
 
 
 def gear_readings(path: str, namespace: str, sigma: float, notes: list[str]
