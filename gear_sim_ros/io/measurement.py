@@ -356,16 +356,19 @@ def sha256(path: str | Path) -> str:
     return h.hexdigest()
 
 
-def clipped_runs(x: NDArray[np.float64], min_run: int = 3) -> list[tuple[int, int]]:
-    """Runs of ``min_run`` or more consecutive samples at the record's extreme values (a
-    saturated amplifier or ADC holds its rail): (first, last + 1) sample indices. A genuine
-    signal reaches its maximum once, not several samples running."""
+def clipped_runs(x: NDArray[np.float64], min_samples: int = 2) -> list[tuple[int, int]]:
+    """The samples at a rail, as sections: (first, last + 1) sample indices. A level is a
+    rail when the record's maximum (or minimum) is reached by ``min_samples`` samples or
+    more: a continuous signal reaches its extreme once, a saturated amplifier or ADC holds
+    its rail as often as the signal tries to pass it. (CWRU 236 and 237 stop at +-6.653 g,
+    record 200 at +-0.665 g, the same rail at a tenth of the range; no other of the 61
+    records repeats its extremes.) Consecutive samples at a rail are one section."""
     out: list[tuple[int, int]] = []
     for level in (float(np.max(x)), float(np.min(x))):
-        at = np.abs(x - level) <= 1e-9 * max(abs(level), 1e-30)
-        if not at.any():
+        at = np.abs(x - level) <= 1e-12 * max(abs(level), 1e-300)
+        if int(at.sum()) < min_samples:
             continue
         d = np.diff(np.concatenate(([0], at.astype(np.int8), [0])))
         starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
-        out += [(int(s), int(e)) for s, e in zip(starts, ends, strict=True) if e - s >= min_run]
+        out += [(int(s), int(e)) for s, e in zip(starts, ends, strict=True)]
     return sorted(out)
