@@ -355,5 +355,18 @@ def test_an_imported_recording_replays_into_diagnostics_node(tmp_path: Path) -> 
     assert speeds and abs(speeds[-1] - 1500.0) < 2.0
 
 
+
+@pytest.mark.skipif(not (CWRU / "records.csv").is_file(),
+                    reason="../shared/cwru is not here (the CWRU records are not shipped)")
+@pytest.mark.parametrize(("record", "sections"), [("236", 4), ("237", 2), ("200", 8),
+                                                  ("105", 0)])
+def test_cwru_clipped_records_are_marked(tmp_path: Path, record: str, sections: int) -> None:
+    """236 and 237 (clipped, says the data set) and 200 (not said) hold a rail."""
+    rec = _import(tmp_path, CWRU / f"{record}.mat", channel=f"X{int(record):03d}_DE_time",
+                  fs="12000", rpm="1797", bearing=["6205"])
+    (cond,) = rec.conditions()
+    assert len(cond["clipped_s"]) == sections
+
+
 if __name__ == "__main__":
     sys.exit(pytest.main([__file__, "-q"]))
