@@ -170,6 +170,9 @@ def test_missing_channel_lists_those_there_are(tmp_path: Path) -> None:
     np.savez(src, de=_signal(), fe=_signal())
     with pytest.raises(MeasurementError, match=r"no array 'accel'; there are: 'de', 'fe'"):
         read_channel(src, "accel")
+    assert read_channel(src, "d*").name == "de"          # a pattern matching one
+    with pytest.raises(MeasurementError, match=r"pattern '\?e' matches 2"):
+        read_channel(src, "?e")
 
 
 def test_clipped_sections_are_found_and_marked(tmp_path: Path) -> None:

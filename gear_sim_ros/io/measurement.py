@@ -125,6 +125,15 @@ def _choose(path: Path, names: list[str], channel: str | None, what: str = "chan
         return channel
     if channel.isdigit() and int(channel) < len(names):
         return names[int(channel)]
+    if any(c in channel for c in "*?["):     # a pattern: the one name it matches
+        import fnmatch
+
+        found = fnmatch.filter(names, channel)
+        if len(found) == 1:
+            return found[0]
+        if found:
+            raise MeasurementError(f"{path}: {what} pattern {channel!r} matches "
+                                   f"{len(found)} ({_listing(found)}); make it match one")
     raise MeasurementError(f"{path}: no {what} {channel!r}; there are: {_listing(names)}")
 
 
@@ -210,7 +219,8 @@ def _mat(path: Path, channel: str | None) -> Channel:
                        mat_dtype=False, verify_compressed_data_integrity=True)
     top = {k: v for k, v in data.items() if not k.startswith("__")}
     leaves = _mat_leaves(top)
-    target = _choose(path, leaves, channel) if channel is None or channel in leaves else channel
+    target = _choose(path, leaves, channel) if channel is None or channel in leaves or any(
+        c in channel for c in "*?[") else channel
     value: Any = top
     parts = target.split(".")
     for i, part in enumerate(parts):
@@ -253,7 +263,8 @@ def _mat73(path: Path, channel: str | None) -> Channel:
             if isinstance(obj, h5py.Dataset) and not name.startswith("#"):
                 leaves.append(name.replace("/", "."))
         f.visititems(visit)
-        name = _choose(path, leaves, channel) if channel is None or channel in leaves else channel
+        name = _choose(path, leaves, channel) if channel is None or channel in leaves or any(
+            c in channel for c in "*?[") else channel
         key = name.replace(".", "/")
         if key not in f or not isinstance(f[key], h5py.Dataset):
             raise MeasurementError(f"{path}: no variable or field {name!r}; there are: "

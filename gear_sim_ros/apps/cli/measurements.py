@@ -26,7 +26,8 @@ def add_import(sub: Any) -> None:
     imp.add_argument("--format", help="the file's format when its extension does not say: "
                      "csv|tsv|txt|wav|flac|mat|npy|npz|tdms|uff")
     imp.add_argument("--channel", help="the channel: a column name or 0-based index, a "
-                     "MATLAB variable or dotted field (rec.accel), a TDMS 'Group/Channel'")
+                     "MATLAB variable or dotted field (rec.accel), a TDMS 'Group/Channel'; "
+                     "or a pattern matching one ('*_DE_time', for a batch of files)")
     imp.add_argument("--fs", help="sample rate in Hz, or the field holding it (rec.fs); "
                      "read from WAV, FLAC, TDMS and UFF files")
     imp.add_argument("--units", default="g", help="the samples' units: g (default), m/s2, "
@@ -154,7 +155,8 @@ def cmd_import(args: argparse.Namespace) -> int:
                 if single:
                     raise
                 failed += 1
-                tqdm.write(f"gear_sim: import: {job.file}: {exc}", file=sys.stderr)
+                where = "" if str(exc).startswith(job.file) else f"{job.file}: "
+                tqdm.write(f"gear_sim: import: {where}{exc}", file=sys.stderr)
             else:
                 clip = (f"; {len(got.clipped)} clipped sections (the first at "
                         f"{got.clipped[0][0]:.3f} s), marked in gear/condition"
