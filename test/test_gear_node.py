@@ -335,10 +335,21 @@ def test_params_file_sets_the_values(listener: Node, tmp_path: Path) -> None:
     good = tmp_path / "good.yaml"
     text = (Path(__file__).resolve().parents[1] / "config" / "gear_sim.yaml").read_text()
     good.write_text(text.replace("    ra1: 0.8 ", "    ra1: 3.2 "))
-    with NodeProcess("gear_node", "--ros-args", "-r", "__ns:=/pf", "--params-file",
-                     str(good)) as proc:
-        assert ParamClient(listener, "/pf/gear_node").get("ra1", "zeta") == [3.2, 0.1]
-        assert proc.stop(signal.SIGINT)[0] == 0
+    got: list[String] = []
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    sub = listener.create_subscription(String, "/pf/gear/parameters", got.append, latched)
+    try:
+        with NodeProcess("gear_node", "--ros-args", "-r", "__ns:=/pf", "--params-file",
+                         str(good)) as proc:
+            # the latched gear/parameters: no service-discovery race on a loaded machine
+            # (the get_parameters service timed out at 20 s once in a fresh-clone CI run)
+            spin_until(listener, lambda: bool(got), 60, "gear_node's parameters")
+            values = yaml.safe_load(got[-1].data)
+            assert (values["ra1"], values["zeta"]) == (3.2, 0.1)
+            assert proc.stop(signal.SIGINT)[0] == 0
+    finally:
+        listener.destroy_subscription(sub)
 
 
 def test_a_whole_number_given_for_a_double_parameter_is_that_double(listener: Node) -> None:
