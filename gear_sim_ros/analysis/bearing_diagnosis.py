@@ -204,11 +204,17 @@ def ses_power(x: Array, fs: float, band_hz: tuple[float, float], method: str,
     n = se.shape[0]
     power = np.abs(np.fft.rfft(se - np.mean(se))) ** 2
     f = np.asarray(np.fft.rfftfreq(n, 1.0 / fs), dtype=np.float64)
-    half = max(2, round(background_hz / float(f[1])))
-    # the median of an exponential variable is ln 2 of its mean
-    bg = ndimage.median_filter(power, size=2 * half + 1, mode="nearest") / np.log(2.0)
-    bg = np.maximum(bg, np.finfo(float).tiny)
+    bg = running_background(power, float(f[1]), background_hz)
     return Ses(method, (float(band_hz[0]), float(band_hz[1])), f, power, bg)
+
+
+def running_background(power: Array, df: float, half_width_hz: float) -> Array:
+    """The mean power of a spectrum's background at each bin: the running median over
+    +-``half_width_hz`` (at least 2 bins) over ln 2, the median of an exponential
+    variable being ln 2 of its mean; never 0."""
+    half = max(2, round(half_width_hz / df))
+    bg = ndimage.median_filter(power, size=2 * half + 1, mode="nearest") / np.log(2.0)
+    return np.asarray(np.maximum(bg, np.finfo(float).tiny), dtype=np.float64)
 
 
 def drs_random(x: Array, fs: float, window: int, delay_s: float) -> Array:

@@ -18,9 +18,8 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import ndimage
 
-from gear_sim_ros.analysis.bearing_diagnosis import anchor_level
+from gear_sim_ros.analysis.bearing_diagnosis import anchor_level, running_background
 
 Array = NDArray[np.float64]
 HARMONICS = tuple(range(1, 11))
@@ -69,9 +68,7 @@ def read_shaft(acceleration_m_s2: Array, fs: float, nominal_hz: float, overall_m
     f, v = velocity_spectrum(acceleration_m_s2, fs)
     df = float(f[1])
     power = v * v
-    half = max(2, round(5.0 / df))
-    bg = np.maximum(ndimage.median_filter(power, size=2 * half + 1, mode="nearest")
-                    / np.log(2.0), np.finfo(float).tiny)
+    bg = running_background(power, df, 5.0)
     lo = max(1, int(np.floor((1.0 - search) * nominal_hz / df)))
     hi = min(f.shape[0] - 2, int(np.ceil((1.0 + search) * nominal_hz / df)))
     one = lo + int(np.argmax(power[lo:hi + 1]))
