@@ -61,9 +61,9 @@ def raw_call(result: dict[str, Any]) -> str:
               for f, by in result["scores"].items() if "raw" in by}
     races = {f: v for f, v in margin.items() if f != "cage"}
     best = max(races, key=lambda f: races[f])
-    if races[best] >= 1.0:
+    if races[best] > 1.0:
         return best
-    return "ball" if margin.get("cage", 0.0) >= 1.0 else "none"
+    return "ball" if margin.get("cage", 0.0) > 1.0 else "none"
 
 
 def main() -> int:

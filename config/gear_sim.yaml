@@ -108,6 +108,50 @@
     bearing_slip: 0.015  # random slip: standard deviation of each impact's interval, as a fraction of its period (1-2 % in real bearings); a number in [0, 0.1] (read-only)
     bearing_housing_frequency_hz: 4000.0  # resonance of the bearing housing that the impacts ring, before the casing path [Hz]; a number in [100, 100000] Hz (read-only)
     bearing_housing_damping: 0.03  # damping ratio of that resonance; a number in [0.001, 1] (read-only)
+    shaft1_balance_grade: 0.0  # ISO 21940-11 balance quality grade G of shaft 1's rotor (e omega at the speed it was balanced at: the start's); 0: perfectly balanced [mm/s]; a number in [0, 4000] mm/s
+    shaft1_rotor_mass_kg: 10.0  # mass of shaft 1 with what it carries (the grade's unbalance and the bearings' load) [kg]; a number in [0.01, 100000] kg
+    shaft1_unbalance_gmm: 0.0  # an added unbalance on shaft 1 (mass times radius); 0: none [g mm]; a number in [0, 1e+08] g mm
+    shaft1_unbalance_angle_deg: 0.0  # its angle on the shaft [deg]; a number in [0, 360] deg
+    shaft1_bow_um: 0.0  # bow of shaft 1 (a bent shaft: 1x with 2x); 0: straight [um]; a number in [0, 10000] um
+    coupling1_offset_mm: 0.0  # parallel misalignment of coupling 1 (at shaft 1's outer end; only shaft 1's and the output shaft's have one) [mm]; a number in [0, 10] mm
+    coupling1_angle_deg: 0.0  # angular misalignment of coupling 1 [deg]; a number in [0, 10] deg
+    shaft2_balance_grade: 0.0  # ISO 21940-11 balance quality grade G of shaft 2's rotor (e omega at the speed it was balanced at: the start's); 0: perfectly balanced [mm/s]; a number in [0, 4000] mm/s
+    shaft2_rotor_mass_kg: 10.0  # mass of shaft 2 with what it carries (the grade's unbalance and the bearings' load) [kg]; a number in [0.01, 100000] kg
+    shaft2_unbalance_gmm: 0.0  # an added unbalance on shaft 2 (mass times radius); 0: none [g mm]; a number in [0, 1e+08] g mm
+    shaft2_unbalance_angle_deg: 0.0  # its angle on the shaft [deg]; a number in [0, 360] deg
+    shaft2_bow_um: 0.0  # bow of shaft 2 (a bent shaft: 1x with 2x); 0: straight [um]; a number in [0, 10000] um
+    coupling2_offset_mm: 0.0  # parallel misalignment of coupling 2 (at shaft 2's outer end; only shaft 1's and the output shaft's have one) [mm]; a number in [0, 10] mm
+    coupling2_angle_deg: 0.0  # angular misalignment of coupling 2 [deg]; a number in [0, 10] deg
+    shaft3_balance_grade: 0.0  # ISO 21940-11 balance quality grade G of shaft 3's rotor (e omega at the speed it was balanced at: the start's); 0: perfectly balanced [mm/s]; a number in [0, 4000] mm/s
+    shaft3_rotor_mass_kg: 10.0  # mass of shaft 3 with what it carries (the grade's unbalance and the bearings' load) [kg]; a number in [0.01, 100000] kg
+    shaft3_unbalance_gmm: 0.0  # an added unbalance on shaft 3 (mass times radius); 0: none [g mm]; a number in [0, 1e+08] g mm
+    shaft3_unbalance_angle_deg: 0.0  # its angle on the shaft [deg]; a number in [0, 360] deg
+    shaft3_bow_um: 0.0  # bow of shaft 3 (a bent shaft: 1x with 2x); 0: straight [um]; a number in [0, 10000] um
+    coupling3_offset_mm: 0.0  # parallel misalignment of coupling 3 (at shaft 3's outer end; only shaft 1's and the output shaft's have one) [mm]; a number in [0, 10] mm
+    coupling3_angle_deg: 0.0  # angular misalignment of coupling 3 [deg]; a number in [0, 10] deg
+    shaft4_balance_grade: 0.0  # ISO 21940-11 balance quality grade G of shaft 4's rotor (e omega at the speed it was balanced at: the start's); 0: perfectly balanced [mm/s]; a number in [0, 4000] mm/s
+    shaft4_rotor_mass_kg: 10.0  # mass of shaft 4 with what it carries (the grade's unbalance and the bearings' load) [kg]; a number in [0.01, 100000] kg
+    shaft4_unbalance_gmm: 0.0  # an added unbalance on shaft 4 (mass times radius); 0: none [g mm]; a number in [0, 1e+08] g mm
+    shaft4_unbalance_angle_deg: 0.0  # its angle on the shaft [deg]; a number in [0, 360] deg
+    shaft4_bow_um: 0.0  # bow of shaft 4 (a bent shaft: 1x with 2x); 0: straight [um]; a number in [0, 10000] um
+    coupling4_offset_mm: 0.0  # parallel misalignment of coupling 4 (at shaft 4's outer end; only shaft 1's and the output shaft's have one) [mm]; a number in [0, 10] mm
+    coupling4_angle_deg: 0.0  # angular misalignment of coupling 4 [deg]; a number in [0, 10] deg
+    bearing1_looseness: 0.0  # mechanical looseness of bearing 1's housing or foot: 0 none .. 1 severe (a clipped, rattling load: harmonics to 10x and half orders); a number in [0, 1]
+    bearing1b_looseness: 0.0  # mechanical looseness of bearing 1b's housing or foot: 0 none .. 1 severe (a clipped, rattling load: harmonics to 10x and half orders); a number in [0, 1]
+    bearing2_looseness: 0.0  # mechanical looseness of bearing 2's housing or foot: 0 none .. 1 severe (a clipped, rattling load: harmonics to 10x and half orders); a number in [0, 1]
+    bearing2b_looseness: 0.0  # mechanical looseness of bearing 2b's housing or foot: 0 none .. 1 severe (a clipped, rattling load: harmonics to 10x and half orders); a number in [0, 1]
+    bearing3_looseness: 0.0  # mechanical looseness of bearing 3's housing or foot: 0 none .. 1 severe (a clipped, rattling load: harmonics to 10x and half orders); a number in [0, 1]
+    bearing3b_looseness: 0.0  # mechanical looseness of bearing 3b's housing or foot: 0 none .. 1 severe (a clipped, rattling load: harmonics to 10x and half orders); a number in [0, 1]
+    bearing4_looseness: 0.0  # mechanical looseness of bearing 4's housing or foot: 0 none .. 1 severe (a clipped, rattling load: harmonics to 10x and half orders); a number in [0, 1]
+    bearing4b_looseness: 0.0  # mechanical looseness of bearing 4b's housing or foot: 0 none .. 1 severe (a clipped, rattling load: harmonics to 10x and half orders); a number in [0, 1]
+    coupling_stiffness_n_per_mm: 1000.0  # lateral stiffness of the couplings: the force per mm of misalignment they pass to the shafts [N/mm]; a number in [1, 1e+07] N/mm
+    coupling_span_mm: 100.0  # distance between a coupling's flex planes, over which an angular misalignment acts as an offset [mm]; a number in [1, 10000] mm
+    motor_line_frequency_hz: 50.0  # supply frequency of the driving induction motor (50 or 60 on the mains; its poles follow from the speed) [Hz]; a number in [1, 400] Hz
+    motor_magnetic_force_n: 0.0  # the motor's electromagnetic force at twice the line frequency, reaching the input shaft; 0: the motor is not modelled [N]; a number in [0, 1e+06] N
+    motor_broken_bars: 0  # broken rotor bars of the motor: each adds a 1x magnetic asymmetry with sidebands at the pole-pass frequency (needs motor_magnetic_force_n); 0: healthy; an integer in [0, 100]
+    machine_mass_kg: 250.0  # mass of the machine on its foundation: the rigid-body mode's mass, 1/accelerance of the shaft forces above it [kg]; a number in [0.1, 1e+07] kg
+    foundation_frequency_hz: 40.0  # the machine's rigid-body mode on its foundation in the sensor's direction (ISO 20816: rigid when 25 % above the running speed, flexible below) [Hz]; a number in [0.5, 2000] Hz (read-only)
+    foundation_damping: 0.1  # damping ratio of that mode; a number in [0.001, 1] (read-only)
     accel_rate_hz: 51200.0  # sample rate of the casing accelerometer (gear/acceleration) [Hz]; a number in [1000, 1e+06] Hz (read-only)
     casing_frequency_hz: 2500.0  # natural frequency of the casing mode between the mesh and the accelerometer [Hz]; a number in [10, 100000] Hz (read-only)
     casing_damping: 0.05  # damping ratio of the casing mode; a number in [0.001, 1] (read-only)

@@ -2,4 +2,4 @@
 # gear_sim_ros/model/presets.py and docs/presets.md. Use: --ros-args --params-file preset_kahraman_singh.yaml
 /**/gear_node:
   ros__parameters:
-    preset: kahraman_singh  # 1 values: configure_by = physical
+    preset: kahraman_singh  # 11 values: configure_by = physical, machine_mass_kg = 100, foundation_frequency_hz = 40, motor_line_frequency_hz = 50, motor_magnetic_force_n = 0, shaft1_rotor_mass_kg = 2, shaft1_balance_grade = 2.5, shaft2_rotor_mass_kg = 2, shaft2_balance_grade = 2.5, coupling1_offset_mm = 0.02, coupling2_offset_mm = 0.02

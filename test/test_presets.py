@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from gear_sim_ros.analysis.severity import iso_zone
 from gear_sim_ros.apps.preset_levels import levels
 from gear_sim_ros.io.paramfile import load_params, preset_yaml
 from gear_sim_ros.model.presets import PRESETS
@@ -42,6 +43,7 @@ def test_each_preset_gives_the_levels_its_docs_state(name: str) -> None:
         assert st["regime"] == row[8]
     assert lv["acceleration_rms_m_s2"] == pytest.approx(float(doc[0][9]), rel=0.05)
     assert lv["velocity_rms_10_1000hz_mm_s"] == pytest.approx(float(doc[0][11]), rel=0.05)
+    assert iso_zone(lv["velocity_rms_10_1000hz_mm_s"]) == doc[0][12]
 
 
 def test_the_realistic_presets_deflect_a_few_micrometres() -> None:

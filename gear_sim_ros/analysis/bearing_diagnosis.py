@@ -452,9 +452,11 @@ def diagnose_bearings(x: Array, fs: float, shaft_hz: float,
     # fault too (unequal elements modulate an outer race's impacts, the load zone a ball's)
     races = [hh for hh in hyps if hh.fault != "cage"]
     best = max(races, key=lambda hh: hh.margin)
-    if best.margin < 1.0:
+    if best.margin <= 1.0:
         best = max(hyps, key=lambda hh: hh.margin)
-    called = best.margin >= 1.0
+    # above every decoy, strictly: a hypothesis that ties its top decoy read the same line
+    # a decoy did (a chipped tooth's comb through the cage's lines), which is no evidence
+    called = best.margin > 1.0
     fault = best.fault if best.fault != "cage" else settings.ftf_alone
     return BearingDiagnosis(fault if called else "none", best.bearing if called else "",
                             best.sigma, best.threshold, best.method,

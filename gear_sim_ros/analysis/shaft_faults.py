@@ -1,14 +1,22 @@
-"""The faults every plant sees first, from the velocity spectrum: unbalance, misalignment and
-mechanical looseness, named by the symptoms of ISO 13373-3's diagnostic tables (and every
-vibration route's chart): unbalance, a dominant 1x; misalignment, a 2x as large as half the
-1x or more; looseness, a row of harmonics up to 10x and half orders.
+"""The faults every plant sees first, from the velocity spectrum: unbalance, misalignment,
+a bent shaft, mechanical looseness and broken rotor bars, named by the symptoms of ISO
+13373-3's diagnostic tables (and every vibration route's chart): unbalance, a dominant 1x
+with little 2x; a bent shaft, a dominant 1x with a 2x of a quarter to a half of it (the
+field tells it from unbalance by the axial phase, which one radial sensor does not have:
+this call is the weakest); misalignment, a 2x as large as half the 1x or more; looseness, a
+row of harmonics up to 10x and half orders; broken rotor bars, sidebands of the 1x at the
+pole-pass frequency P (f_sync - f_r) (Thomson & Fenger 2001), P the fewest poles whose
+synchronous speed at the line frequency is above the speed.
 
 Each shaft-order line is read in the velocity spectrum (mm/s RMS) of the record, at the
 multiples of the shaft speed refined from the spectrum's own 1x (the largest line within
 +-2 % of the nominal). A line counts as present when it stands over its local background at
-the 1 % false-alarm level of its window, as the bearing diagnosis' anchors do. The calls are
-made only when the overall velocity is out of ISO 20816-3's zone A: a machine in zone A has
-nothing to act on, whatever shape its spectrum has. Pure, on arrays.
+the 1 % false-alarm level of its window, as the bearing diagnosis' anchors do. The calls but
+the broken bars are made only when the overall velocity is out of ISO 20816-3's zone A: a
+machine in zone A has nothing to act on, whatever shape its spectrum has. Broken bars are
+called at any level (their sidebands are small by nature), when the record resolves them
+(f_p at least three bins) and both stand at the 1 % level and at BAR_SIDEBAND of the 1x.
+Pure, on arrays.
 """
 
 from __future__ import annotations
@@ -20,12 +28,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gear_sim_ros.analysis.bearing_diagnosis import anchor_level, running_background
+from gear_sim_ros.model.shaft_forces import motor_poles
 
 Array = NDArray[np.float64]
 HARMONICS = tuple(range(1, 11))
 HALF_ORDERS = (0.5, 1.5, 2.5, 3.5)
 UNBALANCE_SHARE = 0.5        # the 1x line holds at least half the band's velocity energy
 MISALIGNMENT_2X = 0.5        # 2x at least half the 1x
+BENT_2X = 0.25               # a dominant 1x with a 2x of this .. MISALIGNMENT_2X of it
+BAR_SIDEBAND = 0.02          # each pole-pass sideband at 2 % of the 1x or more
 LOOSENESS_HARMONIC = 0.1     # 3x .. 10x lines present at 10 % of the 1x or more ...
 LOOSENESS_COUNT = 3          # ... at least this many, or
 HALF_ORDER_SHARE = 0.05      # half orders present at 5 % of the 1x ...
@@ -36,7 +47,7 @@ HALF_ORDER_COUNT = 2         # ... at least this many
 class ShaftReading:
     """The shaft-order lines of a record and what they are called."""
 
-    call: str                            # unbalance, misalignment, looseness or none
+    call: str            # unbalance, misalignment, bent_shaft, looseness, broken_rotor_bar, none
     speed_hz: float                      # the refined 1x
     lines: dict[str, float]              # "1x", "2x", ... "0.5x": mm/s RMS (0 if absent)
     present: dict[str, bool]
@@ -63,8 +74,10 @@ def velocity_spectrum(acceleration_m_s2: Array, fs: float) -> tuple[Array, Array
 
 
 def read_shaft(acceleration_m_s2: Array, fs: float, nominal_hz: float, overall_mm_s: float,
-               zone_ab_mm_s: float, search: float = 0.02) -> ShaftReading:
-    """The shaft-order lines and the call (module docstring)."""
+               zone_ab_mm_s: float, search: float = 0.02, line_hz: float = 0.0
+               ) -> ShaftReading:
+    """The shaft-order lines and the call (module docstring); ``line_hz`` the driving
+    motor's line frequency (0: no motor, no broken-bar reading)."""
     f, v = velocity_spectrum(acceleration_m_s2, fs)
     df = float(f[1])
     power = v * v
@@ -72,7 +85,7 @@ def read_shaft(acceleration_m_s2: Array, fs: float, nominal_hz: float, overall_m
     lo = max(1, int(np.floor((1.0 - search) * nominal_hz / df)))
     hi = min(f.shape[0] - 2, int(np.ceil((1.0 + search) * nominal_hz / df)))
     one = lo + int(np.argmax(power[lo:hi + 1]))
-    speed = float(f[one])
+    speed = float(f[one]) + df * _peak_offset(power, one)
     lines: dict[str, float] = {}
     present: dict[str, bool] = {}
     for order in (*HARMONICS, *HALF_ORDERS):
@@ -98,6 +111,7 @@ def read_shaft(acceleration_m_s2: Array, fs: float, nominal_hz: float, overall_m
         halves = [k for k in (f"{h:g}x" for h in HALF_ORDERS)
                   if present[k] and lines[k] >= HALF_ORDER_SHARE * one_x]
         two = lines["2x"] if present["2x"] else 0.0
+        ratio = two / one_x
         if len(high) >= LOOSENESS_COUNT or len(halves) >= HALF_ORDER_COUNT:
             call = "looseness"
             evidence.append(f"harmonics {', '.join(high) or 'none'} at >= "
@@ -107,6 +121,11 @@ def read_shaft(acceleration_m_s2: Array, fs: float, nominal_hz: float, overall_m
             call = "misalignment"
             evidence.append(f"2x {two:.3g} mm/s against 1x {one_x:.3g} mm/s "
                             f"({two / one_x:.2f}; >= {MISALIGNMENT_2X:g})")
+        elif share >= UNBALANCE_SHARE and ratio >= BENT_2X:
+            call = "bent_shaft"
+            evidence.append(f"1x {one_x:.3g} mm/s holds {share:.0%} of the band's velocity "
+                            f"energy, with 2x at {ratio:.2f} of it ({BENT_2X:g} .. "
+                            f"{MISALIGNMENT_2X:g}); no axial phase to confirm")
         elif share >= UNBALANCE_SHARE:
             call = "unbalance"
             evidence.append(f"1x {one_x:.3g} mm/s holds {share:.0%} of the band's velocity "
@@ -115,4 +134,46 @@ def read_shaft(acceleration_m_s2: Array, fs: float, nominal_hz: float, overall_m
     elif overall_mm_s < zone_ab_mm_s:
         evidence.append(f"{overall_mm_s:.3g} mm/s RMS: ISO 20816-3 zone A, no shaft fault "
                         "is called")
+    if line_hz > 0.0 and lines["1x"] > 0.0:
+        bars = _pole_pass(power, bg, df, speed, line_hz, lines["1x"])
+        lines.update(bars[0])
+        present.update(bars[1])
+        if bars[2] and call == "none":
+            call = "broken_rotor_bar"
+        evidence.extend(bars[3])
     return ShaftReading(call, speed, lines, present, overall_mm_s, evidence)
+
+
+def _peak_offset(power: Array, j: int) -> float:
+    """Where a line's peak lies between bins, from the log-power parabola through bin j and
+    its neighbours (Hann: a few hundredths of a bin)."""
+    if not 0 < j < power.shape[0] - 1:
+        return 0.0
+    a, b, c = np.log(np.maximum(power[j - 1:j + 2], 1e-300))
+    d = a - 2.0 * b + c
+    return float(0.5 * (a - c) / d) if d < 0.0 else 0.0
+
+
+def _pole_pass(power: Array, bg: Array, df: float, speed_hz: float, line_hz: float,
+               one_x: float) -> tuple[dict[str, float], dict[str, bool], bool, list[str]]:
+    """The 1x's pole-pass sidebands: their levels, presence, the call and its evidence."""
+    poles = motor_poles(line_hz, 60.0 * speed_hz)
+    fp = poles * (2.0 * line_hz / poles - speed_hz)
+    if fp < 3.0 * df:
+        return {}, {}, False, [f"pole-pass frequency {fp:.3g} Hz: the record ({df:.3g} Hz "
+                               "bins) does not resolve broken-bar sidebands"]
+    # f_p's uncertainty: P times the 1x's (a tenth of a bin), and a bin
+    w = 1 + int(np.ceil(poles * 0.1))
+    levels, here = {}, {}
+    for sign, name in ((-1, "1x-fp"), (1, "1x+fp")):
+        c = round((speed_hz + sign * fp) / df)
+        seg = slice(max(1, c - w), min(power.shape[0] - 1, c + w + 1))
+        j = seg.start + int(np.argmax(power[seg]))
+        levels[name] = float(np.sqrt(np.sum(power[j - 1:j + 2]) / 1.5))
+        here[name] = bool(power[j] / bg[j] >= anchor_level(2 * w + 1)
+                          and levels[name] >= BAR_SIDEBAND * one_x)
+    called = all(here.values())
+    evidence = [f"pole-pass sidebands at 1x -+ {fp:.3g} Hz ({poles} poles, line "
+                f"{line_hz:g} Hz): {levels['1x-fp']:.3g} and {levels['1x+fp']:.3g} mm/s "
+                f"against 1x {one_x:.3g}" + (" (present)" if called else " (not both present)")]
+    return levels, here, called, evidence

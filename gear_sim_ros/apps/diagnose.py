@@ -149,8 +149,8 @@ class RecordingDiagnosis:
         return lines
 
 
-def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0
-                       ) -> RecordingDiagnosis:
+def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0,
+                       line_hz: float | None = None) -> RecordingDiagnosis:
     with Recording(path) as rec:
         prefix = topic_prefix(rec, namespace, "gear/acceleration")
         params = rec.parameters(prefix)
@@ -230,7 +230,11 @@ def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0
              float(params["iso_zone_cd_mm_s"]))
     severity = {"velocity_rms_mm_s": round(velocity, 4), "iso_zone": iso_zone(velocity, zones),
                 "iso_band_hz": list(band), "iso_zone_ab_mm_s": zones[0]}
-    shaft = read_shaft(a, fs, reference, velocity, zones[0])
+    shaft = read_shaft(a, fs, reference, velocity, zones[0],
+                       line_hz=line_hz if line_hz is not None else (
+                           float(params["motor_line_frequency_hz"])
+                           if float(params.get("motor_magnetic_force_n", 0.0)) > 0.0
+                           and not measured else 0.0))
     return RecordingDiagnosis(path, result, speeds, notes, gears, severity, shaft)
 
 

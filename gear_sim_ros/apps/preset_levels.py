@@ -63,10 +63,12 @@ def levels(name: str, seconds: float = 3.0) -> dict[str, Any]:
 
 
 def table(seconds: float = 3.0) -> str:
+    from gear_sim_ros.analysis.severity import iso_zone
+
     """The Markdown table of docs/presets.md: every preset's levels."""
     rows = ["| preset | stage | teeth | input rpm | f_n Hz | mesh Hz | Ω_h | static "
             "deflection µm | regime | accel RMS m/s² | accel RMS < 1 kHz m/s² | velocity "
-            "RMS 10–1000 Hz mm/s |", "|---" * 12 + "|"]
+            "RMS 10–1000 Hz mm/s | ISO 20816-3 zone |", "|---" * 13 + "|"]
     for name in PRESETS:
         lv = levels(name, seconds)
         for st in lv["stages"]:
@@ -78,5 +80,7 @@ def table(seconds: float = 3.0) -> str:
                 f"{st['static_deflection_um']:.3g} | {st['regime']} | "
                 + (f"{lv['acceleration_rms_m_s2']:.3g} | "
                    f"{lv['acceleration_rms_below_1khz_m_s2']:.3g} | "
-                   f"{lv['velocity_rms_10_1000hz_mm_s']:.3g} |" if first else " | | |"))
+                   f"{lv['velocity_rms_10_1000hz_mm_s']:.3g} | "
+                   f"{iso_zone(lv['velocity_rms_10_1000hz_mm_s'])} |" if first else
+                   " | | | |"))
     return "\n".join(rows) + "\n"

@@ -45,7 +45,13 @@ BEARING_LABELS = tuple(f"bearing{b}_{k}_ns" for b in BEARINGS for k in FAULT_KIN
 # every stage's: crack1_severity .. spall2_depth_um, then stage2_crack1_severity ...
 TOOTH_LABELS = tuple(stage_key(s, f"{k}{g}_{SEVERITY[k]}") for s in range(1, MAX_STAGES + 1)
                      for g in (1, 2) for k in KINDS)
-LABELS = (*TOOTH_LABELS, *BEARING_LABELS, *WEAR, "scenario_step")
+# each shaft fault's size, by its parameter's name (shaft_forces.active_shaft_faults)
+SHAFT_LABELS = (*(f"shaft{k}_{x}" for k in range(1, MAX_STAGES + 2)
+                  for x in ("unbalance_gmm", "bow_um")),
+                *(f"coupling{k}_{x}" for k in range(1, MAX_STAGES + 2)
+                  for x in ("offset_mm", "angle_deg")),
+                *(f"bearing{b}_looseness" for b in BEARINGS), "motor_broken_bars")
+LABELS = (*TOOTH_LABELS, *BEARING_LABELS, *SHAFT_LABELS, *WEAR, "scenario_step")
 COLUMNS = ("time_s", "shaft", "start_s", "speed_rpm", *INDICATORS, "iso_zone", "baseline",
            *LABELS)
 
@@ -86,9 +92,30 @@ def labels_at(time_s: float, conditions: list[dict[str, Any]]) -> dict[str, Any]
         out[name] = float(f["severity"])
     for f in current.get("bearing_faults", []):
         out[f"bearing{f['bearing']}_{f['type']}_ns"] = float(f["severity"])
+    if "shaft_faults" in current:   # recordings from before shaft faults have none
+        out.update(dict.fromkeys(SHAFT_LABELS, 0.0))
+    for f in current.get("shaft_faults", []):
+        out.update(_shaft_label(f))
     out.update({k: float(v) for k, v in current.get("wear", {}).items() if k in WEAR})
     out["scenario_step"] = str(current.get("scenario_step", ""))
     return out
+
+
+def _shaft_label(f: dict[str, Any]) -> dict[str, float]:
+    """A shaft fault of the ground truth as its label columns."""
+    k, kind = int(f["shaft"]), str(f["type"])
+    if kind == "unbalance":
+        return {f"shaft{k}_unbalance_gmm": float(f["severity"])}
+    if kind == "bent_shaft":
+        return {f"shaft{k}_bow_um": float(f["severity"])}
+    if kind == "misalignment":
+        return {f"coupling{k}_offset_mm": float(f["severity"]),
+                f"coupling{k}_angle_deg": float(f["angle_deg"])}
+    if kind == "looseness":
+        return {f"bearing{f['bearing']}_looseness": float(f["severity"])}
+    if kind == "broken_rotor_bar":
+        return {"motor_broken_bars": float(f["severity"])}
+    return {}
 
 
 def extract(path: str | Path, signal: str = "acceleration", namespace: str = "",

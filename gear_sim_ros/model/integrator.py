@@ -31,11 +31,13 @@ from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.model import kernel
 from gear_sim_ros.model.bearings import BearingPath, FineMotion
 from gear_sim_ros.model.faults import tooth_tables
+from gear_sim_ros.model.foundation import FoundationPath
 from gear_sim_ros.model.gear_pair import GearPair
 from gear_sim_ros.model.gearbox import Scale
 from gear_sim_ros.model.kernel import layout
 from gear_sim_ros.model.schema import RANGES, resolve
 from gear_sim_ros.model.sensor import Accelerometer, gearbox_rows
+from gear_sim_ros.model.shaft_forces import ShaftForces
 from gear_sim_ros.model.stages import FIXED_KEYS, stage_key, stage_values
 from gear_sim_ros.model.stages import count as stage_count
 
@@ -206,6 +208,8 @@ class StreamingIntegrator:
         fine_rate = self.fs * self.substeps / self.fine_every
         self.accel = Accelerometer(self.params, fine_rate) if sensors else None
         self.bearings = BearingPath(self.params, fine_rate, stage) if sensors else None
+        self.shafts = ShaftForces(self.params, fine_rate, stage) if sensors else None
+        self.foundation = FoundationPath(self.params, fine_rate) if sensors else None
         self.downstream = [StreamingIntegrator(stage_values(self.params, s, RANGES),
                                                sensors=sensors, stage=s)
                            for s in range(2, stage_count(self.params) + 1)]
@@ -251,6 +255,9 @@ class StreamingIntegrator:
             self.accel.set_params(values)
         if self.bearings is not None:
             self.bearings.set_params(values)
+        if self.shafts is not None and self.foundation is not None:
+            self.shafts.set_params(values)
+            self.foundation.set_params(values)
         self._pack()
         for s, later in enumerate(self.downstream, start=2):
             new = stage_values(values, s, RANGES)
@@ -335,13 +342,27 @@ class StreamingIntegrator:
         accel_t, accel = np.empty(0), np.empty(0)
         if self.accel is not None and fine.shape[0]:
             first_fine = k0 * self.substeps // self.fine_every + 1
-            if self.bearings is not None and self.bearings.active and n:
-                motion = FineMotion.of(out[layout.R_PH, :n], out[layout.R_CYC, :n],
-                                       out[layout.R_OM, :n], alpha[:n], self.sample_step_tau,
-                                       self.substeps // self.fine_every, sc.omega_n,
-                                       (sc.teeth1, sc.teeth2))
+            bearings = self.bearings is not None and self.bearings.active and n > 0
+            assert self.shafts is not None and self.foundation is not None
+            shafts = (self.shafts.active or self.foundation.ringing) and n > 0
+            motion = FineMotion.of(out[layout.R_PH, :n], out[layout.R_CYC, :n],
+                                   out[layout.R_OM, :n], alpha[:n], self.sample_step_tau,
+                                   self.substeps // self.fine_every, sc.omega_n,
+                                   (sc.teeth1, sc.teeth2)) if bearings or shafts else None
+            if bearings and self.bearings is not None and motion is not None:
                 fine = fine + self.bearings.force(first_fine, motion) / sc.force_n
             first, accel = self.accel.respond(fine, first_fine, sc.force_n)
+            if shafts and motion is not None:
+                # the shafts' forces move the machine on its foundation: the second path
+                # the accelerometer reads, on the same fine grid and samples
+                at, low = self.foundation.respond(self.shafts.force(first_fine, motion),
+                                                  first_fine)
+                if at != first or low.shape != accel.shape:
+                    raise GearSimError("the foundation path fell out of step with the casing "
+                                       "path")
+                accel = accel + low
+            else:
+                self.foundation.follow(self.accel)
             if self._sum is not None:
                 first, accel = self._sum.add([accel, *(b.acceleration for b in later)])
             if not self.part_of_train:

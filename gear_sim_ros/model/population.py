@@ -48,7 +48,13 @@ from gear_sim_ros.model.bearings import FAULT_KINDS
 from gear_sim_ros.model.faults import SEVERITY
 from gear_sim_ros.model.scenario import Scenario, ScenarioError
 from gear_sim_ros.model.schema import ParamSpec, ParamValue, defaults, spec
-from gear_sim_ros.model.stages import BEARINGS, FAULT_TEMPLATES, fault_template, stage_key
+from gear_sim_ros.model.stages import (
+    BEARINGS,
+    FAULT_TEMPLATES,
+    MAX_STAGES,
+    fault_template,
+    stage_key,
+)
 
 DISTRIBUTIONS = ("value", "uniform", "integer", "normal", "lognormal", "choice")
 CHANNELS = ("p", "velocity", "mesh_force", "backlash", "dte_um", "mesh_force_n",
@@ -106,6 +112,12 @@ class Distribution:
 
 
 BEARING_TEMPLATES = tuple(f"bearing{b}_{k}" for b in BEARINGS for k in FAULT_KINDS)
+# the shaft-rate faults (model/shaft_forces.py), each with the parameter that sizes it
+SHAFT_TEMPLATES = {
+    **{f"shaft{k}_unbalance": f"shaft{k}_unbalance_gmm" for k in range(1, MAX_STAGES + 2)},
+    **{f"shaft{k}_bent": f"shaft{k}_bow_um" for k in range(1, MAX_STAGES + 2)},
+    **{f"coupling{k}_misalignment": f"coupling{k}_offset_mm" for k in range(1, MAX_STAGES + 2)},
+    **{f"bearing{b}_looseness": f"bearing{b}_looseness" for b in BEARINGS}}
 
 
 def severity_of(fault: str) -> str:
@@ -114,6 +126,8 @@ def severity_of(fault: str) -> str:
     bearing1_impulse_ns."""
     if fault in BEARING_TEMPLATES:
         return f"{fault.split('_')[0]}_impulse_ns"
+    if fault in SHAFT_TEMPLATES:
+        return SHAFT_TEMPLATES[fault]
     where = fault_template(fault)
     assert where is not None, fault
     return f"{fault}_{SEVERITY[where[1]]}"
@@ -124,6 +138,8 @@ def fault_step(fault: str, tooth: int, severity: float) -> dict[str, ParamValue]
     if fault in BEARING_TEMPLATES:
         bearing, kind = fault.split("_")
         return {f"{bearing}_fault": kind, f"{bearing}_impulse_ns": severity}
+    if fault in SHAFT_TEMPLATES:
+        return {SHAFT_TEMPLATES[fault]: severity}
     return {f"{fault}_tooth": tooth, severity_of(fault): severity}
 
 
@@ -204,7 +220,7 @@ class Population:
                   for n, d in raw.items()}
         faults = tuple(_fault(f, i, fail) for i, f in enumerate(data.get("faults") or []))
         for i, f in enumerate(faults):      # a tooth every unit's gear has
-            if f.fault in BEARING_TEMPLATES:
+            if f.fault in BEARING_TEMPLATES or f.fault in SHAFT_TEMPLATES:
                 continue
             where = fault_template(f.fault)
             assert where is not None
@@ -410,16 +426,17 @@ def _fault(raw: Any, i: int, fail: Any) -> FaultTemplate:
         raise fail(f"{where}.{sorted(unknown)[0]}", "unknown field; allowed: "
                    + ", ".join(sorted(_FAULT_KEYS)))
     name = raw.get("fault")
-    names = [*FAULT_TEMPLATES, *BEARING_TEMPLATES]
+    names = [*FAULT_TEMPLATES, *BEARING_TEMPLATES, *SHAFT_TEMPLATES]
     if name not in names:
         raise fail(f"{where}.fault", f"{name!r}: expected one of " + ", ".join(names))
     p = raw.get("probability", 1.0)
     if not _number(p) or not 0 <= p <= 1:
         raise fail(f"{where}.probability", f"{p!r} is not a number in [0, 1]")
     sev = spec(severity_of(str(name)))
-    bearing = name in BEARING_TEMPLATES    # a bearing's fault has no tooth
+    bearing = name in BEARING_TEMPLATES or name in SHAFT_TEMPLATES   # no tooth
     if bearing and "tooth" in raw:
-        raise fail(f"{where}.tooth", f"{name} is a bearing's fault: it has no tooth")
+        raise fail(f"{where}.tooth", f"{name} is a bearing's or a shaft's fault: it has no "
+                   "tooth")
     for key in ("onset_s", "initial", "rate_per_s") if bearing else (
             "tooth", "onset_s", "initial", "rate_per_s"):
         if key not in raw:

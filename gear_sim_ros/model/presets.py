@@ -41,6 +41,30 @@ def _stage(prefix: str, module_mm: float, z1: int, z2: int, face_mm: float,
             f"{prefix}mesh_stiffness_n_per_m": stiffness_n_per_mm_um * face_mm * 1e6}
 
 
+def _rotor_mass(module_mm: float, teeth: int, face_mm: float, shaft_kg: float) -> float:
+    """Mass (kg) of a shaft with its gear: a solid steel disc of the pitch radius and face,
+    and the shaft's own ``shaft_kg``."""
+    r = 0.5e-3 * module_mm * teeth
+    return STEEL_KG_M3 * math.pi * r * r * face_mm * 1e-3 + shaft_kg
+
+
+def _plant(shafts: dict[int, float], grade: float, offset_mm: float, machine_kg: float,
+           foundation_hz: float, line_hz: float, magnetic_n: float) -> dict[str, float]:
+    """A healthy machine's shaft-rate content: each shaft's rotor mass balanced to ISO
+    21940-11 ``grade``, both couplings aligned to ``offset_mm``, the machine's mass and
+    rigid-body mode on its foundation, and the motor's 2x line force."""
+    out: dict[str, float] = {"machine_mass_kg": machine_kg,
+                             "foundation_frequency_hz": foundation_hz,
+                             "motor_line_frequency_hz": line_hz,
+                             "motor_magnetic_force_n": magnetic_n}
+    for k, mass in shafts.items():
+        out[f"shaft{k}_rotor_mass_kg"] = mass
+        out[f"shaft{k}_balance_grade"] = grade
+    for k in (min(shafts), max(shafts)):
+        out[f"coupling{k}_offset_mm"] = offset_mm
+    return out
+
+
 def _flanks(prefix: str) -> dict[str, float]:
     """Ground industrial flanks and mesh: Ra 0.4 um, 2 um of transmission error, a
     half-backlash of b_c / 2, damping ratio 0.07 (the 0.03 .. 0.1 usually taken)."""
@@ -52,14 +76,23 @@ PRESETS: dict[str, dict[str, float | int | str]] = {
     # The paper's set 4.1 (Ra = 0.8 um, D = 1.1): the schema's defaults.
     "paper": {},
     # Kahraman & Singh's rig in units: the physical defaults (docs/gearbox.md).
-    "kahraman_singh": {"configure_by": "physical"},
+    # Its shafts balanced to G 2.5 (a laboratory rig's precision balance; their masses
+    # are not published: 2 kg assumed), the couplings aligned to 0.02 mm.
+    "kahraman_singh": {"configure_by": "physical",
+                       **_plant({1: 2.0, 2: 2.0}, 2.5, 0.02, 100.0, 40.0, 50.0, 0.0)},
     # A single-stage industrial reducer: 30 kW at 1480 rpm (4-pole motor), module 4,
     # 23/67 teeth (hunting), 50 mm face, c_gamma = 20 N/(mm um).
     "industrial": {"configure_by": "physical", **_stage("", 4.0, 23, 67, 50.0, 20.0),
                    **_flanks(""), "bc_um": 100.0, "input_speed_rpm": 1480.0,
                    # a casing of some 50 kg modal mass (of a 200-300 kg housing)
                    "casing_gain_m_s2_per_n": 1.0 / 50.0,
-                   "input_torque_nm": 30000.0 / (2 * math.pi * 1480.0 / 60.0)},
+                   "input_torque_nm": 30000.0 / (2 * math.pi * 1480.0 / 60.0),
+                   # gears balanced to G 6.3 (ISO 21940-11's grade for gears), the couplings
+                   # aligned to 0.03 mm, 250 kg on a rigid foundation (mode 40 Hz, above
+                   # 1.25 x 24.7 Hz), a 50 Hz motor with 20 N at 100 Hz (assumed)
+                   **_plant({1: _rotor_mass(4.0, 23, 50.0, 9.0),
+                             2: _rotor_mass(4.0, 67, 50.0, 9.0)},
+                            6.3, 0.03, 250.0, 40.0, 50.0, 20.0)},
     # The PHM 2009 Data Challenge gearbox, spur configuration (phmsociety.org): 32/96 and
     # 48/80 teeth, 30 Hz input, tacho 10 pulses/rev, 66.67 kHz accelerometer, ER-10K
     # bearings. Module, face and load are not published: module 2, 20 mm, 20 N m assumed.
@@ -69,6 +102,12 @@ PRESETS: dict[str, dict[str, float | int | str]] = {
         **_flanks(""), **_flanks("stage2_"), "bc_um": 50.0, "stage2_bc_um": 50.0,
         "input_speed_rpm": 1800.0, "input_torque_nm": 20.0,
         "tacho_ppr": 10, "accel_rate_hz": 200000.0 / 3.0,
+        # G 6.3 (gears) on its three shafts, 0.03 mm alignment, a 60 Hz motor (the challenge
+        # rig ran in the US); 100 kg on a rigid bench, its mode at 45 Hz (1.5 x 30 Hz);
+        # masses assumed
+        **_plant({1: _rotor_mass(2.0, 32, 20.0, 2.0), 2: _rotor_mass(2.0, 96, 20.0, 2.0)
+                  + _rotor_mass(2.0, 48, 20.0, 0.0), 3: _rotor_mass(2.0, 80, 20.0, 2.0)},
+                 6.3, 0.03, 100.0, 45.0, 60.0, 5.0),
         **{f"bearing{b}_{k}": v for b in on_shafts(3) for k, v in (
             ("elements", 8), ("element_diameter_mm", 0.3125 * 25.4),
             ("pitch_diameter_mm", 1.319 * 25.4), ("contact_angle_deg", 0.0))}},

@@ -20,6 +20,7 @@ from gear_sim_ros.model.bearings import active_bearings, shaft_of
 from gear_sim_ros.model.integrator import Block, StreamingIntegrator
 from gear_sim_ros.model.scenario import NATIVE_RAMPS, TICK_S, Event, Scenario
 from gear_sim_ros.model.schema import RANGES, ParamValue, resolve, with_preset
+from gear_sim_ros.model.shaft_forces import active_shaft_faults
 from gear_sim_ros.model.stages import BEARINGS, MAX_STAGES, gear_faults, stage_key
 
 CONDITION_INTERVAL_S = 1.0   # a ramping severity or wear is reported at least this often
@@ -113,9 +114,15 @@ class GearboxRun:
             key = (f"bearing_{f['type']}", f["bearing"], 0)
             bearing_faults.append({**f, "onset_s": self.onsets.setdefault(key, time_s)})
             live.add(key)
+        shaft_faults = []
+        for f in active_shaft_faults(v, int(v["stages"]) + 1):
+            key = _shaft_key(f)
+            shaft_faults.append({**f, "onset_s": self.onsets.setdefault(key, time_s)})
+            live.add(key)
         for key in [k for k in self.onsets if k not in live]:
             del self.onsets[key]          # healed (set back to 0): a later onset is new
         return {"time_s": time_s, "faults": faults, "bearing_faults": bearing_faults,
+                "shaft_faults": shaft_faults,
                 "wear": {k: float(v[k]) for k in WEAR if _stage_of(k) <= int(v["stages"])},
                 "operating": {"input_speed_rpm": float(v["input_speed_rpm"]),
                               "input_torque_nm": float(v["input_torque_nm"])},
@@ -156,7 +163,8 @@ class GearboxRun:
         v = self.integ.params
         return ({(stage_key(f["stage"], f["type"]), f["gear"], f["tooth"])
                  for f in gear_faults(v, RANGES)}
-                | {(f"bearing_{f['type']}", f["bearing"], 0) for f in active_bearings(v)})
+                | {(f"bearing_{f['type']}", f["bearing"], 0) for f in active_bearings(v)}
+                | {_shaft_key(f) for f in active_shaft_faults(v, int(v["stages"]) + 1)})
 
     def _report(self, time_s: float, force: bool) -> None:
         if force or time_s - self._last_report >= CONDITION_INTERVAL_S:
@@ -199,3 +207,12 @@ class GearboxRun:
                 k += tick
             yield (k_end, order, dict(other), 0.0, f"{e.label} (end of ramp)")
         return gen()
+
+
+def _shaft_key(f: dict[str, Any]) -> tuple[str, int, int]:
+    """A shaft fault's onset key: its type, where it sits (a bearing's looseness by the
+    bearing's place in the train) and 0."""
+    where = f.get("bearing", "")
+    place = 2 * int(f["shaft"]) + (1 if str(where).endswith("b") else 0) if where else int(
+        f["shaft"])
+    return (f"shaft_{f['type']}", place, 0)

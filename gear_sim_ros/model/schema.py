@@ -146,6 +146,29 @@ def _bearing_specs(b: str) -> tuple[ParamSpec, ...]:
            "angle alpha", "gearbox", read_only=True))
 
 
+def _shaft_specs(k: int) -> tuple[ParamSpec, ...]:
+    """Shaft k's rotating sources and its coupling (coupling k sits at shaft k's outer end:
+    1 joins the motor to the input shaft, stages + 1 the output shaft to the load)."""
+    return (
+        _f(f"shaft{k}_balance_grade", 0.0, 0.0, 4000.0, "mm/s", f"ISO 21940-11 balance "
+           f"quality grade G of shaft {k}'s rotor (e omega at the speed it was balanced at: "
+           "the start's); 0: perfectly balanced", "gearbox"),
+        _f(f"shaft{k}_rotor_mass_kg", 10.0, 0.01, 1.0e5, "kg", f"mass of shaft {k} with what "
+           "it carries (the grade's unbalance and the bearings' load)", "gearbox"),
+        _f(f"shaft{k}_unbalance_gmm", 0.0, 0.0, 1.0e8, "g mm", f"an added unbalance on shaft "
+           f"{k} (mass times radius); 0: none", "faults"),
+        _f(f"shaft{k}_unbalance_angle_deg", 0.0, 0.0, 360.0, "deg", "its angle on the shaft",
+           "faults"),
+        _f(f"shaft{k}_bow_um", 0.0, 0.0, 1.0e4, "um", f"bow of shaft {k} (a bent shaft: 1x "
+           "with 2x); 0: straight", "faults"),
+        _f(f"coupling{k}_offset_mm", 0.0, 0.0, 10.0, "mm", f"parallel misalignment of "
+           f"coupling {k} (at shaft {k}'s outer end; only shaft 1's and the output shaft's "
+           "have one)", "faults"),
+        _f(f"coupling{k}_angle_deg", 0.0, 0.0, 10.0, "deg", f"angular misalignment of "
+           f"coupling {k}", "faults"),
+    )
+
+
 _DERIVED = 0.0  # placeholder: the default of a physical member is derived below
 
 
@@ -256,6 +279,31 @@ SCHEMA: tuple[ParamSpec, ...] = (
        "housing that the impacts ring, before the casing path", "sensor", read_only=True),
     _f("bearing_housing_damping", 0.03, 1e-3, 1.0, "", "damping ratio of that resonance",
        "sensor", read_only=True),
+    # The shaft-rate sources (gear_sim_ros/model/shaft_forces.py) and the low-frequency path
+    # that carries them (gear_sim_ros/model/foundation.py); all off by default.
+    *(spec_ for k in range(1, MAX_STAGES + 2) for spec_ in _shaft_specs(k)),
+    *(_f(f"bearing{b}_looseness", 0.0, 0.0, 1.0, "", f"mechanical looseness of bearing {b}'s "
+         "housing or foot: 0 none .. 1 severe (a clipped, rattling load: harmonics to 10x and "
+         "half orders)", "faults") for b in BEARINGS),
+    _f("coupling_stiffness_n_per_mm", 1000.0, 1.0, 1.0e7, "N/mm", "lateral stiffness of the "
+       "couplings: the force per mm of misalignment they pass to the shafts", "gearbox"),
+    _f("coupling_span_mm", 100.0, 1.0, 1.0e4, "mm", "distance between a coupling's flex "
+       "planes, over which an angular misalignment acts as an offset", "gearbox"),
+    _f("motor_line_frequency_hz", 50.0, 1.0, 400.0, "Hz", "supply frequency of the driving "
+       "induction motor (50 or 60 on the mains; its poles follow from the speed)", "gearbox"),
+    _f("motor_magnetic_force_n", 0.0, 0.0, 1.0e6, "N", "the motor's electromagnetic force at "
+       "twice the line frequency, reaching the input shaft; 0: the motor is not modelled",
+       "gearbox"),
+    _i("motor_broken_bars", 0, 0, 100, "", "broken rotor bars of the motor: each adds a 1x "
+       "magnetic asymmetry with sidebands at the pole-pass frequency (needs "
+       "motor_magnetic_force_n); 0: healthy", "faults"),
+    _f("machine_mass_kg", 250.0, 0.1, 1.0e7, "kg", "mass of the machine on its foundation: "
+       "the rigid-body mode's mass, 1/accelerance of the shaft forces above it", "sensor"),
+    _f("foundation_frequency_hz", 40.0, 0.5, 2000.0, "Hz", "the machine's rigid-body mode on "
+       "its foundation in the sensor's direction (ISO 20816: rigid when 25 % above the "
+       "running speed, flexible below)", "sensor", read_only=True),
+    _f("foundation_damping", 0.1, 1e-3, 1.0, "", "damping ratio of that mode", "sensor",
+       read_only=True),
     # The casing accelerometer and the tachometer (gear_sim_ros/model/sensor.py).
     _f("accel_rate_hz", 51200.0, 1000.0, 1.0e6, "Hz", "sample rate of the casing accelerometer"
        " (gear/acceleration)", "sensor", read_only=True),

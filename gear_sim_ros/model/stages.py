@@ -21,7 +21,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from gear_sim_ros.errors import ParameterError
-from gear_sim_ros.model import bearings
+from gear_sim_ros.model import bearings, shaft_forces
 from gear_sim_ros.model.faults import KINDS, active, check_teeth, fault_names
 from gear_sim_ros.model.gearbox import derive
 
@@ -98,6 +98,23 @@ def stage_values(values: Mapping[str, Any], stage: int,
         out.update({f"bearing{b}_{k}": v for k, v in bearings.HEALTHY.items()})
     for local, own in zip(bearings.on_shaft(2), bearings.on_shaft(stage + 1), strict=True):
         out.update({f"bearing{local}_{k}": values[f"bearing{own}_{k}"] for k in bearings.KEYS})
+    # its shaft-rate sources: the train's output shaft s+1's, as a single pair's shaft 2's
+    # (its input shaft s is the stage before's)
+    for lk, src in ((1, 0), (2, stage + 1)):
+        for key in shaft_forces.SHAFT_SOURCE_KEYS:
+            out[f"shaft{lk}_{key}"] = (values[f"shaft{src}_{key}"] if src
+                                          else shaft_forces.HEALTHY_SHAFT[key])
+        for key in shaft_forces.COUPLING_KEYS:
+            out[f"coupling{lk}_{key}"] = (values[f"coupling{src}_{key}"] if src
+                                             else 0.0)
+        for lb, ob in zip(bearings.on_shaft(lk), bearings.on_shaft(src or 1), strict=True):
+            out[f"bearing{lb}_looseness"] = values[f"bearing{ob}_looseness"] if src else 0.0
+    for k in range(3, MAX_STAGES + 2):
+        out.update({f"shaft{k}_{key}": shaft_forces.HEALTHY_SHAFT[key]
+                    for key in shaft_forces.SHAFT_SOURCE_KEYS})
+        out.update({f"coupling{k}_{key}": 0.0 for key in shaft_forces.COUPLING_KEYS})
+        out.update({f"bearing{b}_looseness": 0.0 for b in bearings.on_shaft(k)})
+    out["motor_broken_bars"] = 0       # the motor drives stage 1
     out["stages"] = 1
     for name in STAGE_KEYS:
         out[name] = values[stage_key(stage, name)]
@@ -131,8 +148,39 @@ def check(values: Mapping[str, Any], ranges: Mapping[str, tuple[float, float]]) 
                 f"bearing {b} is on shaft {bearings.shaft_of(b)}, but a train of {n} stage(s) "
                 f"has shafts 1 .. {shafts}: 'bearing{b}_fault' must be none and "
                 f"'bearing{b}_wear_n' 0")
+    check_shaft_sources(values, shafts)
     for s in range(2, n + 1):
         stage_values(values, s, ranges)
+
+
+def check_shaft_sources(values: Mapping[str, Any], shafts: int) -> None:
+    """The shaft-rate sources are on shafts the train has, couplings only at its ends, and
+    broken rotor bars on a modelled motor."""
+    for k in range(1, MAX_STAGES + 2):
+        where = "" if k <= shafts else f"shaft {k}"
+        if k > shafts:
+            for name in (f"shaft{k}_balance_grade", f"shaft{k}_unbalance_gmm",
+                         f"shaft{k}_bow_um"):
+                if float(values[name]) > 0.0:
+                    raise ParameterError(
+                        f"'{name}' = {values[name]!r}, but a train of {shafts - 1} stage(s) "
+                        f"has shafts 1 .. {shafts}: {where} has no rotor; leave it at 0")
+        if k not in (1, shafts):
+            for name in (f"coupling{k}_offset_mm", f"coupling{k}_angle_deg"):
+                if float(values[name]) > 0.0:
+                    raise ParameterError(
+                        f"'{name}' = {values[name]!r}: a train of {shafts - 1} stage(s) has "
+                        f"couplings 1 (motor to input shaft) and {shafts} (output shaft to "
+                        "load) only; leave it at 0")
+    for b in BEARINGS[2 * shafts:]:
+        if float(values[f"bearing{b}_looseness"]) > 0.0:
+            raise ParameterError(
+                f"'bearing{b}_looseness' = {values[f'bearing{b}_looseness']!r}, but bearing "
+                f"{b} is on shaft {bearings.shaft_of(b)} and the train has shafts 1 .. {shafts}")
+    if int(values["motor_broken_bars"]) > 0 and float(values["motor_magnetic_force_n"]) <= 0.0:
+        raise ParameterError(
+            f"'motor_broken_bars' = {values['motor_broken_bars']!r} needs a modelled motor: "
+            "set 'motor_magnetic_force_n' (its 2x line-frequency force, N) above 0")
 
 
 def gear_faults(values: Mapping[str, Any], ranges: Mapping[str, tuple[float, float]]

@@ -64,6 +64,10 @@ def add_diagnose(sub: Any) -> None:
     dg.add_argument("--window", type=float, default=0.0, help="seconds at the end of the "
                     "recording to diagnose (default: all of it)")
     dg.add_argument("--namespace", help="the gearbox's namespace, if the recording has several")
+    dg.add_argument("--line-hz", type=float, default=None, help="the driving induction "
+                    "motor's line frequency (50, 60), for the broken-rotor-bar reading "
+                    "(default: the recording's motor if it was simulated with one; none for "
+                    "a measurement)")
     dg.set_defaults(func=cmd_diagnose)
 
 
@@ -177,7 +181,11 @@ def cmd_diagnose(args: argparse.Namespace) -> int:
 
     if not args.window >= 0:
         raise GearSimError(f"--window {args.window!r}: expected seconds >= 0 (0: all)")
-    result = diagnose_recording(args.recording, args.namespace or "", args.window)
+    if args.line_hz is not None and not 1.0 <= args.line_hz <= 400.0:
+        raise GearSimError(f"--line-hz {args.line_hz!r}: expected a line frequency in "
+                           "[1, 400] Hz (50 or 60 on the mains)")
+    result = diagnose_recording(args.recording, args.namespace or "", args.window,
+                                args.line_hz)
     if args.output:
         plot_diagnosis(result, args.output)
     if args.json:
