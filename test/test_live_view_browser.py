@@ -69,9 +69,15 @@ def test_shipped_lichtblick_layout_opens_and_every_panel_draws_under_load(
     tiles = [p for p in panels if p["rect"][2] < 900]   # the mosaic's tiles, not the sidebar
     texts = [p["text"] for p in tiles]
     assert not any("Unknown panel type" in t for t in texts), texts
-    plots = [p for p in tiles if p["text"].startswith("Plot")]
     layout = json.loads(LAYOUT.read_text())
-    assert len(plots) == sum(k.startswith("Plot!") for k in layout["configById"]), texts
+    # every plot shows its own title, not its type's name ("Plot" on every one; the
+    # diagnostics and raw-message panels show their filter and topic in their toolbars)
+    plot_titles = tuple(c["lichtblickPanelTitle"] for k, c in layout["configById"].items()
+                        if k.startswith("Plot!"))
+    for title in plot_titles:
+        assert any(t.startswith(title) for t in texts), (title, texts)
+    plots = [p for p in tiles if p["text"].startswith(plot_titles)]
+    assert len(plots) == len(plot_titles), texts
     for p in plots:
         legend = len(p["text"].split("\n")) - 1
         got = coloured_pixels(last, p["rect"])

@@ -36,6 +36,7 @@ from gear_sim_ros.io.stamped import (
 
 TREND_WINDOW_S = 30.0   # the sliding window of the slow time plots, simulated seconds
 TREND_INDICATOR = "fm4"  # the indicator the trend panel shows with its thresholds
+LEGEND_PX = 120          # the legends' column beside each plot, off the data
 
 
 def topic(namespace: str, name: str) -> str:
@@ -56,8 +57,8 @@ def _time_plot(title: str, series: list[tuple[str, str]], y_label: str) -> fl.Pl
         paths=[fl.PlotSeries(value=path, label=label, timestamp_method="headerStamp")
                for path, label in series],
         x_axis_val="timestamp", time_window_mode="sliding", following_view_width=TREND_WINDOW_S,
-        is_synced=True, show_legend=True, x_axis_label="simulation time (s)",
-        y_axis_label=y_label))
+        is_synced=True, show_legend=True, legend_display="left", sidebar_dimension=LEGEND_PX,
+        x_axis_label="simulation time (s)", y_axis_label=y_label))
 
 
 def _xy_plot(title: str, xy_topic: str, x_label: str, y_label: str, line: bool,
@@ -74,7 +75,8 @@ def _xy_plot(title: str, xy_topic: str, x_label: str, y_label: str, line: bool,
         paths=series,
         x_axis_val="custom", time_range="latest",
         x_axis_path=fl.PlotXAxisPath(value=f"{points}.x"),
-        x_axis_label=x_label, y_axis_label=y_label, show_legend=marks is not None))
+        x_axis_label=x_label, y_axis_label=y_label, show_legend=marks is not None,
+        legend_display="left", sidebar_dimension=LEGEND_PX))
 
 
 def _scope(ns: str, key: str, title: str, unit: str) -> fl.SplitItem:
@@ -99,14 +101,15 @@ def build(namespace: str = "/") -> fl.Layout:
         fl.SplitItem(content=_xy_plot("Casing spectrum", topic(ns, CASING_SPECTRUM_XY_TOPIC),
                                       "frequency (Hz)", "m/s^2", line=True,
                                       marks=(topic(ns, CASING_SPECTRUM_MARKS_TOPIC),
-                                             "every stage's mesh harmonics, shaft sidebands"))),
+                                             "meshes, sidebands"))),
         fl.SplitItem(content=_xy_plot("Poincaré map", topic(ns, POINCARE_XY_TOPIC), "p'",
                                       "dp'/dtau", line=False)),
         fl.SplitItem(content=_time_plot(
-            "Speed and vibration level",
-            [(_summary(ns, "shaft1_speed_rpm"), "input shaft (rpm)"),
-             (_summary(ns, "acceleration_rms"), "acceleration RMS (m/s^2)"),
-             (_summary(ns, "dte_rms_um"), "DTE RMS (um)")], "rpm; m/s^2; um")),
+            "Input shaft speed", [(_summary(ns, "shaft1_speed_rpm"), "input shaft")], "rpm")),
+        fl.SplitItem(content=_time_plot(
+            "Vibration level (m/s^2, um), last revolution",
+            [(_summary(ns, "acceleration_rms"), "accel RMS"),
+             (_summary(ns, "dte_rms_um"), "DTE RMS")], "m/s^2; um")),
     ])
     side = fl.SplitContainer(direction="column", items=[
         fl.SplitItem(content=fl.DiagnosticsSummaryPanel(
@@ -117,6 +120,12 @@ def build(namespace: str = "/") -> fl.Layout:
             [(_trend(ns, 1, TREND_INDICATOR), TREND_INDICATOR.upper()),
              (_trend(ns, 1, f"{TREND_INDICATOR}_warn"), "WARN"),
              (_trend(ns, 1, f"{TREND_INDICATOR}_error"), "ERROR")], "")),
+        fl.SplitItem(content=_time_plot(
+            "Shaft 1 ISO 20816-3 velocity, 10-1000 Hz, and its zones",
+            [(_trend(ns, 1, "velocity_rms_mm_s"), "velocity"),
+             (_trend(ns, 1, "iso_zone_ab_mm_s"), "A/B"),
+             (_trend(ns, 1, "iso_zone_bc_mm_s"), "B/C"),
+             (_trend(ns, 1, "iso_zone_cd_mm_s"), "C/D")], "mm/s")),
         fl.SplitItem(content=fl.RawMessagesPanel(
             title="Ground truth (gear/condition)",
             config=fl.RawMessagesConfig(topic_path=topic(ns, CONDITION_TOPIC)))),
@@ -125,7 +134,7 @@ def build(namespace: str = "/") -> fl.Layout:
     return fl.Layout(content=fl.SplitContainer(direction="row", items=[
         fl.SplitItem(proportion=2, content=signals),
         fl.SplitItem(proportion=2, content=maps),
-        fl.SplitItem(proportion=1, content=side),
+        fl.SplitItem(proportion=1.5, content=side),
     ]))
 
 
@@ -153,8 +162,8 @@ def to_lichtblick(namespace: str = "/") -> dict[str, Any]:
     def panel(node: dict[str, Any]) -> str:
         kind = LICHTBLICK_PANEL_TYPES.get(node["panelType"], node["panelType"])
         config = dict(node.get("config", {}))
-        if node.get("title"):
-            config["foxglovePanelTitle"] = node["title"]
+        if node.get("title"):   # Lichtblick reads its own key (else every plot is "Plot")
+            config["foxglovePanelTitle"] = config["lichtblickPanelTitle"] = node["title"]
         if kind == "Plot":
             config["paths"] = [{**p, "enabled": True} for p in config.get("paths", [])]
             if config.get("xAxisVal") == "custom":

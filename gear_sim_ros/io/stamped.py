@@ -138,8 +138,10 @@ SUMMARY_TOPIC = "gear/plot/summary"
 # Each shaft's indicators with their thresholds as a stamped row (diagnostics_node): for
 # trend plots. name: every indicator, then <indicator>_warn and <indicator>_error.
 INDICATOR_TREND_TOPICS = {k: f"gear/plot/shaft{k}_indicators" for k in range(1, MAX_STAGES + 2)}
+# ... and ISO 20816-3's zone boundaries in force (mm/s), for the velocity trend's lines
+ISO_BOUNDARIES = ("iso_zone_ab_mm_s", "iso_zone_bc_mm_s", "iso_zone_cd_mm_s")
 TREND_NAMES = (*INDICATORS, *(f"{k}_warn" for k in INDICATORS),
-               *(f"{k}_error" for k in INDICATORS))
+               *(f"{k}_error" for k in INDICATORS), *ISO_BOUNDARIES)
 SUMMARY = ("shaft1_speed_rpm", "shaft2_speed_rpm", "acceleration_rms", "dte_rms_um",
            "mesh_force_rms_n")
 

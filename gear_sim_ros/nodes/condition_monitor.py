@@ -48,7 +48,12 @@ from gear_sim_ros.io.layout import (
     pack_table,
     unpack_pairs,
 )
-from gear_sim_ros.io.stamped import INDICATOR_TREND_TOPICS, TREND_NAMES, joint_state_template
+from gear_sim_ros.io.stamped import (
+    INDICATOR_TREND_TOPICS,
+    ISO_BOUNDARIES,
+    TREND_NAMES,
+    joint_state_template,
+)
 from gear_sim_ros.model.indicator_names import BEARING_FAULTS, INDICATORS
 from gear_sim_ros.model.schema import ParamValue
 
@@ -145,7 +150,8 @@ class ConditionMonitor:
             angle = np.arange(w.average.size, dtype=np.float64) * (360.0 / w.average.size)
             self.tsa_pubs[w.shaft].publish(pack_pairs(angle, w.average, TSA_LABELS))
             trend = [*(w.values[k] for k in INDICATORS), *(limits[k][0] for k in INDICATORS),
-                     *(limits[k][1] for k in INDICATORS)]
+                     *(limits[k][1] for k in INDICATORS),
+                     *(float(self.values[k]) for k in ISO_BOUNDARIES)]
             for raw in self._trend.build(np.array([round(w.time_s * 1e9)], dtype=np.int64),
                                          np.array([trend], dtype=np.float64)):
                 self.trend_pubs[w.shaft].publish(raw)
