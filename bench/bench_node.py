@@ -167,15 +167,27 @@ def paced_cpu(params: dict[str, object], rate: float, seconds: float = 8.0) -> f
     return cpu * rate / n
 
 
+# every shaft-rate source on (model/shaft_forces.py), as --shaft-sources sets them
+SHAFT_SOURCES = {"shaft1_balance_grade": 6.3, "shaft2_balance_grade": 6.3,
+                 "coupling1_offset_mm": 0.03, "coupling2_offset_mm": 0.03,
+                 "shaft1_bow_um": 20.0, "bearing1_looseness": 0.2,
+                 "motor_magnetic_force_n": 20.0, "motor_broken_bars": 1}
+
+
 def bearing_cost(kind: str, fs: float, rounds: int = 15) -> float:
     """The integrator's CPU seconds per simulated second that a 0.02 N s ``kind`` fault on
     bearing 1 adds at the node's gearbox: a healthy and a faulty integrator stepped in
     turns (a second of each per round, 400-sample blocks as the node does), the median
     difference. Interleaved in one process, it is not lost in the machine's drift between
     two node runs, as the node's own CPU difference is."""
+    return added_cost({"bearing1_fault": kind, "bearing1_impulse_ns": 0.02}, fs, rounds)
+
+
+def added_cost(extra: dict[str, Any], fs: float, rounds: int = 15) -> float:
+    """What ``extra`` adds to the integrator at the node's gearbox, as bearing_cost."""
     rig = {"configure_by": "physical", "sample_rate_hz": fs}
     healthy = StreamingIntegrator(rig)
-    faulty = StreamingIntegrator({**rig, "bearing1_fault": kind, "bearing1_impulse_ns": 0.02})
+    faulty = StreamingIntegrator({**rig, **extra})
     blocks = round(fs / 400)
     diffs = []
     for r in range(rounds + 1):
@@ -201,7 +213,14 @@ def main() -> None:
                     help="also what this fault on shaft 1's bearing (0.02 N s) costs: three "
                          "pairs of healthy and faulty node runs, and the two integrators "
                          "interleaved in one process")
+    ap.add_argument("--shaft-sources", action="store_true",
+                    help="also what every shaft-rate source costs (unbalance, misalignment, "
+                         "bow, looseness, the motor with a broken bar; SHAFT_SOURCES): three "
+                         "pairs of node runs without and with them, and the two integrators "
+                         "interleaved in one process")
     args = ap.parse_args()
+    if args.bearing_fault and args.shaft_sources:
+        ap.error("--bearing-fault and --shaft-sources: measure one at a time")
     if args.no_plot:
         EXTRA.append("plot_rate_hz:=0.0")
     private_domain(60)
@@ -217,10 +236,13 @@ def main() -> None:
     rt = real_time_run(args.duration, fs, rate)
     faulty = None
     pairs: list[float] = []
-    if args.bearing_fault:
+    what = (f"a {args.bearing_fault} fault on bearing 1 (0.02 N s)" if args.bearing_fault
+            else "every shaft-rate source" if args.shaft_sources else "")
+    if what:
         # healthy and faulty node runs in turns, in alternating order (H F, F H, H F): the
         # machine's drift between runs is as large as what is measured
-        fault = [f"bearing1_fault:={args.bearing_fault}", "bearing1_impulse_ns:=0.02"]
+        fault = ([f"bearing1_fault:={args.bearing_fault}", "bearing1_impulse_ns:=0.02"]
+                 if args.bearing_fault else [f"{k}:={v}" for k, v in SHAFT_SOURCES.items()])
         for k in range(3):
             cpu = {}
             for with_fault in ((False, True) if k % 2 == 0 else (True, False)):
@@ -233,7 +255,8 @@ def main() -> None:
     bare = kernel_rtf({"natural_frequency_hz": 1000.0, "sample_rate_hz": fs})
     bare_rig = kernel_rtf({"configure_by": "physical", "sample_rate_hz": fs})
     paced = paced_cpu({"configure_by": "physical", "sample_rate_hz": fs}, rate)
-    extra = bearing_cost(args.bearing_fault, fs) if args.bearing_fault else 0.0
+    extra = (bearing_cost(args.bearing_fault, fs) if args.bearing_fault
+             else added_cost(SHAFT_SOURCES, fs) if args.shaft_sources else 0.0)
     rclpy.try_shutdown()
     block_ms = 1000.0 / rate
     print(f"real time, default physical gearbox (f_n = 6.47 kHz), {fs:g} Hz output, 11 "
@@ -258,11 +281,12 @@ def main() -> None:
           f"{block_ms + 5:.0f} ms = one block period + 5 ms)")
     print(f"  exit status on SIGINT       {rt['exit']:.0f}")
     if faulty is not None:
-        print(f"  with a {args.bearing_fault} fault on bearing 1 (0.02 N s): node CPU "
+        print(f"  with {what}: node CPU "
               f"{', '.join(f'{r:.3f}' for r in pairs)} of the healthy run's in three "
               f"alternating pairs of {args.duration / 2:g} s, median {np.median(pairs):.3f}; "
               f"RTF {faulty['rtf']:.4f}, lost {faulty['lost_max']:.0f}")
-        print(f"  the bearings' own cost (integrators interleaved in one process): "
+        print(f"  {'the bearings' if args.bearing_fault else 'the sources'}' own cost "
+              "(integrators interleaved in one process): "
               f"+{100 * extra:.2f} % of one core, {(rt['cpu'] + extra) / rt['cpu']:.3f} of the "
               f"healthy node's CPU   (target <= 1.10)")
     print(f"free-running, f_n = 1 kHz: node {free:.1f}x real time; bare kernel {bare:.1f}x in "

@@ -148,6 +148,9 @@
     coupling_span_mm: 100.0  # distance between a coupling's flex planes, over which an angular misalignment acts as an offset [mm]; a number in [1, 10000] mm
     motor_line_frequency_hz: 50.0  # supply frequency of the driving induction motor (50 or 60 on the mains; its poles follow from the speed) [Hz]; a number in [1, 400] Hz
     motor_magnetic_force_n: 0.0  # the motor's electromagnetic force at twice the line frequency, reaching the input shaft; 0: the motor is not modelled [N]; a number in [0, 1e+06] N
+    motor_poles: 0  # poles of the induction motor (even); 0: the fewest whose synchronous speed is above the input speed; an integer in [0, 64] (read-only)
+    motor_rated_slip: 0.0  # the motor's slip at its rated torque (0.02 .. 0.05 for induction motors): the input speed then falls with the load, T = T_rated s / s_rated (configure_by physical); 0: the speed as set, whatever the load; a number in [0, 0.5]
+    motor_rated_torque_nm: 100.0  # the motor's rated torque, at motor_rated_slip [N m]; a number in [0.001, 1e+09] N m
     motor_broken_bars: 0  # broken rotor bars of the motor: each adds a 1x magnetic asymmetry with sidebands at the pole-pass frequency (needs motor_magnetic_force_n); 0: healthy; an integer in [0, 100]
     machine_mass_kg: 250.0  # mass of the machine on its foundation: the rigid-body mode's mass, 1/accelerance of the shaft forces above it [kg]; a number in [0.1, 1e+07] kg
     foundation_frequency_hz: 40.0  # the machine's rigid-body mode on its foundation in the sensor's direction (ISO 20816: rigid when 25 % above the running speed, flexible below) [Hz]; a number in [0.5, 2000] Hz (read-only)

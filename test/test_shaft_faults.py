@@ -19,7 +19,6 @@ from gear_sim_ros.model.integrator import StreamingIntegrator
 from gear_sim_ros.model.population import fault_step, severity_of
 from gear_sim_ros.model.runner import GearboxRun
 from gear_sim_ros.model.schema import resolve
-from gear_sim_ros.model.sensor import model_response
 from gear_sim_ros.model.shaft_forces import motor_poles, pole_pass_hz
 
 from conftest import executable, ros_env, run_cli
@@ -69,8 +68,7 @@ def test_a_pure_unbalance_gives_the_velocity_the_path_predicts() -> None:
     j = int(np.argmin(np.abs(f - f1)))
     line = float(np.sqrt(np.sum(vel[j - 1:j + 2] ** 2) / 1.5))     # mm/s RMS
     w = 2 * math.pi * f1
-    h = abs(model_response(foundation.design(v), 1.0 / float(v["machine_mass_kg"]),
-                           np.array([f1]))[0])
+    h = abs(foundation.accelerance(v, np.array([f1]))[0])
     want = 1000.0 * h * u_gmm * 1e-6 * w * w / w / math.sqrt(2.0)
     assert line == pytest.approx(want, rel=0.03)
     # and nothing at 2x beyond the mesh's own background
@@ -174,3 +172,27 @@ def test_diagnose_names_each_plant_fault_of_the_industrial_preset(tmp_path: Path
             assert got["iso_zone"] == "A", got
         elif truth != "broken_rotor_bar":
             assert got["iso_zone"] in ("B", "C", "D") and got["evidence"], got
+
+
+def test_the_motor_slip_law_drops_the_speed_with_the_load() -> None:
+    """The CWRU rig's motor: 1797 rpm unloaded-ish to 1730 at 3 hp, 4 poles at 60 Hz."""
+    rated = 3 * 745.7 / (1730.0 * math.pi / 30.0)
+    motor = {"configure_by": "physical", "motor_line_frequency_hz": 60.0, "motor_poles": 4,
+             "motor_rated_slip": 70.0 / 1800.0, "motor_rated_torque_nm": rated}
+    v = resolve({**motor, "input_speed_rpm": 1730.0})
+    assert v["input_torque_nm"] == pytest.approx(rated)
+    assert resolve({"input_torque_nm": 0.0}, base=v)["input_speed_rpm"] == pytest.approx(1800.0)
+    half = resolve({"input_torque_nm": rated / 2}, base=v)
+    assert half["input_speed_rpm"] == pytest.approx(1765.0)
+    with pytest.raises(ParameterError, match="synchronous speed 1800"):
+        resolve({"input_speed_rpm": 1850.0}, base=v)
+    with pytest.raises(ParameterError, match="stall"):
+        resolve({"input_torque_nm": 100 * rated}, base=v)
+    with pytest.raises(ParameterError, match="configure_by = physical"):
+        resolve({"motor_rated_slip": 0.03})
+    # a live change of the load ramps the speed down with it
+    integ = StreamingIntegrator({**motor, "input_speed_rpm": 1790.0})
+    integ.step(200)
+    integ.set_params({"input_torque_nm": rated}, ramp_s=0.0)
+    blk = integ.step(200)
+    assert blk.shaft1_speed_rpm[-1] == pytest.approx(1730.0, rel=1e-6)

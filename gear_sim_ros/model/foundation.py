@@ -8,54 +8,79 @@ mode in the sensor's direction, at ``foundation_frequency_hz`` with damping rati
 
     A / F = (1 / M) s^2 / (s^2 + 2 zeta_f w_f s + w_f^2)
 
-(a mass line above the mode, a spring line, acceleration ~ s^2 F / k, below it), followed by
-the accelerometer's mounted resonance and anti-alias filter as the casing path is. ISO
+(a mass line above the mode, a spring line, acceleration ~ s^2 F / k, below it). ISO
 20816-1 calls a foundation rigid when that mode lies at least 25 % above the running speed
 (the default 40 Hz is rigid for a 4-pole machine), flexible when it lies below.
 
-It is the casing path's chain (sensor.Accelerometer) with the foundation's mode in place
-of the casing's and 1/M as its gain, run on the same fine grid, read at the same samples
-and added to the casing path's response before the sensor noise: the accelerometer reads
-both. A machine without shaft-rate sources does not run it (its samples are unchanged).
+The path runs at the accelerometer's own samples, not on the casing path's fine grid: the
+shaft-rate forces hold nothing above a few kHz (ten shaft orders, the motor's lines), where
+the accelerometer's mounted resonance and anti-alias filter are flat to a fraction of a
+per cent, so they are left out of this path. The forces are evaluated at each sample's
+shaft angles (shaft_forces.py), the mode is one biquad (bilinear, pre-warped at its
+frequency), and the result adds to the casing path's response before the sensor noise:
+the accelerometer reads both. A machine without shaft-rate sources does not run it (its
+samples are unchanged).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
+import numba
 import numpy as np
+from numpy.typing import NDArray
+from scipy import signal
 
-from gear_sim_ros.model.sensor import Accelerometer, ChainDesign
+
+def accelerance(params: Mapping[str, Any], f_hz: NDArray[np.float64]) -> NDArray[np.complex128]:
+    """A / F (m/s^2 per N) of the continuous path at ``f_hz``."""
+    s = 2j * np.pi * np.asarray(f_hz, dtype=np.float64)
+    w = 2.0 * math.pi * float(params["foundation_frequency_hz"])
+    z = float(params["foundation_damping"])
+    return np.asarray(s * s / (s * s + 2.0 * z * w * s + w * w)
+                      / float(params["machine_mass_kg"]))
 
 
-class FoundationPath(Accelerometer):
-    """The rigid-body path of a stage's shaft forces (N) to the accelerometer (m/s^2)."""
+class FoundationPath:
+    """The rigid-body mode, streamed at the accelerometer's rate: force (N) in, m/s^2 out."""
 
-    def __init__(self, params: Mapping[str, Any], fine_rate_hz: float) -> None:
-        super().__init__({**params, "casing_frequency_hz": params["foundation_frequency_hz"],
-                          "casing_damping": params["foundation_damping"]}, fine_rate_hz)
+    def __init__(self, params: Mapping[str, Any]) -> None:
+        fa = float(params["accel_rate_hz"])
+        f0 = float(params["foundation_frequency_hz"])
+        if f0 >= 0.5 * fa:
+            raise ValueError(f"foundation_frequency_hz {f0:g} is above half accel_rate_hz")
+        w = 2.0 * fa * math.tan(math.pi * f0 / fa)
+        b, a = signal.bilinear([1.0, 0.0, 0.0], [1.0, 2.0 * float(params["foundation_damping"])
+                                                 * w, w * w], fs=fa)
+        self.sos = np.asarray(signal.tf2sos(b, a), dtype=np.float64)
+        self.zi = np.zeros((self.sos.shape[0], 2))
+        self.set_params(params)
 
     def set_params(self, params: Mapping[str, Any]) -> None:
-        super().set_params(params)
         self.gain = 1.0 / float(params["machine_mass_kg"])
-
-    def follow(self, other: Accelerometer) -> None:
-        """At rest with nothing to carry: stand where ``other`` (the casing path on the same
-        grid) stands, so its next samples line up with the other's (a settled chain with no
-        input gives 0, exactly)."""
-        self.zi = np.zeros_like(self.unit_zi)
-        self.ring = np.zeros(4)
-        self.last_fine, self.next_index = other.last_fine, other.next_index
 
     @property
     def ringing(self) -> bool:
-        return self.zi is not None and bool(np.any(np.abs(self.zi) > 1e-15))
+        return bool(np.any(np.abs(self.zi) > 1e-15))
+
+    def respond(self, force: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The acceleration at the samples of ``force`` (consecutive, after the last call's)."""
+        out = np.array(force, dtype=np.float64)
+        _biquads(out, self.sos, self.zi)
+        return np.asarray(self.gain * out)
 
 
-def design(params: Mapping[str, Any]) -> ChainDesign:
-    """The path's continuous design (for sensor.model_response): the foundation's mode, the
-    accelerometer's mount and low-pass."""
-    return ChainDesign.from_params({**params, "casing_frequency_hz":
-                                    params["foundation_frequency_hz"],
-                                    "casing_damping": params["foundation_damping"]})
+@numba.njit(cache=True)
+def _biquads(x: NDArray[np.float64], sos: NDArray[np.float64], zi: NDArray[np.float64]
+             ) -> None:
+    """x through ``sos`` in place (direct form II transposed, state ``zi``)."""
+    for j in range(x.shape[0]):
+        y = x[j]
+        for q in range(sos.shape[0]):
+            o = sos[q, 0] * y + zi[q, 0]
+            zi[q, 0] = sos[q, 1] * y - sos[q, 4] * o + zi[q, 1]
+            zi[q, 1] = sos[q, 2] * y - sos[q, 5] * o
+            y = o
+        x[j] = y

@@ -208,8 +208,8 @@ class StreamingIntegrator:
         fine_rate = self.fs * self.substeps / self.fine_every
         self.accel = Accelerometer(self.params, fine_rate) if sensors else None
         self.bearings = BearingPath(self.params, fine_rate, stage) if sensors else None
-        self.shafts = ShaftForces(self.params, fine_rate, stage) if sensors else None
-        self.foundation = FoundationPath(self.params, fine_rate) if sensors else None
+        self.shafts = ShaftForces(self.params, stage) if sensors else None
+        self.foundation = FoundationPath(self.params) if sensors else None
         self.downstream = [StreamingIntegrator(stage_values(self.params, s, RANGES),
                                                sensors=sensors, stage=s)
                            for s in range(2, stage_count(self.params) + 1)]
@@ -342,27 +342,24 @@ class StreamingIntegrator:
         accel_t, accel = np.empty(0), np.empty(0)
         if self.accel is not None and fine.shape[0]:
             first_fine = k0 * self.substeps // self.fine_every + 1
-            bearings = self.bearings is not None and self.bearings.active and n > 0
-            assert self.shafts is not None and self.foundation is not None
-            shafts = (self.shafts.active or self.foundation.ringing) and n > 0
-            motion = FineMotion.of(out[layout.R_PH, :n], out[layout.R_CYC, :n],
-                                   out[layout.R_OM, :n], alpha[:n], self.sample_step_tau,
-                                   self.substeps // self.fine_every, sc.omega_n,
-                                   (sc.teeth1, sc.teeth2)) if bearings or shafts else None
-            if bearings and self.bearings is not None and motion is not None:
+            if self.bearings is not None and self.bearings.active and n:
+                motion = FineMotion.of(out[layout.R_PH, :n], out[layout.R_CYC, :n],
+                                       out[layout.R_OM, :n], alpha[:n], self.sample_step_tau,
+                                       self.substeps // self.fine_every, sc.omega_n,
+                                       (sc.teeth1, sc.teeth2))
                 fine = fine + self.bearings.force(first_fine, motion) / sc.force_n
             first, accel = self.accel.respond(fine, first_fine, sc.force_n)
-            if shafts and motion is not None:
+            assert self.shafts is not None and self.foundation is not None
+            motion_rows = (out[layout.R_PH, :n], out[layout.R_CYC, :n], out[layout.R_OM, :n],
+                           alpha[:n])
+            if (self.shafts.active or self.foundation.ringing) and accel.shape[0]:
                 # the shafts' forces move the machine on its foundation: the second path
-                # the accelerometer reads, on the same fine grid and samples
-                at, low = self.foundation.respond(self.shafts.force(first_fine, motion),
-                                                  first_fine)
-                if at != first or low.shape != accel.shape:
-                    raise GearSimError("the foundation path fell out of step with the casing "
-                                       "path")
-                accel = accel + low
-            else:
-                self.foundation.follow(self.accel)
+                # the accelerometer reads, at its own samples
+                force = self.shafts.force_at(first, accel.shape[0], motion_rows, k0,
+                                             self.sample_step_tau, self.fs / self.accel.rate_hz,
+                                             sc.omega_n, self.accel.rate_hz)
+                accel = accel + self.foundation.respond(force)
+            self.shafts.remember(motion_rows)
             if self._sum is not None:
                 first, accel = self._sum.add([accel, *(b.acceleration for b in later)])
             if not self.part_of_train:

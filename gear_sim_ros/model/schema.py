@@ -19,6 +19,7 @@ from gear_sim_ros.model.faults import check_teeth
 from gear_sim_ros.model.gearbox import PAIRS, derive
 from gear_sim_ros.model.indicator_names import ISO_GROUP2_RIGID_MM_S, MEANING
 from gear_sim_ros.model.presets import PRESETS, preset
+from gear_sim_ros.model.shaft_forces import apply_slip
 from gear_sim_ros.model.stages import BEARINGS, MAX_STAGES, STAGE_KEYS, stage_key
 from gear_sim_ros.model.stages import check as check_stages
 
@@ -294,6 +295,13 @@ SCHEMA: tuple[ParamSpec, ...] = (
     _f("motor_magnetic_force_n", 0.0, 0.0, 1.0e6, "N", "the motor's electromagnetic force at "
        "twice the line frequency, reaching the input shaft; 0: the motor is not modelled",
        "gearbox"),
+    _i("motor_poles", 0, 0, 64, "", "poles of the induction motor (even); 0: the fewest "
+       "whose synchronous speed is above the input speed", "gearbox", read_only=True),
+    _f("motor_rated_slip", 0.0, 0.0, 0.5, "", "the motor's slip at its rated torque (0.02 .. "
+       "0.05 for induction motors): the input speed then falls with the load, T = T_rated s / "
+       "s_rated (configure_by physical); 0: the speed as set, whatever the load", "gearbox"),
+    _f("motor_rated_torque_nm", 100.0, 1e-3, 1e9, "N m", "the motor's rated torque, at "
+       "motor_rated_slip", "gearbox"),
     _i("motor_broken_bars", 0, 0, 100, "", "broken rotor bars of the motor: each adds a 1x "
        "magnetic asymmetry with sidebands at the pole-pass frequency (needs "
        "motor_magnetic_force_n); 0: healthy", "faults"),
@@ -523,7 +531,7 @@ def resolve(overrides: Mapping[str, Any] | None = None,
         overrides = with_preset(overrides)
     for name, value in (overrides or {}).items():
         values[name] = spec(name).validate(value)
-    derive(values, set(overrides or {}), RANGES)
+    derive(values, apply_slip(values, set(overrides or {})), RANGES)
     check_teeth(values)
     check_stages(values, RANGES)
     return values

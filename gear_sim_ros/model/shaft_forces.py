@@ -1,9 +1,9 @@
 """The shaft-rate sources every plant sees first: unbalance, misalignment, a bent shaft,
 mechanical looseness, and the driving induction motor's electromagnetic forces.
 
-Each is a force (N) in the accelerometer's direction on the fine grid of a stage's sensor
-chain, a function of its shaft's angle theta and rate omega at each fine sample (FineMotion)
-and of the fine sample's time: exact and cut-independent, like the bearing impacts. They
+Each is a force (N) in the accelerometer's direction at the accelerometer's samples, a
+function of its shaft's angle theta and rate omega at each sample (as the kernel advances
+them) and of the sample's time: exact and cut-independent, like the bearing impacts. They
 reach the sensor through the low-frequency path (foundation.py), not the casing mode.
 
 - **Unbalance** (ISO 21940-11): a rotor of mass m balanced to grade G (mm/s) keeps the
@@ -48,14 +48,16 @@ Every source is 0 by default, and a gearbox without any gives the samples it gav
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, MutableMapping
 from dataclasses import dataclass
 from typing import Any
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from gear_sim_ros.model.bearings import FineMotion, on_shaft
+from gear_sim_ros.errors import ParameterError
+from gear_sim_ros.model.bearings import on_shaft
 from gear_sim_ros.model.sensor import G0
 
 MISALIGNMENT_PARALLEL = (0.4, 1.0, 0.3)   # 1x, 2x, 3x per unit of offset force
@@ -83,16 +85,19 @@ HEALTHY_SHAFT = {"balance_grade": 0.0, "rotor_mass_kg": 10.0, "unbalance_gmm": 0
                  "unbalance_angle_deg": 0.0, "bow_um": 0.0}
 
 
-def motor_poles(line_hz: float, speed_rpm: float) -> int:
-    """The fewest poles whose synchronous speed 120 f / P is above ``speed_rpm``."""
+def motor_poles(line_hz: float, speed_rpm: float, given: int = 0) -> int:
+    """``given`` poles, or (0) the fewest whose synchronous speed 120 f / P is above
+    ``speed_rpm``."""
+    if given > 0:
+        return given
     if speed_rpm <= 0.0:
         return 2
     return max(2, 2 * math.floor(60.0 * line_hz / speed_rpm - 1e-12))
 
 
-def pole_pass_hz(line_hz: float, speed_rpm: float) -> float:
+def pole_pass_hz(line_hz: float, speed_rpm: float, poles: int = 0) -> float:
     """P (f_sync - f_r): the broken-bar sidebands' spacing around 1x."""
-    p = motor_poles(line_hz, speed_rpm)
+    p = motor_poles(line_hz, speed_rpm, poles)
     return p * (2.0 * line_hz / p - speed_rpm / 60.0)
 
 
@@ -152,19 +157,20 @@ def shaft_source(v: Mapping[str, Any], shaft: int, balance_omega: float,
 
 
 class ShaftForces:
-    """The shaft-rate sources of a stage's shafts as a force on its sensor chain's fine
-    grid. Stage 1 carries shafts 1 and 2 (and the motor, on shaft 1); a later ``stage`` s
-    its output shaft s + 1 only (its input shaft is the stage before's), named shaft 2 in
-    its params as stages.stage_values gives them."""
+    """The shaft-rate sources of a stage's shafts as a force at the accelerometer's samples
+    (foundation.py says why there). Stage 1 carries shafts 1 and 2 (and the motor, on shaft
+    1); a later ``stage`` s its output shaft s + 1 only (its input shaft is the stage
+    before's), named shaft 2 in its params as stages.stage_values gives them."""
 
-    def __init__(self, params: Mapping[str, Any], fine_rate_hz: float, stage: int = 1) -> None:
-        self.fine_rate_hz = fine_rate_hz
+    def __init__(self, params: Mapping[str, Any], stage: int = 1) -> None:
         self.stage = stage
-        # the stage's shaft (its name in the stage's params, stages.stage_values) -> the
-        # stage's gear that turns with it; a later stage carries its output shaft only
+        # the stage's shaft (its name in the stage's params) -> the stage's gear that turns
+        # with it; a later stage carries its output shaft only
         self.gear = {1: 1, 2: 2} if stage == 1 else {2: 2}
         self.train_shaft = {k: k if stage == 1 else stage + 1 for k in self.gear}
+        self.teeth = (int(params["teeth1"]), int(params["teeth2"]))
         self.balance_omega = {k: 0.0 for k in self.gear}
+        self.prev = np.zeros(4)     # (phase, cycles, Omega_h, its rate) of the last sample
         self.set_params(params, start=True)
 
     def set_params(self, params: Mapping[str, Any], start: bool = False) -> None:
@@ -175,53 +181,103 @@ class ShaftForces:
                 self.balance_omega[k] = input_omega * (ratio if g == 2 else 1.0)
         self.sources = {k: shaft_source(params, k, self.balance_omega[k], self.train_shaft[k])
                         for k in self.gear}
-        self.line_hz = float(params["motor_line_frequency_hz"])
+        line_hz = float(params["motor_line_frequency_hz"])
         motor = self.stage == 1
-        self.magnetic_n = float(params["motor_magnetic_force_n"]) if motor else 0.0
-        self.bars = int(params["motor_broken_bars"]) if motor else 0
-        self.poles = motor_poles(self.line_hz, float(params["input_speed_rpm"]))
+        magnetic = float(params["motor_magnetic_force_n"]) if motor else 0.0
+        bars = int(params["motor_broken_bars"]) if motor else 0
+        self.motor = np.array([line_hz, magnetic, bars,
+                               motor_poles(line_hz, float(params["input_speed_rpm"]),
+                                           int(params["motor_poles"])),
+                               self.teeth[0]], dtype=np.float64)
+        rows = [_row(s, self.teeth[self.gear[k] - 1]) for k, s in self.sources.items()
+                if s.active]
+        self.table = np.array(rows, dtype=np.float64).reshape(len(rows), len(_COLUMNS))
 
     @property
     def active(self) -> bool:
-        return self.magnetic_n > 0.0 or any(s.active for s in self.sources.values())
+        return self.motor[1] > 0.0 or self.table.shape[0] > 0
 
-    def force(self, first_fine: int, motion: FineMotion) -> NDArray[np.float64]:
-        """The force (N) on the block's fine samples, from first_fine on."""
-        n = motion.mesh_revs.shape[0]
-        out = np.zeros(n)
-        for k, g in self.gear.items():
-            s = self.sources[k]
-            if not s.active:
-                continue
-            z = motion.teeth[g - 1]
-            theta = (2.0 * math.pi / z) * motion.mesh_revs
-            omega = motion.mesh_rate_rpm / (z * RPM_PER_RAD_S)
-            w2 = omega * omega
-            if s.unbalance_kgm > 0.0:
-                out += s.unbalance_kgm * w2 * np.cos(theta + s.unbalance_phase)
-            if s.bow_m > 0.0:
-                a = theta + s.bow_phase
-                out += s.mass_kg * s.bow_m * w2 * (np.cos(a) + BOW_2X * np.cos(2.0 * a))
-            for h, f_h in enumerate(s.misalignment_n, start=1):
-                if f_h > 0.0:
-                    out += f_h * np.cos(h * theta)
-            if any(s.looseness):
-                one_x = s.unbalance_kgm * w2 + s.mass_kg * s.bow_m * w2
-                pulse = np.maximum(np.cos(theta) - LOOSE_CLIP, 0.0) / (1.0 - LOOSE_CLIP)
-                odd = np.floor(theta / (2.0 * math.pi)) % 2.0
-                for share in s.looseness:
-                    if share > 0.0:
-                        load = LOOSE_IMPACT * (0.5 * s.mass_kg * G0 + one_x)
-                        out += share * load * pulse * (1.0 - 0.5 * share * odd)
-        if self.magnetic_n > 0.0:
-            t = (first_fine + np.arange(n)) / self.fine_rate_hz
-            out += self.magnetic_n * np.cos(4.0 * math.pi * self.line_hz * t)
-            if self.bars > 0:
-                theta = (2.0 * math.pi / motion.teeth[0]) * motion.mesh_revs
-                pole_pass = 4.0 * math.pi * self.line_hz * t - self.poles * theta
-                out += (BAR_SHARE * self.bars * self.magnetic_n * np.cos(theta)
-                        * 0.5 * (1.0 + np.cos(pole_pass)))
+    def force_at(self, first: int, count: int, rows: tuple[NDArray[np.float64], ...], k0: int,
+                 dts: float, samples_per_accel: float, omega_n: float, accel_rate_hz: float
+                 ) -> NDArray[np.float64]:
+        """The force (N) at accelerometer samples first .. first+count-1, from the block's
+        output rows (phase, cycles, Omega_h, its rate; sample k0 first): each sample's
+        shaft angles as the kernel advances them (quadratic in tau between samples), the
+        sample before the block's from the last call."""
+        out = np.empty(count)
+        _forces(first, count, samples_per_accel, dts, k0, rows[0], rows[1], rows[2], rows[3],
+                self.prev, omega_n, accel_rate_hz, self.table, self.motor, out)
         return out
+
+    def remember(self, rows: tuple[NDArray[np.float64], ...]) -> None:
+        """The block's last sample, for the next block's first accelerometer samples."""
+        if rows[0].shape[0]:
+            self.prev = np.array([r[-1] for r in rows], dtype=np.float64)
+
+
+# one row per active shaft of ShaftForces.table
+_COLUMNS = ("teeth", "unbalance_kgm", "cos_u", "sin_u", "bow_kgm", "cos_b", "sin_b", "cos_2b",
+            "sin_2b", "mis1", "mis2", "mis3", "loose1", "loose2", "weight_n")
+
+
+def _row(s: ShaftSource, teeth: int) -> list[float]:
+    return [float(teeth), s.unbalance_kgm, math.cos(s.unbalance_phase),
+            math.sin(s.unbalance_phase), s.mass_kg * s.bow_m, math.cos(s.bow_phase),
+            math.sin(s.bow_phase), math.cos(2 * s.bow_phase), math.sin(2 * s.bow_phase),
+            *s.misalignment_n, s.looseness[0], s.looseness[1], 0.5 * s.mass_kg * G0]
+
+
+@numba.njit(cache=True, fastmath=True)
+def _forces(first: int, count: int, per: float, dts: float, k0: int, ph: NDArray[np.float64],
+            cyc: NDArray[np.float64], om: NDArray[np.float64], alpha: NDArray[np.float64],
+            prev: NDArray[np.float64], omega_n: float, fa: float, table: NDArray[np.float64],
+            motor: NDArray[np.float64], out: NDArray[np.float64]) -> None:
+    """The module docstring's forces at accelerometer samples first .. (sample k at output
+    position k * per), in one pass: per shaft one cosine and one sine, its harmonics by
+    the multiple-angle formulas."""
+    two_pi = 2.0 * math.pi
+    for j in range(count):
+        k = first + j
+        x = k * per
+        i = math.floor(x)
+        s = (x - i) * dts
+        r = i - k0
+        if r >= 0:
+            p, c, o, a = ph[r], cyc[r], om[r], alpha[r]
+        else:
+            p, c, o, a = prev[0], prev[1], prev[2], prev[3]
+        revs = c + (p + o * s + 0.5 * a * s * s) / two_pi     # mesh cycles
+        rate = (o + a * s) * omega_n                           # mesh rad/s
+        f = 0.0
+        for q in range(table.shape[0]):
+            z = table[q, 0]
+            u = revs / z
+            turn = math.floor(u)
+            th = two_pi * (u - turn)
+            w = rate / z
+            w2 = w * w
+            c1, s1 = math.cos(th), math.sin(th)
+            c2, s2 = 2.0 * c1 * c1 - 1.0, 2.0 * s1 * c1
+            unb, bow = table[q, 1], table[q, 4]
+            f += unb * w2 * (c1 * table[q, 2] - s1 * table[q, 3])
+            f += bow * w2 * ((c1 * table[q, 5] - s1 * table[q, 6])
+                             + BOW_2X * (c2 * table[q, 7] - s2 * table[q, 8]))
+            f += table[q, 9] * c1 + table[q, 10] * c2 + table[q, 11] * (4.0 * c1 * c1 - 3.0) * c1
+            if table[q, 12] > 0.0 or table[q, 13] > 0.0:
+                pulse = max(c1 - LOOSE_CLIP, 0.0) / (1.0 - LOOSE_CLIP)
+                odd = turn % 2.0
+                load = LOOSE_IMPACT * (table[q, 14] + (unb + bow) * w2)
+                for share in (table[q, 12], table[q, 13]):
+                    f += share * load * pulse * (1.0 - 0.5 * share * odd)
+        if motor[1] > 0.0:
+            ang = 2.0 * two_pi * motor[0] * (k / fa)        # 2 x line frequency
+            f += motor[1] * math.cos(ang)
+            if motor[2] > 0.0:
+                u1 = revs / motor[4]
+                th1 = two_pi * (u1 - math.floor(u1))
+                f += (BAR_SHARE * motor[2] * motor[1] * math.cos(th1) * 0.5
+                      * (1.0 + math.cos(ang - motor[3] * th1)))
+        out[j] = f
 
 
 def active_shaft_faults(v: Mapping[str, Any], shafts: int) -> list[dict[str, Any]]:
@@ -252,5 +308,49 @@ def active_shaft_faults(v: Mapping[str, Any], shafts: int) -> list[dict[str, Any
         out.append({"type": "broken_rotor_bar", "shaft": 1,
                     "severity": int(v["motor_broken_bars"]), "unit": "bars",
                     "pole_pass_hz": round(pole_pass_hz(float(v["motor_line_frequency_hz"]),
-                                                       float(v["input_speed_rpm"])), 6)})
+                                                       float(v["input_speed_rpm"]),
+                                                       int(v["motor_poles"])), 6)})
     return out
+
+
+def apply_slip(values: MutableMapping[str, Any], changed: set[str]) -> set[str]:
+    """The induction motor's speed and torque kept on its slip line, in place; returns the
+    names now given (for gearbox.derive).
+
+    With ``motor_rated_slip`` s_r > 0 the motor holds T = T_r s / s_r, s = 1 - n / n_sync
+    (the torque-slip curve's near-linear part, well below breakdown; T_r =
+    ``motor_rated_torque_nm``): the speed falls with the load, as the CWRU rig's 1797 ->
+    1730 rpm from 0 to 3 hp. A given torque sets the speed; otherwise the speed sets the
+    torque. Only in configure_by physical, where speed and torque are what is given."""
+    rated_slip = float(values["motor_rated_slip"])
+    if rated_slip <= 0.0:
+        return changed
+    if values["configure_by"] != "physical":
+        raise ParameterError("'motor_rated_slip' > 0 ties the input speed to the torque, which "
+                             "needs configure_by = physical (speed and torque given in units)")
+    dimensionless = changed & {"omega_h", "fm"}
+    if dimensionless:
+        raise ParameterError(
+            f"'{sorted(dimensionless)[0]}': with motor_rated_slip > 0 the motor's slip ties "
+            "the speed to the load; set input_speed_rpm or input_torque_nm")
+    line = float(values["motor_line_frequency_hz"])
+    rated = float(values["motor_rated_torque_nm"])
+    n = float(values["input_speed_rpm"])
+    poles = motor_poles(line, n, int(values["motor_poles"]))
+    n_sync = 120.0 * line / poles
+    if "input_torque_nm" in changed and "input_speed_rpm" not in changed:
+        slip = rated_slip * float(values["input_torque_nm"]) / rated
+        if not slip < 1.0:
+            raise ParameterError(
+                f"'input_torque_nm' = {values['input_torque_nm']!r} is past what the motor's "
+                f"slip line holds (slip {slip:.3g} at rated {rated:g} N m and slip "
+                f"{rated_slip:g}); the motor would stall")
+        values["input_speed_rpm"] = n_sync * (1.0 - slip)
+    else:
+        slip = 1.0 - n / n_sync
+        if slip < 0.0:
+            raise ParameterError(
+                f"'input_speed_rpm' = {n:g} is above the motor's synchronous speed "
+                f"{n_sync:g} rpm ({poles} poles at {line:g} Hz): it would generate, not drive")
+        values["input_torque_nm"] = rated * slip / rated_slip
+    return changed | {"input_speed_rpm", "input_torque_nm"}
