@@ -196,3 +196,37 @@ def test_the_motor_slip_law_drops_the_speed_with_the_load() -> None:
     integ.set_params({"input_torque_nm": rated}, ramp_s=0.0)
     blk = integ.step(200)
     assert blk.shaft1_speed_rpm[-1] == pytest.approx(1730.0, rel=1e-6)
+
+
+def test_the_1x_phase_is_steady_for_a_rotating_force_and_not_for_noise() -> None:
+    from gear_sim_ros.analysis.shaft_faults import one_x_phase_spread
+
+    fs, f1 = 5000.0, 25.0
+    t = np.arange(int(8 * fs)) / fs
+    pulses = np.arange(0.0, 8.0, 1.0 / f1) + 0.003
+    rng = np.random.default_rng(3)
+    steady = np.cos(2 * np.pi * f1 * (t - 0.003) + 0.7) + 0.3 * rng.standard_normal(t.size)
+    spread, windows = one_x_phase_spread(steady, fs, pulses, 1)
+    assert windows >= 40 and spread < 5.0
+    # a 1x whose phase jumps every revolution-window: a line the rotor does not carry
+    jumps = rng.uniform(0, 2 * np.pi, size=t.size // 800 + 1)[np.arange(t.size) // 800]
+    wander = np.cos(2 * np.pi * f1 * t + jumps)
+    assert one_x_phase_spread(wander, fs, pulses, 1)[0] > 60.0
+
+
+def test_an_imported_measurement_of_an_unbalance_is_named_as_the_simulated_one(
+        tmp_path: Path) -> None:
+    """The industrial preset's accelerometer with an unbalance, saved as a user's .npy and
+    imported at its nominal speed: diagnose names it as it does the simulated recording."""
+    a = _accel({"preset": "industrial", "shaft1_unbalance_gmm": 12000.0}, 4.0)[51200:]
+    src = tmp_path / "unbalance.npy"
+    np.save(src, a)
+    rec = tmp_path / "imported"
+    p = run_cli("import", str(src), "-o", str(rec), "--fs", "51200", "--units", "m/s2",
+                "--rpm", "1480", "--preset", "industrial")
+    assert p.returncode == 0, p.stderr
+    p = run_cli("diagnose", str(rec), "--json")
+    assert p.returncode == 0, p.stderr
+    got = json.loads(p.stdout)
+    assert got["fault"] == "unbalance" and got["iso_zone"] == "C", got
+    assert "no tacho to check its phase" in got["evidence"][0], got["evidence"]

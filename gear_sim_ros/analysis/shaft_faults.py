@@ -1,12 +1,13 @@
-"""The faults every plant sees first, from the velocity spectrum: unbalance, misalignment,
-a bent shaft, mechanical looseness and broken rotor bars, named by the symptoms of ISO
+"""The faults every plant sees first, from the velocity spectrum: unbalance, misalignment, a
+bent shaft, mechanical looseness and broken rotor bars, named by the symptoms of ISO
 13373-3's diagnostic tables (and every vibration route's chart): unbalance, a dominant 1x
-with little 2x; a bent shaft, a dominant 1x with a 2x of a quarter to a half of it (the
-field tells it from unbalance by the axial phase, which one radial sensor does not have:
-this call is the weakest); misalignment, a 2x as large as half the 1x or more; looseness, a
-row of harmonics up to 10x and half orders; broken rotor bars, sidebands of the 1x at the
-pole-pass frequency P (f_sync - f_r) (Thomson & Fenger 2001), P the fewest poles whose
-synchronous speed at the line frequency is above the speed.
+with little 2x and, where a tacho reads it, a steady phase; a bent shaft, a dominant 1x with
+a 2x of a quarter to a half of it (the field tells it from unbalance by the axial phase,
+which one radial sensor does not have: this call is the weakest); misalignment, a 2x as
+large as half the 1x or more; looseness, a row of harmonics up to 10x and half orders;
+broken rotor bars, sidebands of the 1x at the pole-pass frequency P (f_sync - f_r) (Thomson
+& Fenger 2001), P the fewest poles whose synchronous speed at the line frequency is above
+the speed.
 
 Each shaft-order line is read in the velocity spectrum (mm/s RMS) of the record, at the
 multiples of the shaft speed refined from the spectrum's own 1x (the largest line within
@@ -21,6 +22,7 @@ Pure, on arrays.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -37,6 +39,8 @@ UNBALANCE_SHARE = 0.5        # the 1x line holds at least half the band's veloci
 MISALIGNMENT_2X = 0.5        # 2x at least half the 1x
 BENT_2X = 0.25               # a dominant 1x with a 2x of this .. MISALIGNMENT_2X of it
 BAR_SIDEBAND = 0.02          # each pole-pass sideband at 2 % of the 1x or more
+PHASE_WINDOW_REVS = 4        # revolutions per 1x phase reading
+STEADY_PHASE_DEG = 20.0      # unbalance: the 1x phase's circular spread under this
 LOOSENESS_HARMONIC = 0.1     # 3x .. 10x lines present at 10 % of the 1x or more ...
 LOOSENESS_COUNT = 3          # ... at least this many, or
 HALF_ORDER_SHARE = 0.05      # half orders present at 5 % of the 1x ...
@@ -74,10 +78,11 @@ def velocity_spectrum(acceleration_m_s2: Array, fs: float) -> tuple[Array, Array
 
 
 def read_shaft(acceleration_m_s2: Array, fs: float, nominal_hz: float, overall_mm_s: float,
-               zone_ab_mm_s: float, search: float = 0.02, line_hz: float = 0.0
-               ) -> ShaftReading:
+               zone_ab_mm_s: float, search: float = 0.02, line_hz: float = 0.0,
+               phase_spread_deg: float = float("nan")) -> ShaftReading:
     """The shaft-order lines and the call (module docstring); ``line_hz`` the driving
-    motor's line frequency (0: no motor, no broken-bar reading)."""
+    motor's line frequency (0: no motor, no broken-bar reading); ``phase_spread_deg`` the
+    1x phase's spread against a tacho (one_x_phase_spread; NaN: none to read it by)."""
     f, v = velocity_spectrum(acceleration_m_s2, fs)
     df = float(f[1])
     power = v * v
@@ -126,11 +131,17 @@ def read_shaft(acceleration_m_s2: Array, fs: float, nominal_hz: float, overall_m
             evidence.append(f"1x {one_x:.3g} mm/s holds {share:.0%} of the band's velocity "
                             f"energy, with 2x at {ratio:.2f} of it ({BENT_2X:g} .. "
                             f"{MISALIGNMENT_2X:g}); no axial phase to confirm")
-        elif share >= UNBALANCE_SHARE:
+        elif share >= UNBALANCE_SHARE and not phase_spread_deg >= STEADY_PHASE_DEG:
             call = "unbalance"
+            phase = (f"; 1x phase steady against the tacho: spread {phase_spread_deg:.1f} deg "
+                     f"(< {STEADY_PHASE_DEG:g})" if math.isfinite(phase_spread_deg)
+                     else "; no tacho to check its phase")
             evidence.append(f"1x {one_x:.3g} mm/s holds {share:.0%} of the band's velocity "
                             f"energy ({overall_mm_s:.3g} mm/s; >= {UNBALANCE_SHARE:.0%}), "
-                            f"2x {two / one_x:.2f} of it")
+                            f"2x {two / one_x:.2f} of it{phase}")
+        elif share >= UNBALANCE_SHARE:
+            evidence.append(f"1x dominant but its phase wanders ({phase_spread_deg:.0f} deg "
+                            f">= {STEADY_PHASE_DEG:g}): not a rotor's unbalance")
     elif overall_mm_s < zone_ab_mm_s:
         evidence.append(f"{overall_mm_s:.3g} mm/s RMS: ISO 20816-3 zone A, no shaft fault "
                         "is called")
@@ -142,6 +153,30 @@ def read_shaft(acceleration_m_s2: Array, fs: float, nominal_hz: float, overall_m
             call = "broken_rotor_bar"
         evidence.extend(bars[3])
     return ShaftReading(call, speed, lines, present, overall_mm_s, evidence)
+
+
+def one_x_phase_spread(acceleration: Array, fs: float, pulse_s: Array, ppr: int,
+                       revolutions: int = PHASE_WINDOW_REVS) -> tuple[float, int]:
+    """(circular spread in degrees, windows) of the 1x's phase against the tacho: over
+    each ``revolutions`` turns of the shaft, the acceleration's first order,
+    sum a exp(-i theta), theta the shaft angle from the tacho's pulses (``ppr`` a turn,
+    linearly between them). A steady phase (a few degrees) is unbalance's mark: a
+    rotating force fixed on the rotor; NaN with fewer than three windows."""
+    once = pulse_s[::ppr]
+    t = np.arange(acceleration.shape[0]) / fs
+    inside = (t >= once[0]) & (t < once[-1]) if once.size >= 2 else np.zeros(t.shape, bool)
+    if once.size < 3 * revolutions + 1:
+        return float("nan"), 0
+    turns = np.interp(t[inside], once, np.arange(once.size, dtype=np.float64))
+    x = acceleration[inside] - np.mean(acceleration[inside])
+    z = x * np.exp(-2j * np.pi * turns)
+    window = (turns // revolutions).astype(np.int64)
+    sums = np.bincount(window, weights=z.real) + 1j * np.bincount(window, weights=z.imag)
+    sums = sums[:int((once.size - 1) // revolutions)]      # whole windows only
+    unit = sums / np.maximum(np.abs(sums), 1e-300)
+    r = float(np.abs(np.mean(unit)))
+    spread = math.degrees(math.sqrt(max(-2.0 * math.log(max(r, 1e-12)), 0.0)))
+    return spread, int(sums.size)
 
 
 def _peak_offset(power: Array, j: int) -> float:

@@ -21,7 +21,8 @@ from gear_sim_ros.analysis.bearing_diagnosis import (
     diagnose_bearings,
 )
 from gear_sim_ros.analysis.severity import iso_band_hz, iso_zone, velocity_rms_mm_s
-from gear_sim_ros.analysis.shaft_faults import ShaftReading, read_shaft
+from gear_sim_ros.analysis.shaft_faults import ShaftReading, one_x_phase_spread, read_shaft
+from gear_sim_ros.analysis.tsa import rising_edges
 from gear_sim_ros.errors import GearSimError, RecordingError
 from gear_sim_ros.io.measurement import clipped_runs
 from gear_sim_ros.io.reader import Recording, topic_prefix
@@ -157,9 +158,11 @@ def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0,
         present = rec.topics()
         shafts = range(1, stages.count(params) + 2)
         wanted = {k: prefix + f"gear/shaft{k}_speed" for k in shafts}
+        tacho_topic = prefix + "gear/tacho"
         got = rec.series_of([prefix + "gear/acceleration",
-                             *[w for w in wanted.values() if w in present]],
-                            optional=list(wanted.values()))
+                             *[w for w in wanted.values() if w in present],
+                             *([tacho_topic] if tacho_topic in present else [])],
+                            optional=[*wanted.values(), tacho_topic])
         conditions = rec.conditions(namespace)
     t, a = got[prefix + "gear/acceleration"]
     notes: list[str] = []
@@ -230,7 +233,17 @@ def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0,
              float(params["iso_zone_cd_mm_s"]))
     severity = {"velocity_rms_mm_s": round(velocity, 4), "iso_zone": iso_zone(velocity, zones),
                 "iso_band_hz": list(band), "iso_zone_ab_mm_s": zones[0]}
-    shaft = read_shaft(a, fs, reference, velocity, zones[0],
+    spread = float("nan")
+    tacho = got.get(tacho_topic)
+    measured_tacho = not measured or conditions[0].get("tacho") == "measured"
+    if tacho is not None and int(params["tacho_shaft"]) == 1 and measured_tacho:
+        tt, tv = tacho
+        if window_s > 0:
+            keep_t = tt >= tt[-1] - window_s
+            tt, tv = tt[keep_t], tv[keep_t]
+        pulses = rising_edges(tt, tv, 0.5 * (float(np.min(tv)) + float(np.max(tv))))
+        spread, _ = one_x_phase_spread(a, fs, pulses - t[0], int(params["tacho_ppr"]))
+    shaft = read_shaft(a, fs, reference, velocity, zones[0], phase_spread_deg=spread,
                        line_hz=line_hz if line_hz is not None else (
                            float(params["motor_line_frequency_hz"])
                            if float(params.get("motor_magnetic_force_n", 0.0)) > 0.0
