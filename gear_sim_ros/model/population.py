@@ -435,8 +435,9 @@ def _fault(raw: Any, i: int, fail: Any) -> FaultTemplate:
     sev = spec(severity_of(str(name)))
     bearing = name in BEARING_TEMPLATES or name in SHAFT_TEMPLATES   # no tooth
     if bearing and "tooth" in raw:
-        raise fail(f"{where}.tooth", f"{name} is a bearing's or a shaft's fault: it has no "
-                   "tooth")
+        raise fail(f"{where}.tooth", f"{name} is a "
+                   f"{'bearing' if name in BEARING_TEMPLATES else 'shaft'}'s fault: it has "
+                   "no tooth")
     for key in ("onset_s", "initial", "rate_per_s") if bearing else (
             "tooth", "onset_s", "initial", "rate_per_s"):
         if key not in raw:
