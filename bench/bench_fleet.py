@@ -127,6 +127,16 @@ def spin_for(node: Node, seconds: float) -> None:
         rclpy.spin_once(node, timeout_sec=0.01)
 
 
+def with_sources(path: Path, values: dict[str, Any]) -> Path:
+    """config/gear_sim.yaml with ``values`` set for every gear_node: a params file."""
+    import yaml
+
+    doc = yaml.safe_load(PARAMS.read_text())
+    doc["/**/gear_node"]["ros__parameters"].update(values)
+    path.write_text(yaml.safe_dump(doc))
+    return path
+
+
 def start(count: int, single: bool) -> list[subprocess.Popen[bytes]]:
     boxes = plan(count=str(count))
     if single:
@@ -188,10 +198,20 @@ def main() -> int:
     ap.add_argument("--single", type=int, default=8,
                     help="gearboxes in gear_node processes of their own, for comparison "
                          "(0: skip)")
+    ap.add_argument("--shaft-sources", action="store_true",
+                    help="every box with every shaft-rate source on (bench_node's "
+                         "SHAFT_SOURCES: unbalance, misalignment, bow, looseness, the motor)")
     args = ap.parse_args()
+    global PARAMS
+    if args.shaft_sources:
+        import tempfile
+
+        from bench_node import SHAFT_SOURCES
+        PARAMS = with_sources(Path(tempfile.mkdtemp()) / "gear_sim_sources.yaml", SHAFT_SOURCES)
     private_domain(140)
     rclpy.init()
-    print(f"default model, accelerometer on, every topic; {os.cpu_count()} CPU cores; "
+    print(f"default model{' with every shaft-rate source' if args.shaft_sources else ''}, "
+          f"accelerometer on, every topic; {os.cpu_count()} CPU cores; "
           f"{args.seconds:g} s measured per row")
     print(f"{'':36}{'CPU %':>8}{'% / box':>9}{'real-time factor':>20}{'gaps':>6}{'overruns':>9}"
           f"{'p99 late ms':>12}  fits")

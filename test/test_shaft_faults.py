@@ -61,7 +61,7 @@ def test_a_pure_unbalance_gives_the_velocity_the_path_predicts() -> None:
     u_gmm = 8000.0
     params = {**QUIET, "shaft1_unbalance_gmm": u_gmm}
     v = resolve(params)
-    a = _accel(params, 8.0)[51200:]          # past the start's transient
+    a = _accel(params, 5.0)[51200:]          # past the start's transient
     fs = float(v["accel_rate_hz"])
     f, vel = velocity_spectrum(a, fs)
     f1 = float(v["input_speed_rpm"]) / 60.0
@@ -155,18 +155,23 @@ def test_diagnose_names_each_plant_fault_of_the_industrial_preset(tmp_path: Path
             "misalignment": ["coupling1_offset_mm=0.3"], "looseness": ["bearing1_looseness=0.8"],
             "bent_shaft": ["shaft1_bow_um=3000"], "broken_rotor_bar": ["motor_broken_bars=4"]}
     names = list(runs)
-    for pair in (names[i:i + 2] for i in range(0, len(names), 2)):
+    for pair in (names[i:i + 3] for i in range(0, len(names), 3)):
         procs = {name: subprocess.Popen(
-            [executable("gear_sim"), "simulate", "--preset", "industrial", "--duration-s", "4",
+            [executable("gear_sim"), "simulate", "--preset", "industrial", "--duration-s", "3",
              *[x for s in runs[name] for x in ("--set", s)], "-o", str(tmp_path / name)],
             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=ros_env()) for name in pair}
         for name, proc in procs.items():
             _, err = proc.communicate(timeout=300)
             assert proc.returncode == 0, (name, err)
+    from gear_sim_ros.apps.diagnose import diagnose_recording
+
     for truth in names:
-        p = run_cli("diagnose", str(tmp_path / truth), "--json")
-        assert p.returncode == 0, p.stderr
-        got = json.loads(p.stdout)
+        if truth == "unbalance":    # one through the command, as a user runs it
+            p = run_cli("diagnose", str(tmp_path / truth), "--json")
+            assert p.returncode == 0, p.stderr
+            got = json.loads(p.stdout)
+        else:                       # the others by the same code, in this process
+            got = json.loads(json.dumps(diagnose_recording(str(tmp_path / truth)).summary()))
         assert got["fault"] == truth, (truth, got["shaft_faults"], got["iso_zone"])
         if truth == "none":
             assert got["iso_zone"] == "A", got
@@ -218,7 +223,7 @@ def test_an_imported_measurement_of_an_unbalance_is_named_as_the_simulated_one(
         tmp_path: Path) -> None:
     """The industrial preset's accelerometer with an unbalance, saved as a user's .npy and
     imported at its nominal speed: diagnose names it as it does the simulated recording."""
-    a = _accel({"preset": "industrial", "shaft1_unbalance_gmm": 12000.0}, 4.0)[51200:]
+    a = _accel({"preset": "industrial", "shaft1_unbalance_gmm": 12000.0}, 3.0)[51200:]
     src = tmp_path / "unbalance.npy"
     np.save(src, a)
     rec = tmp_path / "imported"

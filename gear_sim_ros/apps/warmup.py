@@ -41,7 +41,10 @@ def run_everything(scratch: Path) -> None:
         "physical": ["--set", "configure_by=physical", "--set", "input_speed_rpm=3000"],
         "faults": ["--set", "crack1_severity=0.3", "--set", "chip2_fraction=0.3",
                    "--set", "spall1_depth_um=5", "--set", "ramp_s=0.05",
-                   "--set", "bearing1_fault=outer", "--set", "bearing1_impulse_ns=0.01"],
+                   "--set", "bearing1_fault=outer", "--set", "bearing1_impulse_ns=0.01",
+                   # the shaft-rate sources and the foundation path (model/shaft_forces.py)
+                   "--set", "shaft1_unbalance_gmm=100", "--set", "bearing1_looseness=0.1",
+                   "--set", "motor_magnetic_force_n=1", "--set", "motor_broken_bars=1"],
     }
     for name, extra in runs.items():
         out = scratch / name
