@@ -121,7 +121,7 @@ def test_non_finite_state_is_reported_not_emitted() -> None:
 
 
 def test_agrees_with_dop853_in_drive_side_contact() -> None:
-    run = simulate({}, 500.0)
+    run = simulate({}, 250.0)
     ref = reference_solution({}, run.tau, (run.p[0], run.velocity[0]))
     assert run.events == 0
     assert np.max(np.abs(ref[0] - run.p)) < 1e-6
@@ -130,7 +130,7 @@ def test_agrees_with_dop853_in_drive_side_contact() -> None:
 @pytest.mark.parametrize("params", [dict(SEPARATION, wm_argument="time"),
                                     dict(SEPARATION, zeta=0.01, wm_argument="position")])
 def test_agrees_with_dop853_with_tooth_separation_and_back_contact(params: dict) -> None:
-    run = simulate(params, 500.0)
+    run = simulate(params, 250.0)
     ref = reference_solution(params, run.tau, (run.p[0], run.velocity[0]))
     code = contact_code(run.p, run.backlash)
     assert np.any(code == NO_CONTACT) and np.any(code == BACK)

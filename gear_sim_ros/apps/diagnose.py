@@ -158,12 +158,17 @@ def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0,
         present = rec.topics()
         shafts = range(1, stages.count(params) + 2)
         wanted = {k: prefix + f"gear/shaft{k}_speed" for k in shafts}
+        conditions = rec.conditions(namespace)
+        # the tacho only where it was measured (or simulated): a synthesized one says
+        # nothing of the 1x's phase, and reading it costs as much as the signal
         tacho_topic = prefix + "gear/tacho"
+        own_tacho = tacho_topic in present and not (
+            conditions and conditions[0].get("measured")
+            and conditions[0].get("tacho") != "measured")
         got = rec.series_of([prefix + "gear/acceleration",
                              *[w for w in wanted.values() if w in present],
-                             *([tacho_topic] if tacho_topic in present else [])],
+                             *([tacho_topic] if own_tacho else [])],
                             optional=[*wanted.values(), tacho_topic])
-        conditions = rec.conditions(namespace)
     t, a = got[prefix + "gear/acceleration"]
     notes: list[str] = []
     if window_s > 0:
@@ -235,8 +240,7 @@ def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0,
                 "iso_band_hz": list(band), "iso_zone_ab_mm_s": zones[0]}
     spread = float("nan")
     tacho = got.get(tacho_topic)
-    measured_tacho = not measured or conditions[0].get("tacho") == "measured"
-    if tacho is not None and int(params["tacho_shaft"]) == 1 and measured_tacho:
+    if tacho is not None and int(params["tacho_shaft"]) == 1:
         tt, tv = tacho
         if window_s > 0:
             keep_t = tt >= tt[-1] - window_s
