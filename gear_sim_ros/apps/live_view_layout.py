@@ -36,7 +36,6 @@ from gear_sim_ros.io.stamped import (
 
 TREND_WINDOW_S = 30.0   # the sliding window of the slow time plots, simulated seconds
 TREND_INDICATOR = "fm4"  # the indicator the trend panel shows with its thresholds
-LEGEND_PX = 120          # the legends' column beside each plot, off the data
 
 
 def topic(namespace: str, name: str) -> str:
@@ -57,7 +56,7 @@ def _time_plot(title: str, series: list[tuple[str, str]], y_label: str) -> fl.Pl
         paths=[fl.PlotSeries(value=path, label=label, timestamp_method="headerStamp")
                for path, label in series],
         x_axis_val="timestamp", time_window_mode="sliding", following_view_width=TREND_WINDOW_S,
-        is_synced=True, show_legend=True, legend_display="left", sidebar_dimension=LEGEND_PX,
+        is_synced=True, show_legend=True,
         x_axis_label="simulation time (s)", y_axis_label=y_label))
 
 
@@ -75,8 +74,7 @@ def _xy_plot(title: str, xy_topic: str, x_label: str, y_label: str, line: bool,
         paths=series,
         x_axis_val="custom", time_range="latest",
         x_axis_path=fl.PlotXAxisPath(value=f"{points}.x"),
-        x_axis_label=x_label, y_axis_label=y_label, show_legend=marks is not None,
-        legend_display="left", sidebar_dimension=LEGEND_PX))
+        x_axis_label=x_label, y_axis_label=y_label, show_legend=marks is not None))
 
 
 def _scope(ns: str, key: str, title: str, unit: str) -> fl.SplitItem:
@@ -134,7 +132,7 @@ def build(namespace: str = "/") -> fl.Layout:
     return fl.Layout(content=fl.SplitContainer(direction="row", items=[
         fl.SplitItem(proportion=2, content=signals),
         fl.SplitItem(proportion=2, content=maps),
-        fl.SplitItem(proportion=1.5, content=side),
+        fl.SplitItem(proportion=1, content=side),
     ]))
 
 
