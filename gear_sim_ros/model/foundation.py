@@ -28,10 +28,11 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-import numba
 import numpy as np
 from numpy.typing import NDArray
 from scipy import signal
+
+from gear_sim_ros.model.bearings import _ring as ring  # the same biquad cascade
 
 
 def accelerance(params: Mapping[str, Any], f_hz: NDArray[np.float64]) -> NDArray[np.complex128]:
@@ -68,19 +69,6 @@ class FoundationPath:
     def respond(self, force: NDArray[np.float64]) -> NDArray[np.float64]:
         """The acceleration at the samples of ``force`` (consecutive, after the last call's)."""
         out = np.array(force, dtype=np.float64)
-        _biquads(out, self.sos, self.zi)
+        ring(out, self.sos, self.zi)
         return np.asarray(self.gain * out)
 
-
-@numba.njit(cache=True)
-def _biquads(x: NDArray[np.float64], sos: NDArray[np.float64], zi: NDArray[np.float64]
-             ) -> None:
-    """x through ``sos`` in place (direct form II transposed, state ``zi``)."""
-    for j in range(x.shape[0]):
-        y = x[j]
-        for q in range(sos.shape[0]):
-            o = sos[q, 0] * y + zi[q, 0]
-            zi[q, 0] = sos[q, 1] * y - sos[q, 4] * o + zi[q, 1]
-            zi[q, 1] = sos[q, 2] * y - sos[q, 5] * o
-            y = o
-        x[j] = y
