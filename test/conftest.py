@@ -34,6 +34,15 @@ def domain_id() -> int:
     fixed = os.environ.get("GEAR_SIM_TEST_DOMAIN_ID")
     if fixed:
         return int(fixed)
+    return _own_domain()
+
+
+def _own_domain() -> int:
+    """This process's domain: under pytest-xdist, the run's block of four and this worker's
+    place in it (gw0 → +0, gw1 → +1, ...), so that two workers' nodes never meet."""
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "")
+    if worker.startswith("gw"):
+        return 1 + ((os.getppid() % 25) * 4 + int(worker[2:]) % 4) % 100
     return 1 + os.getpid() % 100
 
 
@@ -57,7 +66,7 @@ def run_cli(*args: str, cwd: Path | None = None,
 
 @pytest.fixture(scope="session", autouse=True)
 def _domain_env() -> None:
-    os.environ.setdefault("GEAR_SIM_TEST_DOMAIN_ID", str(1 + os.getpid() % 100))
+    os.environ.setdefault("GEAR_SIM_TEST_DOMAIN_ID", str(_own_domain()))
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     os.environ["ROS_DOMAIN_ID"] = os.environ["GEAR_SIM_TEST_DOMAIN_ID"]
 

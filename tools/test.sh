@@ -9,4 +9,4 @@ bash tools/setup.sh
 echo "== ruff" && ruff check gear_sim_ros test bench tools launch
 echo "== mypy" && mypy
 echo "== pytest"
-exec python -m pytest test "$@"
+exec python -m pytest -n 2 --dist loadfile test "$@"
