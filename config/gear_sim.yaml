@@ -13,8 +13,8 @@
     fah: 0.05  # dimensionless static transmission error amplitude e_r/b_c; sets ste_amplitude_um; a number in [0, 2]
     omega_h: 0.85  # mesh frequency over natural frequency w_h/w_n; sets input_speed_rpm; a number in [0.05, 5]
     ramp_s: 0.0  # a live change of speed (omega_h, input_speed_rpm) or load (fm, input_torque_nm) ramps linearly over this much simulated time; 0 steps it [s]; a number in [0, 36000] s
-    preset: paper  # a named gearbox (gear_sim_ros/model/presets.py, docs/presets.md) whose values apply under every other parameter given at start; one of 'paper', 'kahraman_singh', 'industrial', 'phm09_two_stage' (read-only)
-    stages: 1  # parallel-axis stages in series (gear_sim_ros/model/stages.py): stage 1 is teeth1/teeth2 ..., stage s > 1 has stage<s>_<name>; each stage's speed and torque follow from the stage before through its tooth ratio; an integer in [1, 3] (read-only)
+    preset: paper  # a named gearbox (gear_sim_ros/model/presets.py, docs/presets.md) whose values apply under every other parameter given at start; one of 'paper', 'kahraman_singh', 'industrial', 'phm09_two_stage', 'cwru_rig' (read-only)
+    stages: 1  # parallel-axis stages in series (gear_sim_ros/model/stages.py): stage 1 is teeth1/teeth2 ..., stage s > 1 has stage<s>_<name>; each stage's speed and torque follow from the stage before through its tooth ratio; 0: a machine without a mesh (shaft 1 on its two bearings, as a motor is); an integer in [0, 3] (read-only)
     configure_by: dimensionless  # which member of each coupled pair holds when the gearbox changes, and where f_n comes from: dimensionless (omega_h, fm, fah and natural_frequency_hz as given) or physical (input_speed_rpm, input_torque_nm, ste_amplitude_um; f_n from mesh_stiffness_n_per_m and the inertias); one of 'dimensionless', 'physical' (read-only)
     teeth1: 16  # tooth count z1 of gear 1 (input, driving); an integer in [6, 1000] (read-only)
     teeth2: 16  # tooth count z2 of gear 2 (output); an integer in [6, 1000] (read-only)
@@ -51,6 +51,8 @@
     spall2_width: 0.3  # fraction of the tooth's mesh cycle the spall spans; a number in [0.05, 1]
     bearing1_fault: none  # localized fault of shaft 1's bearing (its input-side support): none, outer (race), inner (race), ball (a rolling element) or cage; one of 'none', 'outer', 'inner', 'ball', 'cage'
     bearing1_impulse_ns: 0.0  # impulse of each impact of bearing 1's fault (at the centre of the load zone); 0: healthy [N s]; a number in [0, 100] N s
+    bearing1_defect_mm: 0.0  # width of bearing 1's localized defect along the rolling direction; each impact then follows from it, the load and the speed (model/bearings.py defect_impulse) instead of impulse_ns; 0: impulse_ns sizes it [mm]; a number in [0, 20] mm
+    bearing1_defect_angle_deg: 0.0  # where bearing 1's defect sits from the centre of the load zone: an outer-race defect stays there (0 as CWRU's @6, 90 as @3, 180 as @12), an inner race's or a ball's starts there [deg]; a number in [0, 360] deg
     bearing1_wear_n: 0.0  # distributed wear of shaft 1's bearing (its input-side support): RMS of the broadband force it adds, at 1000 rpm of its shaft (in proportion to the speed); 0: unworn [N]; a number in [0, 100000] N
     bearing1_elements: 9  # rolling elements of shaft 1's bearing (its input-side support); an integer in [3, 100] (read-only)
     bearing1_element_diameter_mm: 7.94004  # bearing 1's rolling element diameter d [mm]; a number in [0.1, 500] mm (read-only)
@@ -58,6 +60,8 @@
     bearing1_contact_angle_deg: 0.0  # bearing 1's contact angle alpha [deg]; a number in [0, 89] deg (read-only)
     bearing1b_fault: none  # localized fault of shaft 1's second bearing (its other support): none, outer (race), inner (race), ball (a rolling element) or cage; one of 'none', 'outer', 'inner', 'ball', 'cage'
     bearing1b_impulse_ns: 0.0  # impulse of each impact of bearing 1b's fault (at the centre of the load zone); 0: healthy [N s]; a number in [0, 100] N s
+    bearing1b_defect_mm: 0.0  # width of bearing 1b's localized defect along the rolling direction; each impact then follows from it, the load and the speed (model/bearings.py defect_impulse) instead of impulse_ns; 0: impulse_ns sizes it [mm]; a number in [0, 20] mm
+    bearing1b_defect_angle_deg: 0.0  # where bearing 1b's defect sits from the centre of the load zone: an outer-race defect stays there (0 as CWRU's @6, 90 as @3, 180 as @12), an inner race's or a ball's starts there [deg]; a number in [0, 360] deg
     bearing1b_wear_n: 0.0  # distributed wear of shaft 1's second bearing (its other support): RMS of the broadband force it adds, at 1000 rpm of its shaft (in proportion to the speed); 0: unworn [N]; a number in [0, 100000] N
     bearing1b_elements: 9  # rolling elements of shaft 1's second bearing (its other support); an integer in [3, 100] (read-only)
     bearing1b_element_diameter_mm: 7.94004  # bearing 1b's rolling element diameter d [mm]; a number in [0.1, 500] mm (read-only)
@@ -65,6 +69,8 @@
     bearing1b_contact_angle_deg: 0.0  # bearing 1b's contact angle alpha [deg]; a number in [0, 89] deg (read-only)
     bearing2_fault: none  # localized fault of shaft 2's bearing (its input-side support): none, outer (race), inner (race), ball (a rolling element) or cage; one of 'none', 'outer', 'inner', 'ball', 'cage'
     bearing2_impulse_ns: 0.0  # impulse of each impact of bearing 2's fault (at the centre of the load zone); 0: healthy [N s]; a number in [0, 100] N s
+    bearing2_defect_mm: 0.0  # width of bearing 2's localized defect along the rolling direction; each impact then follows from it, the load and the speed (model/bearings.py defect_impulse) instead of impulse_ns; 0: impulse_ns sizes it [mm]; a number in [0, 20] mm
+    bearing2_defect_angle_deg: 0.0  # where bearing 2's defect sits from the centre of the load zone: an outer-race defect stays there (0 as CWRU's @6, 90 as @3, 180 as @12), an inner race's or a ball's starts there [deg]; a number in [0, 360] deg
     bearing2_wear_n: 0.0  # distributed wear of shaft 2's bearing (its input-side support): RMS of the broadband force it adds, at 1000 rpm of its shaft (in proportion to the speed); 0: unworn [N]; a number in [0, 100000] N
     bearing2_elements: 9  # rolling elements of shaft 2's bearing (its input-side support); an integer in [3, 100] (read-only)
     bearing2_element_diameter_mm: 7.94004  # bearing 2's rolling element diameter d [mm]; a number in [0.1, 500] mm (read-only)
@@ -72,6 +78,8 @@
     bearing2_contact_angle_deg: 0.0  # bearing 2's contact angle alpha [deg]; a number in [0, 89] deg (read-only)
     bearing2b_fault: none  # localized fault of shaft 2's second bearing (its other support): none, outer (race), inner (race), ball (a rolling element) or cage; one of 'none', 'outer', 'inner', 'ball', 'cage'
     bearing2b_impulse_ns: 0.0  # impulse of each impact of bearing 2b's fault (at the centre of the load zone); 0: healthy [N s]; a number in [0, 100] N s
+    bearing2b_defect_mm: 0.0  # width of bearing 2b's localized defect along the rolling direction; each impact then follows from it, the load and the speed (model/bearings.py defect_impulse) instead of impulse_ns; 0: impulse_ns sizes it [mm]; a number in [0, 20] mm
+    bearing2b_defect_angle_deg: 0.0  # where bearing 2b's defect sits from the centre of the load zone: an outer-race defect stays there (0 as CWRU's @6, 90 as @3, 180 as @12), an inner race's or a ball's starts there [deg]; a number in [0, 360] deg
     bearing2b_wear_n: 0.0  # distributed wear of shaft 2's second bearing (its other support): RMS of the broadband force it adds, at 1000 rpm of its shaft (in proportion to the speed); 0: unworn [N]; a number in [0, 100000] N
     bearing2b_elements: 9  # rolling elements of shaft 2's second bearing (its other support); an integer in [3, 100] (read-only)
     bearing2b_element_diameter_mm: 7.94004  # bearing 2b's rolling element diameter d [mm]; a number in [0.1, 500] mm (read-only)
@@ -79,6 +87,8 @@
     bearing2b_contact_angle_deg: 0.0  # bearing 2b's contact angle alpha [deg]; a number in [0, 89] deg (read-only)
     bearing3_fault: none  # localized fault of shaft 3's bearing (its input-side support): none, outer (race), inner (race), ball (a rolling element) or cage; one of 'none', 'outer', 'inner', 'ball', 'cage'
     bearing3_impulse_ns: 0.0  # impulse of each impact of bearing 3's fault (at the centre of the load zone); 0: healthy [N s]; a number in [0, 100] N s
+    bearing3_defect_mm: 0.0  # width of bearing 3's localized defect along the rolling direction; each impact then follows from it, the load and the speed (model/bearings.py defect_impulse) instead of impulse_ns; 0: impulse_ns sizes it [mm]; a number in [0, 20] mm
+    bearing3_defect_angle_deg: 0.0  # where bearing 3's defect sits from the centre of the load zone: an outer-race defect stays there (0 as CWRU's @6, 90 as @3, 180 as @12), an inner race's or a ball's starts there [deg]; a number in [0, 360] deg
     bearing3_wear_n: 0.0  # distributed wear of shaft 3's bearing (its input-side support): RMS of the broadband force it adds, at 1000 rpm of its shaft (in proportion to the speed); 0: unworn [N]; a number in [0, 100000] N
     bearing3_elements: 9  # rolling elements of shaft 3's bearing (its input-side support); an integer in [3, 100] (read-only)
     bearing3_element_diameter_mm: 7.94004  # bearing 3's rolling element diameter d [mm]; a number in [0.1, 500] mm (read-only)
@@ -86,6 +96,8 @@
     bearing3_contact_angle_deg: 0.0  # bearing 3's contact angle alpha [deg]; a number in [0, 89] deg (read-only)
     bearing3b_fault: none  # localized fault of shaft 3's second bearing (its other support): none, outer (race), inner (race), ball (a rolling element) or cage; one of 'none', 'outer', 'inner', 'ball', 'cage'
     bearing3b_impulse_ns: 0.0  # impulse of each impact of bearing 3b's fault (at the centre of the load zone); 0: healthy [N s]; a number in [0, 100] N s
+    bearing3b_defect_mm: 0.0  # width of bearing 3b's localized defect along the rolling direction; each impact then follows from it, the load and the speed (model/bearings.py defect_impulse) instead of impulse_ns; 0: impulse_ns sizes it [mm]; a number in [0, 20] mm
+    bearing3b_defect_angle_deg: 0.0  # where bearing 3b's defect sits from the centre of the load zone: an outer-race defect stays there (0 as CWRU's @6, 90 as @3, 180 as @12), an inner race's or a ball's starts there [deg]; a number in [0, 360] deg
     bearing3b_wear_n: 0.0  # distributed wear of shaft 3's second bearing (its other support): RMS of the broadband force it adds, at 1000 rpm of its shaft (in proportion to the speed); 0: unworn [N]; a number in [0, 100000] N
     bearing3b_elements: 9  # rolling elements of shaft 3's second bearing (its other support); an integer in [3, 100] (read-only)
     bearing3b_element_diameter_mm: 7.94004  # bearing 3b's rolling element diameter d [mm]; a number in [0.1, 500] mm (read-only)
@@ -93,6 +105,8 @@
     bearing3b_contact_angle_deg: 0.0  # bearing 3b's contact angle alpha [deg]; a number in [0, 89] deg (read-only)
     bearing4_fault: none  # localized fault of shaft 4's bearing (its input-side support): none, outer (race), inner (race), ball (a rolling element) or cage; one of 'none', 'outer', 'inner', 'ball', 'cage'
     bearing4_impulse_ns: 0.0  # impulse of each impact of bearing 4's fault (at the centre of the load zone); 0: healthy [N s]; a number in [0, 100] N s
+    bearing4_defect_mm: 0.0  # width of bearing 4's localized defect along the rolling direction; each impact then follows from it, the load and the speed (model/bearings.py defect_impulse) instead of impulse_ns; 0: impulse_ns sizes it [mm]; a number in [0, 20] mm
+    bearing4_defect_angle_deg: 0.0  # where bearing 4's defect sits from the centre of the load zone: an outer-race defect stays there (0 as CWRU's @6, 90 as @3, 180 as @12), an inner race's or a ball's starts there [deg]; a number in [0, 360] deg
     bearing4_wear_n: 0.0  # distributed wear of shaft 4's bearing (its input-side support): RMS of the broadband force it adds, at 1000 rpm of its shaft (in proportion to the speed); 0: unworn [N]; a number in [0, 100000] N
     bearing4_elements: 9  # rolling elements of shaft 4's bearing (its input-side support); an integer in [3, 100] (read-only)
     bearing4_element_diameter_mm: 7.94004  # bearing 4's rolling element diameter d [mm]; a number in [0.1, 500] mm (read-only)
@@ -100,6 +114,8 @@
     bearing4_contact_angle_deg: 0.0  # bearing 4's contact angle alpha [deg]; a number in [0, 89] deg (read-only)
     bearing4b_fault: none  # localized fault of shaft 4's second bearing (its other support): none, outer (race), inner (race), ball (a rolling element) or cage; one of 'none', 'outer', 'inner', 'ball', 'cage'
     bearing4b_impulse_ns: 0.0  # impulse of each impact of bearing 4b's fault (at the centre of the load zone); 0: healthy [N s]; a number in [0, 100] N s
+    bearing4b_defect_mm: 0.0  # width of bearing 4b's localized defect along the rolling direction; each impact then follows from it, the load and the speed (model/bearings.py defect_impulse) instead of impulse_ns; 0: impulse_ns sizes it [mm]; a number in [0, 20] mm
+    bearing4b_defect_angle_deg: 0.0  # where bearing 4b's defect sits from the centre of the load zone: an outer-race defect stays there (0 as CWRU's @6, 90 as @3, 180 as @12), an inner race's or a ball's starts there [deg]; a number in [0, 360] deg
     bearing4b_wear_n: 0.0  # distributed wear of shaft 4's second bearing (its other support): RMS of the broadband force it adds, at 1000 rpm of its shaft (in proportion to the speed); 0: unworn [N]; a number in [0, 100000] N
     bearing4b_elements: 9  # rolling elements of shaft 4's second bearing (its other support); an integer in [3, 100] (read-only)
     bearing4b_element_diameter_mm: 7.94004  # bearing 4b's rolling element diameter d [mm]; a number in [0.1, 500] mm (read-only)
@@ -108,6 +124,7 @@
     bearing_slip: 0.015  # random slip: standard deviation of each impact's interval, as a fraction of its period (1-2 % in real bearings); a number in [0, 0.1] (read-only)
     bearing_housing_frequency_hz: 4000.0  # resonance of the bearing housing that the impacts ring, before the casing path [Hz]; a number in [100, 100000] Hz (read-only)
     bearing_housing_damping: 0.03  # damping ratio of that resonance; a number in [0.001, 1] (read-only)
+    bearing_load_zone_factor: 0.5  # load distribution factor epsilon (Harris): 0.5 half of each bearing loaded (zero clearance), more with a preload; a number in [0.5, 10] (read-only)
     shaft1_balance_grade: 0.0  # ISO 21940-11 balance quality grade G of shaft 1's rotor (e omega at the speed it was balanced at: the start's); 0: perfectly balanced [mm/s]; a number in [0, 4000] mm/s
     shaft1_rotor_mass_kg: 10.0  # mass of shaft 1 with what it carries (the grade's unbalance and the bearings' load) [kg]; a number in [0.01, 100000] kg
     shaft1_unbalance_gmm: 0.0  # an added unbalance on shaft 1 (mass times radius); 0: none [g mm]; a number in [0, 1e+08] g mm

@@ -15,7 +15,11 @@ ROOT = Path(__file__).resolve().parents[1]
 # its kernels go to a cache of their own, so that the nodes' cache holds only what the
 # set-up and the installed copy wrote (test_warm_cache.py reads it). Set before numba
 # is imported by any test module.
-NODE_NUMBA_CACHE_DIR = os.environ.get("NUMBA_CACHE_DIR", str(ROOT / "build" / "numba_cache"))
+# (Kept in GEAR_SIM_NODE_NUMBA_CACHE_DIR too: pytest-xdist's workers inherit the controller's
+# environment, NUMBA_CACHE_DIR already pointed at the pytest cache.)
+NODE_NUMBA_CACHE_DIR = os.environ.get("GEAR_SIM_NODE_NUMBA_CACHE_DIR") or os.environ.get(
+    "NUMBA_CACHE_DIR", str(ROOT / "build" / "numba_cache"))
+os.environ["GEAR_SIM_NODE_NUMBA_CACHE_DIR"] = NODE_NUMBA_CACHE_DIR
 os.environ["NUMBA_CACHE_DIR"] = str(ROOT / "build" / "numba_cache_pytest")
 
 

@@ -3,6 +3,7 @@ params files."""
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 
@@ -39,6 +40,9 @@ def test_each_preset_gives_the_levels_its_docs_state(name: str) -> None:
         assert st["teeth"] == row[2]
         for key, col in (("input_speed_rpm", 3), ("natural_frequency_hz", 4),
                          ("mesh_frequency_hz", 5), ("static_deflection_um", 7)):
+            if row[col] == "nan":      # a machine without a mesh has no pair to measure
+                assert math.isnan(st[key]), key
+                continue
             assert st[key] == pytest.approx(float(row[col]), rel=0.01), key
         assert st["regime"] == row[8]
     assert lv["acceleration_rms_m_s2"] == pytest.approx(float(doc[0][9]), rel=0.05)

@@ -152,7 +152,7 @@ def test_live_changes_reach_the_stage_they_name() -> None:
     ({"stages": 2, "stage2_teeth2": 48}, "stage 2 .*base radii"),
     ({"stages": 2, "stage2_crack1_tooth": 20}, "stage 2 .*crack1_tooth"),
     ({"stages": 1, "tacho_shaft": 3}, "1 stage.*shafts 1 .. 2"),
-    ({"stages": 4}, r"\[1, 3\]"),
+    ({"stages": 4}, r"\[0, 3\]"),
     ({"stages": 3, "stage2_teeth1": 8, "stage2_teeth2": 200,
       "stage2_base_radius1_m": 0.05 * 8 / 200}, "stage 3 .*gives omega_h"),
 ])

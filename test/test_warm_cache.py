@@ -8,6 +8,7 @@ that cache, so a file beyond the list means that something compiled after the se
 
 from __future__ import annotations
 
+import shutil
 import signal
 import time
 from pathlib import Path
@@ -29,9 +30,17 @@ def cache_files(root: Path) -> set[str]:
             for p in root.rglob("*") if p.is_file()}
 
 
-def compiled_since_setup() -> list[str]:
-    listed = set(MANIFEST.read_text().split("\n")) - {""}
-    return sorted(cache_files(Path(NODE_NUMBA_CACHE_DIR)) - listed)
+def setup_cache(into: Path) -> set[str]:
+    """A copy of what the set-up compiled (the manifest's files, times kept) at ``into``:
+    the nodes run on it, so that what other tests' commands compile into the nodes' cache
+    meanwhile (the suite runs on two workers) is not taken for this test's; returns its
+    listing."""
+    root = Path(NODE_NUMBA_CACHE_DIR)
+    for line in set(MANIFEST.read_text().split("\n")) - {""}:
+        rel = line.rsplit(" ", 2)[0]
+        (into / rel).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(root / rel, into / rel)
+    return cache_files(into)
 
 
 def test_first_sample_of_every_node_after_setup_compiles_nothing(tmp_path: Path) -> None:
@@ -45,11 +54,15 @@ def test_first_sample_of_every_node_after_setup_compiles_nothing(tmp_path: Path)
                                  lambda _m, t=topic: got.__setitem__(t, got.get(t, 0) + 1),
                                  telemetry_qos(50.0))
     ns = ["--ros-args", "-r", "__ns:=/warm"]
+    cache = tmp_path / "numba_cache"
+    listed = setup_cache(cache)
+    env = {"NUMBA_CACHE_DIR": str(cache)}
     try:
-        with NodeProcess("gear_node", *ns) as gear, NodeProcess("diagnostics_node", *ns) as dg, \
-                NodeProcess("foxglove_node", *ns, "-p", "port:=0") as fox, \
+        with NodeProcess("gear_node", *ns, env=env) as gear, \
+                NodeProcess("diagnostics_node", *ns, env=env) as dg, \
+                NodeProcess("foxglove_node", *ns, "-p", "port:=0", env=env) as fox, \
                 NodeProcess("recorder_node", "-o", str(tmp_path / "rec"), "-e", "/warm/.*",
-                            "--warn-free-mb", "0") as rec:
+                            "--warn-free-mb", "0", env=env) as rec:
             spin_until(node, lambda: len(got) == 3, 180,
                        "the first block, spectrum and indicators")
             for proc in (rec, fox, dg, gear):
@@ -57,7 +70,7 @@ def test_first_sample_of_every_node_after_setup_compiles_nothing(tmp_path: Path)
                 assert code == 0, err
     finally:
         next(graph, None)
-    new = compiled_since_setup()
+    new = sorted(cache_files(cache) - listed)
     assert not new, ("kernels compiled after the set-up (so a first start compiles them; "
                      "apps/warmup.py must run them; after compiling by hand, "
                      "rm -rf build/numba_cache build/numba_warm.manifest and rerun "

@@ -120,6 +120,9 @@ class GearboxView:
         full = {**defaults, **v}
         bearings = tuple({b: Geometry.from_params(full, b).orders() for b in on_shaft(k)}
                          for k in range(1, stages.count(full) + 2))
+        if stages.count(full) == 0:     # a shaft without gears
+            return cls((int(v["teeth1"]), int(v["teeth2"])), int(v["tacho_shaft"]),
+                       int(v["tacho_ppr"]), bearings, ((),), (1.0,))
         if stages.count(full) == 1:
             return cls((int(v["teeth1"]), int(v["teeth2"])), int(v["tacho_shaft"]),
                        int(v["tacho_ppr"]), bearings)
@@ -268,8 +271,10 @@ class IndicatorStream:
                 raise GearSimError(f"tsa_points = {settings.points} cannot hold mesh order "
                                    f"{z}: it must be more than {2 * z}")
         self.ratios = {s: gearbox.ratio(s) for s in self.shafts}
-        self.bands = {s: OrderBands(gearbox.gears_on(s)[0], settings.shaft_orders,
-                                    settings.sidebands, gearbox.gears_on(s)[1:])
+        # a shaft without gears (a machine without a mesh): no mesh harmonic in its average
+        self.bands = {s: OrderBands((gearbox.gears_on(s) or (0,))[0],
+                                    settings.shaft_orders, settings.sidebands,
+                                    gearbox.gears_on(s)[1:])
                       for s in self.shafts}
         self.signal = _Samples()
         self.tacho_rate = math.nan
@@ -371,7 +376,8 @@ class IndicatorStream:
         z = self.bands[shaft].mesh_order
         dec = decompose(synchronous_average(revs), self.bands[shaft])
         residual = ind.Stats.of(dec.residual)
-        envelope = ind.Stats.of(ind.mesh_envelope(dec, z, s.ser_sidebands))
+        envelope = ind.Stats.of(ind.mesh_envelope(dec, z, s.ser_sidebands) if z > 0
+                                else dec.residual)
         start, end = float(times[0]), float(times[-1])
         if math.isnan(self.start_s):
             self.start_s = start
@@ -380,13 +386,17 @@ class IndicatorStream:
         in_baseline = end <= self.start_s + s.baseline_s or ens.records < MIN_BASELINE
         if in_baseline:
             ens.add_record(residual.m2, envelope.m2)
-        values = ind.average_indicators(dec, z, s.ser_sidebands, residual, envelope,
-                                        ens.residual_var / ens.records,
-                                        ens.envelope_var / ens.records)
-        # shafts 1 and 2's orders in this shaft's revolutions
-        orders = (self.ratios[1] / self.ratios[shaft], self.ratios[2] / self.ratios[shaft])
-        values["env_shaft1"], values["env_shaft2"] = ind.envelope_order_levels(
-            revs, z, s.ser_sidebands, orders)
+        if z > 0:
+            values = ind.average_indicators(dec, z, s.ser_sidebands, residual, envelope,
+                                            ens.residual_var / ens.records,
+                                            ens.envelope_var / ens.records)
+            # shafts 1 and 2's orders in this shaft's revolutions
+            orders = (self.ratios[1] / self.ratios[shaft],
+                      self.ratios[2] / self.ratios[shaft])
+            values["env_shaft1"], values["env_shaft2"] = ind.envelope_order_levels(
+                revs, z, s.ser_sidebands, orders)
+        else:   # a shaft without gears: no gear indicator, the raw and bearing ones only
+            values = dict.fromkeys(INDICATORS[:INDICATORS.index("raw_rms")], float("nan"))
         values.update(ind.raw_indicators(raw))
         lines, bearing = ind.bearing_indicators(raw, raw_t0, self.signal.rate, times,
                                                 dec.average, s.envelope_band_hz,

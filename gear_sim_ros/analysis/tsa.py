@@ -145,7 +145,7 @@ def synchronous_average(resampled: Array) -> Array:
 class OrderBands:
     """Which orders of one shaft's average are regular: what the filters keep."""
 
-    mesh_order: int         # teeth of the gear on this shaft
+    mesh_order: int         # teeth of the gear on this shaft (0: a shaft without gears)
     shaft_orders: int = 3   # orders 1..shaft_orders of the shaft itself
     sidebands: int = 1      # first sidebands of each mesh harmonic in the regular signal
     # Teeth of the other gears on this shaft (an intermediate shaft of a train carries two):
@@ -165,7 +165,7 @@ def _masks(bands: OrderBands, points: int) -> tuple[NDArray[np.bool_], NDArray[n
     shaft = (orders >= 1) & (orders <= bands.shaft_orders)
     mesh = np.zeros(orders.shape, dtype=bool)
     side = np.zeros(orders.shape, dtype=bool)
-    for z in (bands.mesh_order, *bands.other_meshes):
+    for z in (z for z in (bands.mesh_order, *bands.other_meshes) if z > 0):
         mesh |= (orders > 0) & (orders % z == 0)
         nearest = np.rint(orders / z) * z
         offset = np.abs(orders - nearest)
@@ -191,7 +191,7 @@ class Decomposition:
 def decompose(average: Array, bands: OrderBands) -> Decomposition:
     """Split a one-revolution average into regular, residual and difference signals."""
     n = average.size
-    if bands.mesh_order >= n // 2:
+    if bands.mesh_order >= n // 2:     # 0: a shaft without gears
         raise GearSimError(f"{n} points per revolution cannot hold mesh order "
                            f"{bands.mesh_order}: use more than {2 * bands.mesh_order}")
     spec = sfft.rfft(average)

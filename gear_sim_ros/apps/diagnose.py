@@ -230,7 +230,7 @@ def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0,
     if measured and not conditions[0].get("gears_known"):
         notes.append("the machine's gears are not known (no --preset or --params at "
                      "import): the gears are not diagnosed")
-    elif prefix + "gear/tacho" in present:
+    elif prefix + "gear/tacho" in present and stages.count(params) >= 1:
         gears = gear_readings(path, namespace, Settings().threshold_sigma, notes)
     band = iso_band_hz(60.0 * reference)
     velocity = velocity_rms_mm_s(a, fs, band)

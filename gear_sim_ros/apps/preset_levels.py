@@ -8,6 +8,7 @@ machines by), all after a settling second.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -49,13 +50,17 @@ def levels(name: str, seconds: float = 3.0) -> dict[str, Any]:
         p = b.p[keep]
         regime = classify(sec.p, sec.velocity, float(np.ptp(p)) or 1.0,
                           float(np.ptp(b.velocity[keep])) or 1.0)
+        meshless = int(integ.params["stages"]) == 0     # a motor on its bearings: no pair
         out["stages"].append({
-            "stage": s, "teeth": f"{v['teeth1']}/{v['teeth2']}",
+            "stage": 0 if meshless else s,
+            "teeth": "-" if meshless else f"{v['teeth1']}/{v['teeth2']}",
             "input_speed_rpm": float(v["input_speed_rpm"]),
-            "natural_frequency_hz": sc.natural_frequency_hz,
-            "mesh_frequency_hz": sc.mesh_frequency_hz(omega_h), "omega_h": omega_h,
-            "static_deflection_um": float(v["fm"]) * float(v["bc_um"]),
-            "regime": regime.label})
+            "natural_frequency_hz": math.nan if meshless else sc.natural_frequency_hz,
+            "mesh_frequency_hz": math.nan if meshless else sc.mesh_frequency_hz(omega_h),
+            "omega_h": math.nan if meshless else omega_h,
+            "static_deflection_um": (math.nan if meshless
+                                     else float(v["fm"]) * float(v["bc_um"])),
+            "regime": "no mesh" if meshless else regime.label})
     out["acceleration_rms_m_s2"] = float(np.sqrt(np.mean(a * a)))
     out["acceleration_rms_below_1khz_m_s2"] = band_rms(a, fa, 1.0, 1000.0)
     out["velocity_rms_10_1000hz_mm_s"] = 1e3 * band_rms(a, fa, 10.0, 1000.0, integrate=True)
@@ -72,7 +77,7 @@ def table(seconds: float = 3.0) -> str:
     for name in PRESETS:
         lv = levels(name, seconds)
         for st in lv["stages"]:
-            first = st["stage"] == 1
+            first = st["stage"] <= 1
             rows.append(
                 f"| {name if first else ''} | {st['stage']} | {st['teeth']} | "
                 f"{st['input_speed_rpm']:.5g} | {st['natural_frequency_hz']:.4g} | "

@@ -32,6 +32,14 @@ ACCEL_TOPIC = "gear/acceleration"     # casing accelerometer, m/s^2, on its own 
 BLOCK_TOPICS = (*TELEMETRY_TOPICS.values(), *GEARBOX_TOPICS.values(), ACCEL_TOPIC)
 
 
+def stage1_topics(stages: int) -> dict[str, str]:
+    """Stage 1's block topics (Block field -> topic): the pair's and its shafts'; a machine
+    without a mesh (``stages`` 0) has shaft 1's angle and speed and the tacho only."""
+    if stages >= 1:
+        return {**TELEMETRY_TOPICS, **GEARBOX_TOPICS}
+    return {k: GEARBOX_TOPICS[k] for k in ("shaft1_angle_rad", "shaft1_speed_rpm", "tacho_v")}
+
+
 def train_topics(stages: int) -> dict[str, tuple[int, str]]:
     """A train's topics beyond stage 1's: topic -> (stage, Block field). Stage s > 1 has
     gear/stage<s>/p, velocity, mesh_force, backlash, dte_um and mesh_force_n; the shafts

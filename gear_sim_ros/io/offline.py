@@ -20,11 +20,10 @@ from gear_sim_ros.io.bag_writer import STORE, BagWriter, qos_profile
 from gear_sim_ros.io.layout import (
     ACCEL_TOPIC,
     CONDITION_TOPIC,
-    GEARBOX_TOPICS,
     PARAMETERS_TOPIC,
-    TELEMETRY_TOPICS,
     pairs_cdr,
     split_seconds,
+    stage1_topics,
     train_topics,
 )
 from gear_sim_ros.model.integrator import Block
@@ -92,7 +91,7 @@ def write_blocks(path: str | Path, blocks: Iterable[Block], params: Mapping[str,
     prefix = f"/{namespace.strip('/')}/" if namespace.strip("/") else "/"
     depth = max(10, math.ceil(2 * rate))
     grid = {(1, key): prefix + name
-            for key, name in {**TELEMETRY_TOPICS, **GEARBOX_TOPICS}.items()
+            for key, name in stage1_topics(int(values["stages"])).items()
             if channels is None or name.split("/", 1)[1] in channels}
     grid.update({where: prefix + name
                  for name, where in train_topics(int(values["stages"])).items()

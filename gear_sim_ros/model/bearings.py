@@ -33,9 +33,12 @@ MM_PER_INCH = 25.4
 FAULT_KINDS = ("outer", "inner", "ball", "cage")
 LOAD_EXPONENT = 1.5   # ball bearings: contact load against deflection (Harris); 10/9 rollers
 # A bearing's parameters, bearing<b>_<key>: the fault (live) and the geometry (at start).
-KEYS = ("fault", "impulse_ns", "wear_n", "elements", "element_diameter_mm",
-        "pitch_diameter_mm", "contact_angle_deg")
-HEALTHY = {"fault": "none", "impulse_ns": 0.0, "wear_n": 0.0}
+KEYS = ("fault", "impulse_ns", "defect_mm", "defect_angle_deg", "wear_n", "elements",
+        "element_diameter_mm", "pitch_diameter_mm", "contact_angle_deg")
+HEALTHY = {"fault": "none", "impulse_ns": 0.0, "defect_mm": 0.0, "defect_angle_deg": 0.0,
+           "wear_n": 0.0}
+STRIBECK = 5.0        # the largest element load over F_r / (Z cos alpha), with clearance
+G0 = 9.80665          # m/s^2
 
 
 @dataclass(frozen=True)
@@ -84,6 +87,21 @@ class Geometry:
                 "bsf": self.pitch_diameter_mm / (2.0 * self.element_diameter_mm) * (1.0 - r * r),
                 "ftf": 0.5 * (1.0 - r)}
 
+    def contact_speed_m_s(self, kind: str, shaft_hz: float) -> float:
+        """How fast a rolling element's contact runs over a defect of ``kind`` (m/s), the
+        inner race turning at ``shaft_hz``: over the outer race at the cage's speed, over
+        the inner race at the shaft's less the cage's, over a ball at its spin."""
+        o, r = self.orders(), self._ratio
+        pitch_m = self.pitch_diameter_mm * 1e-3
+        w = 2.0 * math.pi * abs(shaft_hz)
+        if kind == "outer":
+            return w * o["ftf"] * pitch_m * (1.0 + r) / 2.0
+        if kind == "inner":
+            return w * (1.0 - o["ftf"]) * pitch_m * (1.0 - r) / 2.0
+        if kind == "ball":
+            return w * o["bsf"] * self.element_diameter_mm * 1e-3 / 2.0
+        return w * o["ftf"] * pitch_m / 2.0      # a cage defect: the cage's own speed
+
     def impact_order(self, kind: str) -> float:
         """Impacts per shaft revolution of a fault of ``kind``: a rolling-element defect
         strikes both races once per turn of the element (2 BSF)."""
@@ -117,11 +135,15 @@ def active_bearings(v: Mapping[str, Any]) -> list[dict[str, Any]]:
     out = []
     for b in on_shafts(int(v.get("stages", 1)) + 1):
         kind, impulse = str(v[f"bearing{b}_fault"]), float(v[f"bearing{b}_impulse_ns"])
-        if kind != "none" and impulse > 0.0:
+        size = float(v[f"bearing{b}_defect_mm"])
+        if kind != "none" and (impulse > 0.0 or size > 0.0):
             g = Geometry.from_params(v, b)
             out.append({"type": kind, "bearing": b, "shaft": shaft_of(b),
-                        "support": 2 if b.endswith("b") else 1, "severity": impulse,
-                        "unit": "N s", "impact_order": round(g.impact_order(kind), 6)})
+                        "support": 2 if b.endswith("b") else 1,
+                        "severity": size if size > 0.0 else impulse,
+                        "unit": "mm" if size > 0.0 else "N s",
+                        "impact_order": round(g.impact_order(kind), 6),
+                        "defect_angle_deg": float(v[f"bearing{b}_defect_angle_deg"])})
     return out
 
 
@@ -134,12 +156,57 @@ def _seeds(seed: int, b: str) -> tuple[int, int]:
     return 2 ** 33 + 64 * seed + 2 * i, 2 ** 33 + 64 * seed + 2 * i + 1
 
 
-def load_zone(angle: NDArray[np.float64]) -> NDArray[np.float64]:
+def load_zone(angle: NDArray[np.float64], factor: float = 0.5) -> NDArray[np.float64]:
     """The share of the largest rolling-element load at ``angle`` (rad) from the load's
-    direction, half the bearing loaded (Stribeck's zero-clearance zone, load exponent 3/2
-    for balls): cos(angle)^1.5 inside +-90 degrees, 0 outside."""
+    direction, by the load distribution factor epsilon (Harris, Rolling Bearing Analysis,
+    ch. 7): [1 - (1 - cos angle) / (2 epsilon)]^1.5 for balls where positive. 0.5: zero
+    clearance, half the bearing loaded (cos(angle)^1.5 inside +-90 degrees); more: a
+    preload (a motor's wave spring) loads more of it, 1 the whole but its top."""
     c = np.cos(angle)
-    return np.where(c > 0.0, np.abs(c) ** LOAD_EXPONENT, 0.0)
+    if factor == 0.5:
+        return np.where(c > 0.0, np.abs(c) ** LOAD_EXPONENT, 0.0)
+    x = 1.0 - (1.0 - c) / (2.0 * factor)
+    return np.where(x > 0.0, np.abs(x) ** LOAD_EXPONENT, 0.0)
+
+
+def defect_impulse(defect_mm: float, element_load_n: float, speed_m_s: float,
+                   resonance_hz: float) -> float:
+    """The impulse (N s) a rolling element's passage over a localized defect of width
+    ``defect_mm`` gives the resonance at ``resonance_hz``.
+
+    The element unloads gradually as it rolls into the defect and is re-stressed abruptly
+    as it strikes the far edge (the entry and exit events of Sawalhi & Randall, MSSP 22
+    (2008) 1924-1951): its load Q falls linearly over the passage time dt = w / v
+    (Tandon & Choudhury's pulse width, Tribology International 32 (1999) 469-480) and
+    comes back as a step. The EDM defects of the CWRU rig (0.18-0.71 mm) are deeper than
+    the element drops into them (w^2 / 4d), so the whole load is lost. That pulse's
+    spectrum at w_r, |Q e^{-i theta} - Q (1 - e^{-i theta}) / (i theta)| / w_r with
+    theta = w_r dt, is what the resonance rings: Q dt / 2 for a short defect, the exit
+    step's Q / w_r once dt outlasts the resonance's period."""
+    if defect_mm <= 0.0 or speed_m_s <= 0.0:
+        return 0.0
+    w = 2.0 * math.pi * resonance_hz
+    theta = w * defect_mm * 1e-3 / speed_m_s
+    e = complex(math.cos(theta), -math.sin(theta))
+    return element_load_n * abs(e - (1.0 - e) / complex(0.0, theta)) / w
+
+
+def largest_element_load(radial_n: float, geometry: Geometry) -> float:
+    """Q_max = 5 F_r / (Z cos alpha): Stribeck's share of the radial load on the most
+    loaded rolling element, for a bearing with its operating clearance (Harris)."""
+    return STRIBECK * radial_n / (geometry.elements
+                                  * math.cos(math.radians(geometry.contact_angle_deg)))
+
+
+def radial_load_n(params: Mapping[str, Any], shaft: int) -> float:
+    """The radial load on each of ``shaft``'s two bearings (a stage's shaft 1 or 2): half
+    its rotor's weight, and half the tooth force of the mesh it carries (none on a machine
+    without one)."""
+    weight = float(params[f"shaft{shaft}_rotor_mass_kg"]) * G0
+    mesh = 0.0
+    if int(params.get("stages", 1)) >= 1:
+        mesh = abs(float(params["input_torque_nm"])) / float(params["base_radius1_m"])
+    return 0.5 * (weight + mesh)
 
 
 class ImpactTrain:
@@ -257,6 +324,8 @@ class BearingPath:
     def __init__(self, params: Mapping[str, Any], fine_rate_hz: float, stage: int = 1) -> None:
         self.fine_rate_hz = fine_rate_hz
         self.slip = float(params["bearing_slip"])
+        self.resonance_hz = float(params["bearing_housing_frequency_hz"])
+        self.zone_factor = float(params["bearing_load_zone_factor"])
         self.seed = int(params["noise_seed"])
         self.sos = _resonance_sos(float(params["bearing_housing_frequency_hz"]),
                                   float(params["bearing_housing_damping"]), fine_rate_hz)
@@ -268,6 +337,9 @@ class BearingPath:
         self.geometry = {b: Geometry.from_params(params, b) for b in self.gear}
         self.kind = dict.fromkeys(self.gear, "none")
         self.impulse = dict.fromkeys(self.gear, 0.0)
+        self.defect_mm = dict.fromkeys(self.gear, 0.0)
+        self.defect_angle = dict.fromkeys(self.gear, 0.0)
+        self.element_load = dict.fromkeys(self.gear, 0.0)
         self.wear = dict.fromkeys(self.gear, 0.0)
         self.trains: dict[str, ImpactTrain | None] = dict.fromkeys(self.gear)
         self.set_params(params)
@@ -278,10 +350,14 @@ class BearingPath:
             if kind != self.kind[b]:
                 self.kind[b], self.trains[b] = kind, None   # a new train from the next block
             self.impulse[b] = float(params[f"bearing{b}_impulse_ns"])
+            self.defect_mm[b] = float(params[f"bearing{b}_defect_mm"])
+            self.defect_angle[b] = math.radians(float(params[f"bearing{b}_defect_angle_deg"]))
+            self.element_load[b] = largest_element_load(
+                radial_load_n(params, self.gear[b]), self.geometry[b])
             self.wear[b] = float(params[f"bearing{b}_wear_n"])
 
     def _faulty(self, b: str) -> bool:
-        return self.kind[b] != "none" and self.impulse[b] > 0.0
+        return self.kind[b] != "none" and (self.impulse[b] > 0.0 or self.defect_mm[b] > 0.0)
 
     @property
     def active(self) -> bool:
@@ -314,20 +390,38 @@ class BearingPath:
             # Each impact at the first fine sample the shaft reaches it by: the same sample
             # however the run is cut into blocks.
             where = np.searchsorted(u_fine, u, side="left")
-            np.add.at(impulses, np.minimum(where, n_fine - 1),
-                      self.impulse[b] * self.fine_rate_hz * self._share(b, u))
+            where = np.minimum(where, n_fine - 1)
+            np.add.at(impulses, where,
+                      self._impulse(b, motion.mesh_rate_rpm[where] / motion.teeth[g - 1])
+                      * self.fine_rate_hz * self._share(b, u))
         _ring(impulses, self.sos, self.zi)
         return impulses
+
+    def _impulse(self, b: str, rpm: NDArray[np.float64]) -> NDArray[np.float64] | float:
+        """Each impact's impulse at the centre of the load zone (N s): the one set, or a
+        sized defect's (defect_impulse) at the shaft's speed at that impact."""
+        if self.defect_mm[b] <= 0.0:
+            return self.impulse[b]
+        g, kind = self.geometry[b], self.kind[b]
+        return np.array([defect_impulse(self.defect_mm[b], self.element_load[b],
+                                        g.contact_speed_m_s(kind, r / 60.0), self.resonance_hz)
+                         for r in rpm])
 
     def _share(self, b: str, turns: NDArray[np.float64]) -> NDArray[np.float64]:
         """Each impact's share of the largest load: an inner-race defect turns with the
         shaft through the load zone (centred at angle 0), a rolling element's with the cage;
-        an outer-race defect sits at the zone's centre; a cage fault is not load-bound."""
-        kind = self.kind[b]
+        an outer-race defect sits where ``bearing<b>_defect_angle_deg`` puts it (0: the
+        zone's centre); a cage fault is not load-bound."""
+        kind, at = self.kind[b], self.defect_angle[b]
         if kind == "inner":
-            return load_zone(2.0 * math.pi * turns)
+            return load_zone(2.0 * math.pi * turns + at, self.zone_factor)
         if kind == "ball":
-            return load_zone(2.0 * math.pi * self.geometry[b].orders()["ftf"] * turns)
+            return load_zone(2.0 * math.pi * self.geometry[b].orders()["ftf"] * turns + at,
+                             self.zone_factor)
+        if kind == "outer":
+            if at == 0.0 and self.zone_factor == 0.5:
+                return np.ones_like(turns)
+            return np.full_like(turns, float(load_zone(np.array(at), self.zone_factor)))
         return np.ones_like(turns)
 
 

@@ -189,6 +189,7 @@ class StreamingIntegrator:
                  stage: int = 1) -> None:
         self.params = resolve(params)
         self.part_of_train = stage > 1
+        self.no_mesh = stage_count(self.params) == 0
         self.pair = GearPair.from_resolved(self.params)
         self.scale = Scale.from_values(self.params)
         self.fs = float(self.params["sample_rate_hz"])
@@ -342,6 +343,10 @@ class StreamingIntegrator:
         accel_t, accel = np.empty(0), np.empty(0)
         if self.accel is not None and fine.shape[0]:
             first_fine = k0 * self.substeps // self.fine_every + 1
+            if self.no_mesh:
+                # a machine without a mesh: the pair only turns the shaft; no tooth force
+                # reaches the housing
+                fine = np.zeros_like(fine)
             if self.bearings is not None and self.bearings.active and n:
                 motion = FineMotion.of(out[layout.R_PH, :n], out[layout.R_CYC, :n],
                                        out[layout.R_OM, :n], alpha[:n], self.sample_step_tau,

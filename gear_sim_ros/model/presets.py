@@ -65,6 +65,41 @@ def _plant(shafts: dict[int, float], grade: float, offset_mm: float, machine_kg:
     return out
 
 
+def _cwru_rig() -> dict[str, float | int | str]:
+    hp_w = 745.7
+    # the slip line through the data set's 3 hp point, 1730 rpm (slip 70/1800)
+    rated_torque = 3.0 * hp_w / (2.0 * math.pi * 1730.0 / 60.0)
+    return {
+        "stages": 0, "configure_by": "physical", "input_speed_rpm": 1797.0,
+        "motor_line_frequency_hz": 60.0, "motor_poles": 4, "motor_rated_slip": 70.0 / 1800.0,
+        "motor_rated_torque_nm": rated_torque,
+        # the accelerometers: 12 kHz, the DAQ's anti-alias below 6 kHz
+        "accel_rate_hz": 12000.0, "accel_lowpass_hz": 5000.0,
+        # a motor end-shield of some 2 kg modal mass; its mode below the band the impacts
+        # ring (physics, not fitted)
+        "casing_gain_m_s2_per_n": 0.5, "casing_frequency_hz": 1500.0, "casing_damping": 0.1,
+        # the magnetic base's mounted resonance (some 4-7 kHz for a magnet on a flat, the
+        # makers' tables): the normal record's energy sits at 4.1-4.3 kHz (calibrated, 97)
+        "accel_mount_frequency_hz": 4200.0, "accel_mount_damping": 0.15,
+        # the band the 7-mil faults ring at 0 hp (3.3 kHz; calibrated, 105/118/130)
+        "bearing_housing_frequency_hz": 3300.0, "bearing_housing_damping": 0.02,
+        # a motor bearing's wave-spring preload loads every rolling element (Harris's
+        # load distribution factor above 1: some load at the top of the bearing too)
+        "bearing_load_zone_factor": 2.0,
+        # the rotor (6 kg assumed for a 2 hp frame) at G 1, aligned to 0.01 mm (both from 97), the
+        # motor and base (40 kg assumed) on a bench with its mode at 60 Hz
+        **_plant({1: 6.0}, 1.0, 0.01, 40.0, 60.0, 60.0, 2.0),
+        # the flexible coupling to the torque transducer (tens of N/mm laterally, assumed)
+        "coupling_stiffness_n_per_mm": 20.0,
+        **{f"bearing1b_{k}": v for k, v in (
+            ("elements", 8), ("element_diameter_mm", 0.2656 * 25.4),
+            ("pitch_diameter_mm", 1.122 * 25.4), ("contact_angle_deg", 0.0))},
+        # the healthy machine: rolling noise of both bearings and the sensor's floor
+        # (calibrated on 97: 0.070 g)
+        "bearing1_wear_n": 0.075, "bearing1b_wear_n": 0.075, "accel_noise_density": 0.004,
+    }
+
+
 def _flanks(prefix: str) -> dict[str, float]:
     """Ground industrial flanks and mesh: Ra 0.4 um, 2 um of transmission error, a
     half-backlash of b_c / 2, damping ratio 0.07 (the 0.03 .. 0.1 usually taken)."""
@@ -111,6 +146,12 @@ PRESETS: dict[str, dict[str, float | int | str]] = {
         **{f"bearing{b}_{k}": v for b in on_shafts(3) for k, v in (
             ("elements", 8), ("element_diameter_mm", 0.3125 * 25.4),
             ("pitch_diameter_mm", 1.319 * 25.4), ("contact_angle_deg", 0.0))}},
+    # The Case Western Reserve bearing test stand (../shared/cwru/README.md, docs/presets.md):
+    # a 2 hp, 4-pole, 60 Hz Reliance induction motor with no gear mesh, its drive-end
+    # bearing SKF 6205-2RS (bearing 1, the default geometry) and fan-end 6203-2RS (1b),
+    # loads 0-3 hp at 1797-1730 rpm, 12 kHz accelerometers in g. Calibrated on record 97
+    # (the normal baseline) and on the 7-mil records at 0 hp, as docs/validation.md says.
+    "cwru_rig": _cwru_rig(),
 }
 
 

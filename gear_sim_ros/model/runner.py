@@ -40,6 +40,15 @@ def _stage_of(name: str) -> int:
     return int(head[5:]) if head.startswith("stage") and head[5:].isdigit() else 1
 
 
+def _in_train(name: str, stages: int) -> bool:
+    """A wear parameter the train has: a bearing's on one of its shafts, a flank's on one of
+    its stages (a machine without a mesh has its bearings' only)."""
+    head = name.split("_", 1)[0]
+    if head.startswith("bearing"):
+        return shaft_of(head[7:]) <= stages + 1
+    return _stage_of(name) <= stages
+
+
 class GearboxRun:
     """Steps the integrator, applying the scenario's changes at their sample indices."""
 
@@ -123,7 +132,7 @@ class GearboxRun:
             del self.onsets[key]          # healed (set back to 0): a later onset is new
         return {"time_s": time_s, "faults": faults, "bearing_faults": bearing_faults,
                 "shaft_faults": shaft_faults,
-                "wear": {k: float(v[k]) for k in WEAR if _stage_of(k) <= int(v["stages"])},
+                "wear": {k: float(v[k]) for k in WEAR if _in_train(k, int(v["stages"]))},
                 "operating": {"input_speed_rpm": float(v["input_speed_rpm"]),
                               "input_torque_nm": float(v["input_torque_nm"])},
                 "scenario": self.scenario.path if self.scenario else "",

@@ -134,6 +134,14 @@ def _bearing_specs(b: str) -> tuple[ParamSpec, ...]:
                   choices=("none", *FAULT_KINDS), scope="faults"),
         _f(f"bearing{b}_impulse_ns", 0.0, 0.0, 100.0, "N s", f"impulse of each impact of "
            f"bearing {b}'s fault (at the centre of the load zone); 0: healthy", "faults"),
+        _f(f"bearing{b}_defect_mm", 0.0, 0.0, 20.0, "mm", f"width of bearing {b}'s localized "
+           "defect along the rolling direction; each impact then follows from it, the load and "
+           "the speed (model/bearings.py defect_impulse) instead of impulse_ns; 0: impulse_ns "
+           "sizes it", "faults"),
+        _f(f"bearing{b}_defect_angle_deg", 0.0, 0.0, 360.0, "deg", f"where bearing {b}'s "
+           "defect sits from the centre of the load zone: an outer-race defect stays there "
+           "(0 as CWRU's @6, 90 as @3, 180 as @12), an inner race's or a ball's starts there",
+           "faults"),
         _f(f"bearing{b}_wear_n", 0.0, 0.0, 1.0e5, "N", f"distributed wear of {which}: RMS of "
            "the broadband force it adds, at 1000 rpm of its shaft (in proportion to the "
            "speed); 0: unworn", "faults"),
@@ -196,9 +204,10 @@ SCHEMA: tuple[ParamSpec, ...] = (
     ParamSpec("preset", "str", "paper", "a named gearbox (gear_sim_ros/model/presets.py, "
               "docs/presets.md) whose values apply under every other parameter given at start",
               choices=tuple(PRESETS), scope="gearbox", read_only=True),
-    _i("stages", 1, 1, MAX_STAGES, "", "parallel-axis stages in series (gear_sim_ros/model/"
+    _i("stages", 1, 0, MAX_STAGES, "", "parallel-axis stages in series (gear_sim_ros/model/"
        "stages.py): stage 1 is teeth1/teeth2 ..., stage s > 1 has stage<s>_<name>; each "
-       "stage's speed and torque follow from the stage before through its tooth ratio",
+       "stage's speed and torque follow from the stage before through its tooth ratio; 0: a "
+       "machine without a mesh (shaft 1 on its two bearings, as a motor is)",
        "gearbox", read_only=True),
     ParamSpec("configure_by", "str", "dimensionless",
               "which member of each coupled pair holds when the gearbox changes, and where f_n "
@@ -280,6 +289,9 @@ SCHEMA: tuple[ParamSpec, ...] = (
        "housing that the impacts ring, before the casing path", "sensor", read_only=True),
     _f("bearing_housing_damping", 0.03, 1e-3, 1.0, "", "damping ratio of that resonance",
        "sensor", read_only=True),
+    _f("bearing_load_zone_factor", 0.5, 0.5, 10.0, "", "load distribution factor epsilon "
+       "(Harris): 0.5 half of each bearing loaded (zero clearance), more with a preload",
+       "gearbox", read_only=True),
     # The shaft-rate sources (gear_sim_ros/model/shaft_forces.py) and the low-frequency path
     # that carries them (gear_sim_ros/model/foundation.py); all off by default.
     *(spec_ for k in range(1, MAX_STAGES + 2) for spec_ in _shaft_specs(k)),

@@ -329,7 +329,7 @@ def apply_slip(values: MutableMapping[str, Any], changed: set[str]) -> set[str]:
         raise ParameterError("'motor_rated_slip' > 0 ties the input speed to the torque, which "
                              "needs configure_by = physical (speed and torque given in units)")
     dimensionless = changed & {"omega_h", "fm"}
-    if dimensionless:
+    if dimensionless and not changed & {"input_speed_rpm", "input_torque_nm"}:
         raise ParameterError(
             f"'{sorted(dimensionless)[0]}': with motor_rated_slip > 0 the motor's slip ties "
             "the speed to the load; set input_speed_rpm or input_torque_nm")

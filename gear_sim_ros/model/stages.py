@@ -138,6 +138,11 @@ def check(values: Mapping[str, Any], ranges: Mapping[str, tuple[float, float]]) 
     train has."""
     n = count(values)
     shafts = n + 1
+    if n == 0 and active(values):
+        f = active(values)[0]
+        raise ParameterError(
+            f"a machine without a mesh ('stages' = 0) has no teeth, but a {f['type']} is set "
+            f"on gear {f['gear']}; set 'stages' to 1 or more, or clear the tooth faults")
     if int(values["tacho_shaft"]) > shafts:
         raise ParameterError(
             f"'tacho_shaft' = {values['tacho_shaft']!r} but a train of {n} stage(s) has "

@@ -34,11 +34,10 @@ from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.io.layout import (
     ACCEL_TOPIC,
     CONDITION_TOPIC,
-    GEARBOX_TOPICS,
     PARAMETERS_TOPIC,
-    TELEMETRY_TOPICS,
     pairs_cdr,
     split_seconds,
+    stage1_topics,
     train_topics,
 )
 from gear_sim_ros.model.gear_pair import GearPair
@@ -94,7 +93,7 @@ class GearNode(Node):
         self.block_samples = max(1, round(fs / rate))
         qos = telemetry_qos(rate)
         self.pubs = {key: self.create_publisher(Float64MultiArray, topic, qos)
-                     for key, topic in {**TELEMETRY_TOPICS, **GEARBOX_TOPICS}.items()}
+                     for key, topic in stage1_topics(int(self.values["stages"])).items()}
         self.train_pubs = [(stage, key, self.create_publisher(Float64MultiArray, topic, qos))
                            for topic, (stage, key)
                            in train_topics(int(self.values["stages"])).items()]

@@ -1,0 +1,170 @@
+"""Trained on the simulation, tested on the real rig: a classifier that never saw a real
+record diagnoses the 61 CWRU records (4 classes: normal, inner, ball, outer).
+
+    bash tools/bench.sh sim2real [--units 2000] [--jobs 2] [--out DIR] [--cwru DIR]
+
+1. ``gear_sim dataset docs/scenarios/cwru_sim2real.yaml`` (the virtual rig over loads,
+   defect sizes and positions, resonances, damping, path gains, noise, mounting, preload)
+   into DIR, timed; the rate beside the kernel's own ceiling (the same records simulated
+   in-process with nothing written, on every core).
+2. Features, the project's own indicators (features.parquet; for the real records the
+   same IndicatorStream over their imports, apps/trend.extract): the bearing lines' degree
+   of cyclostationarity at BPFO, BPFI, 2 BSF and FTF (log), and the raw kurtosis and crest
+   factor (log), each unit's median over its windows. Dimensionless on purpose: a level
+   in g depends on the path, which the simulation does not know for a given rig.
+3. A random forest (scikit-learn) trained on the simulated units only, applied to the real
+   records: accuracy and confusion matrix. The reference beside it, measured in the same
+   run: the same classifier trained and tested on the real records, leave one load out.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "bench"))
+
+from bench_cwru import default_cwru, gear_sim, manifest  # noqa: E402
+
+SPEC = ROOT / "docs" / "scenarios" / "cwru_sim2real.yaml"
+CLASSES = ("none", "inner", "ball", "outer")
+FEATURES = ("bpfo", "bpfi", "bsf", "ftf", "raw_kurtosis", "raw_crest_factor")
+TRUTH = {"IR": "inner", "OR": "outer", "B": "ball", "normal": "none"}
+
+
+def unit_features(rows: list[dict[str, float]]) -> list[float]:
+    """The median of each feature over a record's windows, logged."""
+    out = []
+    for name in FEATURES:
+        vals = [float(r[name]) for r in rows if r.get(name) is not None
+                and math.isfinite(float(r[name])) and float(r[name]) > 0]
+        out.append(math.log(float(np.median(vals))) if vals else math.nan)
+    return out
+
+
+def kernel_ceiling(seconds: float, cores: int) -> float:
+    """Records per second the physics alone gives: a 2 s cwru_rig record of each class
+    simulated in-process with nothing written, times the cores."""
+    from gear_sim_ros.model.runner import GearboxRun
+    t0 = time.perf_counter()
+    n = 0
+    for kind in CLASSES:
+        p = {"preset": "cwru_rig"}
+        if kind != "none":
+            p.update({"bearing1_fault": kind, "bearing1_defect_mm": 0.4})
+        box = GearboxRun(p)
+        box.step(round(seconds * box.fs))
+        n += 1
+    return cores * n / (time.perf_counter() - t0)
+
+
+def confusion(truth: list[str], called: list[str]) -> list[list[int]]:
+    return [[sum(1 for t, c in zip(truth, called, strict=True) if t == a and c == b)
+             for b in CLASSES] for a in CLASSES]
+
+
+def show(title: str, truth: list[str], called: list[str]) -> None:
+    right = sum(t == c for t, c in zip(truth, called, strict=True))
+    print(f"{title}: {right}/{len(truth)} = {100 * right / len(truth):.1f} %")
+    print("  truth \\ called " + "".join(f"{c:>7s}" for c in CLASSES))
+    for name, row in zip(CLASSES, confusion(truth, called), strict=True):
+        print(f"  {name:15s} " + "".join(f"{v:7d}" for v in row))
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--units", type=int, default=2000)
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--out", type=Path, default=ROOT / "build" / "sim2real")
+    ap.add_argument("--cwru", type=Path, default=default_cwru())
+    args = ap.parse_args()
+    if not (args.cwru / "records.csv").exists():
+        print(f"no CWRU data set at {args.cwru} (records.csv): give --cwru DIR", file=sys.stderr)
+        return 2
+    import pyarrow.parquet as pq
+    from sklearn.ensemble import RandomForestClassifier
+
+    from gear_sim_ros.apps.trend import extract
+
+    # 1. the simulated training set
+    spec = args.out.with_suffix(".yaml")
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    text = SPEC.read_text()
+    spec.write_text(text.replace("units: 2000", f"units: {args.units}"))
+    t0 = time.perf_counter()
+    done = gear_sim("dataset", str(spec), "-o", str(args.out), "--jobs", str(args.jobs),
+                    "--quiet")
+    wall = time.perf_counter() - t0
+    if done.returncode != 0:
+        print(done.stderr, file=sys.stderr)
+        return 1
+    ceiling = kernel_ceiling(2.0, args.jobs)
+    print(f"data set: {args.units} records of 2 s at 12 kHz in {wall:.0f} s "
+          f"({args.units / wall:.2f} records/s; the kernel's ceiling on {args.jobs} cores "
+          f"{ceiling:.2f} records/s, ratio {args.units / wall / ceiling:.2f}) -> {args.out}")
+    index = pq.read_table(args.out / "index.parquet").to_pylist()
+    feats = pq.read_table(args.out / "features.parquet").to_pylist()
+    by_unit: dict[int, list[dict[str, float]]] = {}
+    for r in feats:
+        by_unit.setdefault(int(r["unit"]), []).append(r)
+    x_sim, y_sim = [], []
+    for u in index:
+        if u["status"] != "ok" or int(u["unit"]) not in by_unit:
+            continue
+        f = unit_features(by_unit[int(u["unit"])])
+        if all(math.isfinite(v) for v in f):
+            x_sim.append(f)
+            y_sim.append(str(u["bearing1_fault"]))
+    # 2. the real records, through the import and the same indicators
+    with tempfile.TemporaryDirectory() as tmp:
+        rows = manifest(args.cwru, Path(tmp) / "manifest.csv")
+        imported = gear_sim("import", "--manifest", str(Path(tmp) / "manifest.csv"),
+                            "-o", f"{tmp}/", "--quiet")
+        if imported.returncode != 0:
+            print(imported.stderr, file=sys.stderr)
+            return 1
+        x_real, y_real, loads = [], [], []
+        for r in rows:
+            ex = extract(Path(tmp) / f"rec{r['record']}")
+            x_real.append(unit_features([w for w in ex.rows if int(w["shaft"]) == 1]))
+            y_real.append(TRUTH[r["fault"]])
+            loads.append(r["load_hp"])
+    x_real_a = np.nan_to_num(np.array(x_real), nan=0.0)
+    counts = {c: y_sim.count(c) for c in CLASSES}
+    print(f"training: {len(y_sim)} simulated records {counts}; test: {len(y_real)} real records")
+    # 3. trained on simulation only
+    model = RandomForestClassifier(n_estimators=300, min_samples_leaf=2, random_state=0,
+                                   n_jobs=args.jobs)
+    model.fit(np.array(x_sim), y_sim)
+    called = [str(c) for c in model.predict(x_real_a)]
+    show("trained on simulation, tested on the 61 real records", y_real, called)
+    misses = [f"{r['record']} ({TRUTH[r['fault']]} {r['size_mil']} mil -> {c})"
+              for r, c in zip(rows, called, strict=True) if TRUTH[r["fault"]] != c]
+    print("  missed: " + ", ".join(misses))
+    # the reference: real on real, leave one load out
+    ref = [""] * len(y_real)
+    for held in sorted(set(loads)):
+        train = [i for i, ld in enumerate(loads) if ld != held]
+        test = [i for i, ld in enumerate(loads) if ld == held]
+        m = RandomForestClassifier(n_estimators=300, min_samples_leaf=2, random_state=0)
+        m.fit(x_real_a[train], [y_real[i] for i in train])
+        for i, c in zip(test, m.predict(x_real_a[test]), strict=True):
+            ref[i] = str(c)
+    show("reference: real records, leave one load out", y_real, ref)
+    return 0
+
+
+if __name__ == "__main__":
+    os.environ.setdefault("PYTHONHASHSEED", "0")
+    sys.exit(main())

@@ -1,0 +1,141 @@
+"""A machine without a mesh (``stages: 0``), bearing defects sized in millimetres and placed
+in the load zone, and the cwru_rig preset that uses them (model/bearings.py, issue 33)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from gear_sim_ros.analysis.envelope import squared_envelope_spectrum
+from gear_sim_ros.errors import ParameterError
+from gear_sim_ros.io.reader import Recording
+from gear_sim_ros.model.bearings import (
+    Geometry,
+    defect_impulse,
+    largest_element_load,
+    load_zone,
+)
+from gear_sim_ros.model.runner import GearboxRun
+from gear_sim_ros.model.schema import resolve
+
+from conftest import run_cli
+
+G0 = 9.80665
+
+
+def _accel(params: dict[str, object], seconds: float = 2.0) -> tuple[np.ndarray, float, dict]:
+    box = GearboxRun(params)
+    a = box.step(round(seconds * box.fs)).acceleration
+    fa = float(box.params["accel_rate_hz"])
+    return a[round(0.2 * fa):], fa, box.params
+
+
+def _line(x: np.ndarray, fs: float, f: float) -> float:
+    """The amplitude spectrum's largest bin within 1 % of f over its median around."""
+    spec = np.abs(np.fft.rfft(x * np.hanning(x.size)))
+    freqs = np.fft.rfftfreq(x.size, 1.0 / fs)
+    near = np.abs(freqs - f) <= 0.01 * f
+    around = (np.abs(freqs - f) <= 0.2 * f) & ~near
+    return float(spec[near].max() / np.median(spec[around]))
+
+
+def test_without_a_mesh_no_mesh_line_reaches_the_sensor_but_bearing_and_shaft_content_do(
+        ) -> None:
+    common = {"configure_by": "physical", "input_speed_rpm": 1800.0,
+              "bearing1_fault": "inner", "bearing1_impulse_ns": 0.005,
+              "shaft1_balance_grade": 16.0}
+    geared, fs, p = _accel({**common, "stages": 1})
+    bare, _, _ = _accel({**common, "stages": 0})
+    mesh_hz = int(p["teeth1"]) * 30.0
+    assert _line(geared, fs, mesh_hz) > 100.0        # the pair's mesh, geared
+    assert _line(bare, fs, mesh_hz) < 5.0            # none without the mesh
+    assert _line(bare, fs, 30.0) > 20.0              # the unbalance's 1x still arrives
+    f, ses = squared_envelope_spectrum(bare, fs, (2000.0, 8000.0))
+    bpfi = Geometry.skf_6205().orders()["bpfi"] * 30.0
+    near = np.abs(f - bpfi) <= 0.02 * bpfi
+    around = (np.abs(f - bpfi) <= 0.3 * bpfi) & ~near
+    assert ses[near].max() > 20.0 * np.median(ses[around])   # and the bearing's impacts
+
+
+def test_a_machine_without_a_mesh_records_no_mesh_topic_and_refuses_tooth_faults(
+        tmp_path) -> None:
+    out = tmp_path / "rig.mcap"
+    done = run_cli("simulate", "--preset", "cwru_rig", "--duration-s", "0.5", "-o", str(out))
+    assert done.returncode == 0, done.stderr
+    with Recording(out) as rec:
+        topics = set(rec.topics())
+    assert {"/gear/acceleration", "/gear/tacho", "/gear/shaft1_speed"} <= topics
+    assert not {"/gear/dte_um", "/gear/p", "/gear/mesh_force_n", "/gear/shaft2_speed"} & topics
+    with pytest.raises(ParameterError, match="without a mesh"):
+        resolve({"stages": 0, "crack1_severity": 0.3})
+    with pytest.raises(ParameterError, match="bearing 2"):
+        resolve({"stages": 0, "bearing2_fault": "outer", "bearing2_defect_mm": 0.2})
+
+
+def test_the_defect_size_law_is_the_entry_exit_pulse_spectrum() -> None:
+    """defect_impulse against the closed forms and a numerical Fourier transform of the
+    pulse it states: the load falling linearly over dt = w / v, then back as a step."""
+    q, v, fr = 20.0, 1.8, 3300.0
+    w = 2 * math.pi * fr
+    # short defect: half the rectangle's impulse, Q dt / 2
+    tiny = 1e-4
+    assert defect_impulse(tiny, q, v, fr) == pytest.approx(q * tiny * 1e-3 / v / 2, rel=1e-3)
+    # long defect: the exit step alone, Q / w (within the entry ramp's share, 1 / theta)
+    long_mm = 50.0
+    theta = w * long_mm * 1e-3 / v
+    assert defect_impulse(long_mm, q, v, fr) == pytest.approx(q / w, rel=1.5 / theta)
+    for mm in (0.178, 0.356, 0.533, 0.711):
+        dt = mm * 1e-3 / v
+        t = np.linspace(0.0, dt, 200001)
+        # the load lost: Q (t / dt) over the passage; its transform at w, numerically
+        lost = q * t / dt
+        spectrum = np.trapezoid(lost * np.exp(-1j * w * t), t)
+        assert defect_impulse(mm, q, v, fr) == pytest.approx(abs(spectrum) * w / w, rel=1e-3)
+    assert defect_impulse(0.0, q, v, fr) == 0.0
+
+
+def test_stribeck_load_and_the_speeds_over_the_defect() -> None:
+    g = Geometry.skf_6205()
+    assert largest_element_load(90.0, g) == pytest.approx(5 * 90.0 / 9)
+    o = g.orders()
+    shaft = 30.0
+    # the outer race sees the cage, the inner race the shaft less the cage
+    assert g.contact_speed_m_s("outer", shaft) == pytest.approx(
+        2 * math.pi * shaft * o["ftf"] * (39.0398 + 7.94004) / 2 * 1e-3, rel=1e-4)
+    assert g.contact_speed_m_s("inner", shaft) == pytest.approx(
+        2 * math.pi * shaft * (1 - o["ftf"]) * (39.0398 - 7.94004) / 2 * 1e-3, rel=1e-4)
+
+
+def test_the_position_in_the_load_zone_sets_an_outer_race_defects_impacts() -> None:
+    # Harris: [1 - (1 - cos psi) / (2 eps)]^1.5; 0.5 is the zero-clearance half zone
+    psi = np.radians([0.0, 90.0, 180.0])
+    assert np.allclose(load_zone(psi), [1.0, 0.0, 0.0])
+    assert np.allclose(load_zone(psi, 2.0), [1.0, 0.75 ** 1.5, 0.5 ** 1.5])
+    base = {"preset": "cwru_rig", "accel_noise_density": 0.0, "bearing1_wear_n": 0.0,
+            "bearing1b_wear_n": 0.0, "bearing1_fault": "outer", "bearing1_defect_mm": 0.178}
+    rms = {}
+    for angle in (0.0, 90.0, 180.0):
+        a, fs, _ = _accel({**base, "bearing1_defect_angle_deg": angle}, 1.5)
+        hp = signal.sosfilt(signal.butter(4, 1500.0, "highpass", fs=fs, output="sos"), a)
+        rms[angle] = float(np.std(hp[2000:]))
+    share = load_zone(psi, 2.0)
+    assert rms[90.0] / rms[0.0] == pytest.approx(share[1], rel=0.05)
+    assert rms[180.0] / rms[0.0] == pytest.approx(share[2], rel=0.05)
+
+
+def test_the_rig_preset_follows_its_slip_line_and_its_faults_are_diagnosed(tmp_path) -> None:
+    p = resolve({"preset": "cwru_rig", "input_speed_rpm": 1730.0})
+    assert float(p["input_torque_nm"]) == pytest.approx(3 * 745.7 / (2 * math.pi * 1730 / 60),
+                                                        rel=1e-6)          # 3 hp
+    assert int(p["stages"]) == 0 and float(p["accel_rate_hz"]) == 12000.0
+    out = tmp_path / "ir14.mcap"
+    done = run_cli("simulate", "--preset", "cwru_rig", "--set", "bearing1_fault=inner",
+                   "--set", "bearing1_defect_mm=0.356", "--set", "input_speed_rpm=1772",
+                   "--duration-s", "3", "-o", str(out))
+    assert done.returncode == 0, done.stderr
+    diag = run_cli("diagnose", str(out), "--json")
+    assert diag.returncode == 0, diag.stderr
+    assert '"fault": "inner"' in diag.stdout
