@@ -102,6 +102,7 @@ def main() -> int:
     args.out.parent.mkdir(parents=True, exist_ok=True)
     text = SPEC.read_text()
     spec.write_text(text.replace("units: 2000", f"units: {args.units}"))
+    ceiling = kernel_ceiling(2.0, args.jobs)    # first: the source may change meanwhile
     t0 = time.perf_counter()
     done = gear_sim("dataset", str(spec), "-o", str(args.out), "--jobs", str(args.jobs),
                     "--quiet")
@@ -109,7 +110,6 @@ def main() -> int:
     if done.returncode != 0:
         print(done.stderr, file=sys.stderr)
         return 1
-    ceiling = kernel_ceiling(2.0, args.jobs)
     print(f"data set: {args.units} records of 2 s at 12 kHz in {wall:.0f} s "
           f"({args.units / wall:.2f} records/s; the kernel's ceiling on {args.jobs} cores "
           f"{ceiling:.2f} records/s, ratio {args.units / wall / ceiling:.2f}) -> {args.out}")

@@ -124,6 +124,7 @@
     bearing_slip: 0.015  # random slip: standard deviation of each impact's interval, as a fraction of its period (1-2 % in real bearings); a number in [0, 0.1] (read-only)
     bearing_housing_frequency_hz: 4000.0  # resonance of the bearing housing that the impacts ring, before the casing path [Hz]; a number in [100, 100000] Hz (read-only)
     bearing_housing_damping: 0.03  # damping ratio of that resonance; a number in [0.001, 1] (read-only)
+    bearing_ball_track_mm: 0.0  # width of the band of a ball's surface that rolls on the races: a ball defect strikes on a share (w + band) / (pi d) of its passes, its spin axis wandering; 0: on every pass [mm]; a number in [0, 50] mm (read-only)
     bearing_load_zone_factor: 0.5  # load distribution factor epsilon (Harris): 0.5 half of each bearing loaded (zero clearance), more with a preload; a number in [0.5, 10] (read-only)
     shaft1_balance_grade: 0.0  # ISO 21940-11 balance quality grade G of shaft 1's rotor (e omega at the speed it was balanced at: the start's); 0: perfectly balanced [mm/s]; a number in [0, 4000] mm/s
     shaft1_rotor_mass_kg: 10.0  # mass of shaft 1 with what it carries (the grade's unbalance and the bearings' load) [kg]; a number in [0.01, 100000] kg
@@ -183,6 +184,11 @@
     accel_sensitivity_mv_per_g: 100.0  # accelerometer sensitivity (sets the ADC's view of the signal) [mV/g]; a number in [0.01, 100000] mV/g
     accel_adc_bits: 0  # ADC resolution over +-accel_adc_range_v; 0: no quantisation or clipping [bits]; an integer in [0, 32] bits
     accel_adc_range_v: 5.0  # ADC full scale, +- this many volts [V]; a number in [0.01, 100] V
+    accel2_bearing: none  # the bearing whose housing carries a second accelerometer (gear/acceleration2; the first then sits on bearing 1's): its impacts reach it whole, the other bearings' by accel_cross_gain; none: one sensor; one of 'none', '1', '1b', '2', '2b', '3', '3b', '4', '4b' (read-only)
+    accel_cross_gain: 0.3  # share of a bearing's force that reaches a sensor on another bearing's housing (with two sensors); a number in [0, 1] (read-only)
+    accel_cross_delay_ms: 0.2  # how much later it arrives there (the path through the casing) [ms]; a number in [0, 50] ms (read-only)
+    accel2_housing_frequency_hz: 4000.0  # resonance of the housing the second sensor sits on, that the impacts ring on their way to it [Hz]; a number in [100, 100000] Hz (read-only)
+    accel2_housing_damping: 0.03  # damping ratio of that resonance; a number in [0.001, 1] (read-only)
     noise_seed: 1  # seed of the sensor noise (the same seed gives the same noise, live and offline, however the run is cut into blocks); an integer in [0, 2147483647] (read-only)
     tacho_ppr: 1  # tachometer pulses per revolution [pulses/rev]; an integer in [1, 10000] pulses/rev (read-only)
     tacho_shaft: 1  # shaft the tachometer reads: 1 (input), 2 (stage 1's output) .. stages + 1 (the train's output); an integer in [1, 4] (read-only)

@@ -139,3 +139,60 @@ def test_the_rig_preset_follows_its_slip_line_and_its_faults_are_diagnosed(tmp_p
     diag = run_cli("diagnose", str(out), "--json")
     assert diag.returncode == 0, diag.stderr
     assert '"fault": "inner"' in diag.stdout
+
+
+QUIET_RIG = {"preset": "cwru_rig", "accel_noise_density": 0.0, "bearing1_wear_n": 0.0,
+             "bearing1b_wear_n": 0.0, "shaft1_balance_grade": 0.0, "coupling1_offset_mm": 0.0,
+             "motor_magnetic_force_n": 0.0, "accel2_housing_frequency_hz": 3300.0,
+             "accel2_housing_damping": 0.02, "accel_cross_delay_ms": 0.25}
+
+
+def _two(params: dict[str, object], blocks: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+    box = GearboxRun(params)
+    got = [box.step(n) for n in blocks]
+    return (np.concatenate([b.acceleration for b in got]),
+            np.concatenate([b.acceleration2 for b in got]))
+
+
+@pytest.mark.parametrize("bearing", ["1", "1b"])
+def test_each_bearing_reaches_each_sensor_through_its_own_path(bearing: str) -> None:
+    """With the two housings' resonances alike and nothing else sounding, the sensor on the
+    other housing reads the faulty bearing's signal times accel_cross_gain, 0.25 ms (3
+    samples at 12 kHz) later; the sensor on its own housing reads it whole."""
+    params = {**QUIET_RIG, f"bearing{bearing}_fault": "outer", f"bearing{bearing}_defect_mm": 0.3}
+    a1, a2 = _two(params, (20000,))
+    own, other = (a1, a2) if bearing == "1" else (a2, a1)
+    assert np.std(own) > 0.1
+    np.testing.assert_allclose(other[3 + 2000:], 0.3 * own[2000:-3], rtol=1e-6,
+                               atol=1e-9 * np.max(np.abs(own)))
+
+
+def test_the_second_sensor_is_cut_independent_and_recorded_as_the_first(tmp_path) -> None:
+    params = {"preset": "cwru_rig", "bearing1_fault": "inner", "bearing1_defect_mm": 0.2}
+    a1, a2 = _two(params, (7000,))
+    b1, b2 = _two(params, (1234, 3000, 2766))
+    np.testing.assert_array_equal(a1, b1)
+    np.testing.assert_array_equal(a2, b2)
+    assert a2.shape == a1.shape and not np.array_equal(a1, a2)
+    for name in ("rig.mcap", "rig.npz"):
+        done = run_cli("simulate", "--preset", "cwru_rig", "--duration-s", "0.3", "-o",
+                       str(tmp_path / name))
+        assert done.returncode == 0, done.stderr
+    with Recording(tmp_path / "rig.mcap") as rec:
+        got = rec.series_of(["/gear/acceleration", "/gear/acceleration2"])
+    t1, x1 = got["/gear/acceleration"]
+    t2, x2 = got["/gear/acceleration2"]
+    np.testing.assert_array_equal(t1, t2)
+    assert x2.shape == x1.shape and np.std(x2) > 0
+    npz = np.load(tmp_path / "rig.npz")
+    np.testing.assert_array_equal(npz["acceleration2"], x2)
+    np.testing.assert_array_equal(npz["accel2_time_s"], t2)
+
+
+def test_a_second_sensor_where_the_machine_has_no_bearing_is_refused() -> None:
+    with pytest.raises(ParameterError, match="accel2_bearing"):
+        resolve({"preset": "cwru_rig", "accel2_bearing": "2"})
+    with pytest.raises(ParameterError, match="first accelerometer"):
+        resolve({"accel2_bearing": "1"})
+    one = resolve({"preset": "phm09_two_stage"})
+    assert one["accel2_bearing"] == "3"

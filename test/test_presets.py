@@ -40,7 +40,7 @@ def test_each_preset_gives_the_levels_its_docs_state(name: str) -> None:
         assert st["teeth"] == row[2]
         for key, col in (("input_speed_rpm", 3), ("natural_frequency_hz", 4),
                          ("mesh_frequency_hz", 5), ("static_deflection_um", 7)):
-            if row[col] == "nan":      # a machine without a mesh has no pair to measure
+            if row[col] == "—":        # a machine without a mesh has no pair to measure
                 assert math.isnan(st[key]), key
                 continue
             assert st[key] == pytest.approx(float(row[col]), rel=0.01), key

@@ -40,7 +40,8 @@ def test_a_gearbox_without_sources_gives_the_samples_it_gave_before() -> None:
     sources existed (commit 5c493de): the presets with their new sources set off, and the
     schema's defaults, one stage and two, bearing faults and all."""
     off = {**{f"shaft{k}_balance_grade": 0.0 for k in (1, 2, 3)},
-           **{f"coupling{k}_offset_mm": 0.0 for k in (1, 2, 3)}, "motor_magnetic_force_n": 0.0}
+           **{f"coupling{k}_offset_mm": 0.0 for k in (1, 2, 3)}, "motor_magnetic_force_n": 0.0,
+           "accel2_bearing": "none"}     # and phm09's second sensor (issue 33)
     before = {"paper": ({}, 2520384656.085142),
               "paper_bearing": ({"bearing1_fault": "outer", "bearing1_impulse_ns": 0.01},
                                 2521157281.796854),

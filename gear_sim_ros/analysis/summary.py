@@ -75,6 +75,8 @@ def physical_summary(values: Mapping[str, Any], run: Block, settle_tau: float) -
         "dte_peak_to_peak_um": float(np.ptp(run.dte_um[keep])),
         "mesh_force_max_n": float(run.mesh_force_n[keep].max()),
     }
+    if int(values.get("stages", 1)) == 0:   # a machine without a mesh: its shaft only
+        out = {k: out[k] for k in ("shaft1_frequency_hz", "input_speed_rpm", "input_torque_nm")}
     t_settle = settle_tau / scale.omega_n
     a = run.acceleration[run.accel_time_s >= t_settle]
     if a.size:

@@ -78,11 +78,13 @@ def table(seconds: float = 3.0) -> str:
         lv = levels(name, seconds)
         for st in lv["stages"]:
             first = st["stage"] <= 1
+            def num(key: str, fmt: str, row: dict[str, Any] = st) -> str:
+                return "—" if math.isnan(row[key]) else f"{row[key]:{fmt}}"
             rows.append(
                 f"| {name if first else ''} | {st['stage']} | {st['teeth']} | "
-                f"{st['input_speed_rpm']:.5g} | {st['natural_frequency_hz']:.4g} | "
-                f"{st['mesh_frequency_hz']:.4g} | {st['omega_h']:.3g} | "
-                f"{st['static_deflection_um']:.3g} | {st['regime']} | "
+                f"{st['input_speed_rpm']:.5g} | {num('natural_frequency_hz', '.4g')} | "
+                f"{num('mesh_frequency_hz', '.4g')} | {num('omega_h', '.3g')} | "
+                f"{num('static_deflection_um', '.3g')} | {st['regime']} | "
                 + (f"{lv['acceleration_rms_m_s2']:.3g} | "
                    f"{lv['acceleration_rms_below_1khz_m_s2']:.3g} | "
                    f"{lv['velocity_rms_10_1000hz_mm_s']:.3g} | "

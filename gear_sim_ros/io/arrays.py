@@ -15,6 +15,7 @@ COLUMNS = ("time_s", "tau", "p", "velocity", "mesh_force", "backlash", "mesh_pha
            "omega_h", "dte_um", "mesh_force_n", "shaft1_angle_rad", "shaft1_speed_rpm",
            "shaft2_angle_rad", "shaft2_speed_rpm", "tacho_v")
 ACCEL_COLUMNS = ("accel_time_s", "acceleration")  # own grid: in .npz only
+ACCEL2_COLUMNS = ("accel2_time_s", "acceleration2")   # the second sensor's (accel2_bearing)
 
 
 def write_block(block: Block, path: str | Path) -> None:
@@ -31,7 +32,10 @@ def write_block(block: Block, path: str | Path) -> None:
     try:
         with os.fdopen(fd, "wb") as fh:
             if suffix == ".npz":
-                np.savez(fh, **cols, **{name: getattr(block, name) for name in ACCEL_COLUMNS})
+                second = {name: getattr(block, name) for name in ACCEL2_COLUMNS
+                          if block.acceleration2.shape[0]}   # with a second sensor only
+                np.savez(fh, **cols, **{name: getattr(block, name) for name in ACCEL_COLUMNS},
+                         **second)
             else:
                 table = np.column_stack([cols[c] for c in COLUMNS])
                 np.savetxt(fh, table, delimiter=",", header=",".join(COLUMNS), comments="",

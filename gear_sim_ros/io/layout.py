@@ -29,7 +29,8 @@ GEARBOX_TOPICS = {"dte_um": "gear/dte_um", "mesh_force_n": "gear/mesh_force_n",
                   "shaft2_angle_rad": "gear/shaft2_angle", "shaft2_speed_rpm": "gear/shaft2_speed",
                   "tacho_v": "gear/tacho"}
 ACCEL_TOPIC = "gear/acceleration"     # casing accelerometer, m/s^2, on its own sample grid
-BLOCK_TOPICS = (*TELEMETRY_TOPICS.values(), *GEARBOX_TOPICS.values(), ACCEL_TOPIC)
+ACCEL2_TOPIC = "gear/acceleration2"   # the second one (accel2_bearing), in the first's layout
+BLOCK_TOPICS = (*TELEMETRY_TOPICS.values(), *GEARBOX_TOPICS.values(), ACCEL_TOPIC, ACCEL2_TOPIC)
 
 
 def stage1_topics(stages: int) -> dict[str, str]:

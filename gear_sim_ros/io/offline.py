@@ -18,6 +18,7 @@ import yaml
 
 from gear_sim_ros.io.bag_writer import STORE, BagWriter, qos_profile
 from gear_sim_ros.io.layout import (
+    ACCEL2_TOPIC,
     ACCEL_TOPIC,
     CONDITION_TOPIC,
     PARAMETERS_TOPIC,
@@ -63,11 +64,14 @@ def write_run(path: str | Path, run: Block, params: Mapping[str, Any], namespace
 def _slice(run: Block, lo: int, hi: int) -> Block:
     t0, t1 = run.time_s[lo], run.time_s[hi - 1]
     a = (run.accel_time_s > t0 if lo else run.accel_time_s >= t0) & (run.accel_time_s <= t1)
+    a2 = (run.accel2_time_s > t0 if lo else run.accel2_time_s >= t0) & (
+        run.accel2_time_s <= t1)
     grid = {f.name: getattr(run, f.name)[lo:hi] for f in fields(Block)
             if f.name not in ("sample0", "events", "finite", "accel_time_s", "acceleration",
-                              "stages")}
+                              "accel2_time_s", "acceleration2", "stages")}
     return Block(sample0=run.sample0 + lo, accel_time_s=run.accel_time_s[a],
-                 acceleration=run.acceleration[a],
+                 acceleration=run.acceleration[a], accel2_time_s=run.accel2_time_s[a2],
+                 acceleration2=run.acceleration2[a2],
                  stages=tuple(_slice(s, lo, hi) for s in run.stages), **grid)
 
 
@@ -98,8 +102,12 @@ def write_blocks(path: str | Path, blocks: Iterable[Block], params: Mapping[str,
                  if channels is None or name.split("/", 1)[1] in channels})
     accel_topic = prefix + ACCEL_TOPIC
     keep_accel = channels is None or "acceleration" in channels
+    accel2_topic = prefix + ACCEL2_TOPIC
+    keep_accel2 = values["accel2_bearing"] != "none" and (
+        channels is None or "acceleration2" in channels)
     with BagWriter(path) as bag:
-        for name in (*grid.values(), *([accel_topic] if keep_accel else [])):
+        for name in (*grid.values(), *([accel_topic] if keep_accel else []),
+                     *([accel2_topic] if keep_accel2 else [])):
             bag.add_topic(name, FLOAT64_MULTI_ARRAY, [qos_profile(depth=depth)])
         bag.add_topic("/clock", CLOCK, [qos_profile(depth=10)])
         params_topic = prefix + PARAMETERS_TOPIC
@@ -126,6 +134,8 @@ def write_blocks(path: str | Path, blocks: Iterable[Block], params: Mapping[str,
                 bag.write(name, block_cdr(blk.time_s, getattr(blk.stage(stage), key)), t_ns)
             if keep_accel:
                 bag.write(accel_topic, block_cdr(blk.accel_time_s, blk.acceleration), t_ns)
+            if keep_accel2:
+                bag.write(accel2_topic, block_cdr(blk.accel2_time_s, blk.acceleration2), t_ns)
             bag.write("/clock", clock_cdr(t_end), t_ns)
             write_conditions()
         return sum(t.count for t in bag.topics.values())

@@ -25,6 +25,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 from scipy import signal
+from scipy.special import erf as _erf
 
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.model.sensor import NOISE_PAGE, noise
@@ -326,10 +327,24 @@ class BearingPath:
         self.slip = float(params["bearing_slip"])
         self.resonance_hz = float(params["bearing_housing_frequency_hz"])
         self.zone_factor = float(params["bearing_load_zone_factor"])
+        self.track_mm = float(params["bearing_ball_track_mm"])
         self.seed = int(params["noise_seed"])
         self.sos = _resonance_sos(float(params["bearing_housing_frequency_hz"]),
                                   float(params["bearing_housing_damping"]), fine_rate_hz)
         self.zi = np.zeros((self.sos.shape[0], 2))
+        # A second accelerometer (accel2_bearing): each sensor sits on one bearing's
+        # housing; that bearing reaches it whole, every other one by accel_cross_gain and
+        # accel_cross_delay_ms later. Sensor 2 rings its own housing resonance.
+        second = str(params.get("accel2_bearing", "none"))
+        self.sensors = ("1", second) if second != "none" else (None,)
+        self.cross_gain = float(params.get("accel_cross_gain", 0.0))
+        self.cross_delay = round(float(params.get("accel_cross_delay_ms", 0.0)) * 1e-3
+                                 * fine_rate_hz)
+        self.sos2 = _resonance_sos(float(params.get("accel2_housing_frequency_hz", 4000.0)),
+                                   float(params.get("accel2_housing_damping", 0.03)),
+                                   fine_rate_hz)
+        self.zi2 = np.zeros((self.sos2.shape[0], 2))
+        self.carry = [np.zeros(self.cross_delay) for _ in self.sensors]
         # each bearing carried here (its name in the stage's params), with the gear its shaft
         # turns with, and its name in the train
         self.gear = {b: g for g in ((1, 2) if stage == 1 else (2,)) for b in on_shaft(g)}
@@ -363,12 +378,34 @@ class BearingPath:
     def active(self) -> bool:
         """A fault or wear acts, or the housing still rings from one."""
         return (any(self._faulty(b) or self.wear[b] > 0.0 for b in self.gear)
-                or bool(np.any(np.abs(self.zi) > 1e-15)))
+                or bool(np.any(np.abs(self.zi) > 1e-15))
+                or bool(np.any(np.abs(self.zi2) > 1e-15))
+                or any(bool(np.any(c != 0.0)) for c in self.carry))
 
     def force(self, first_fine: int, motion: FineMotion) -> NDArray[np.float64]:
-        """The force (N) on the block's fine samples, from first_fine on."""
+        """The force (N) on the block's fine samples, from first_fine on (the first
+        sensor's: all of it, with one sensor)."""
+        return self.forces(first_fine, motion)[0]
+
+    def forces(self, first_fine: int, motion: FineMotion) -> list[NDArray[np.float64]]:
+        """The force (N) each sensor's path carries on the block's fine samples."""
         n_fine = motion.mesh_revs.shape[0]
-        impulses = np.zeros(n_fine)
+        pad = self.cross_delay if len(self.sensors) > 1 else 0
+        paths = [np.zeros(n_fine + pad) for _ in self.sensors]
+
+        def add(b: str, wear: NDArray[np.float64] | None, where: NDArray[np.int64] | None,
+                strength: NDArray[np.float64] | None) -> None:
+            for sensor, out in zip(self.sensors, paths, strict=True):
+                own = sensor is None or sensor == b     # by the stage's own bearing names
+                w, d = (1.0, 0) if own else (self.cross_gain, self.cross_delay)
+                if wear is not None:
+                    if own:
+                        out[:n_fine] += wear
+                    else:
+                        out[d:d + n_fine] += w * wear
+                if where is not None and strength is not None:
+                    np.add.at(out, where + d, strength if own else w * strength)
+
         for b, g in self.gear.items():
             if not (self._faulty(b) or self.wear[b] > 0.0):
                 continue
@@ -378,7 +415,8 @@ class BearingPath:
                 # Distributed wear: white force of RMS wear x (speed / 1000 rpm), seeded by the
                 # fine sample's index (cut-independent), rung like the impacts.
                 rpm = np.abs(motion.mesh_rate_rpm) / motion.teeth[g - 1]
-                impulses += self.wear[b] * rpm / 1000.0 * noise(wear_seed, first_fine, n_fine)
+                add(b, self.wear[b] * rpm / 1000.0 * noise(wear_seed, first_fine, n_fine),
+                    None, None)
             if not self._faulty(b):
                 continue
             train = self.trains[b]
@@ -386,16 +424,41 @@ class BearingPath:
                 train = ImpactTrain(self.geometry[b].impact_order(self.kind[b]), self.slip,
                                     slip_seed, first_turn=float(u_fine[0]))
                 self.trains[b] = train
-            _, u = train.until(float(u_fine[-1]))
+            idx, u = train.until(float(u_fine[-1]))
             # Each impact at the first fine sample the shaft reaches it by: the same sample
             # however the run is cut into blocks.
             where = np.searchsorted(u_fine, u, side="left")
             where = np.minimum(where, n_fine - 1)
-            np.add.at(impulses, where,
-                      self._impulse(b, motion.mesh_rate_rpm[where] / motion.teeth[g - 1])
-                      * self.fine_rate_hz * self._share(b, u))
-        _ring(impulses, self.sos, self.zi)
-        return impulses
+            strength = (self._impulse(b, motion.mesh_rate_rpm[where] / motion.teeth[g - 1])
+                        * self.fine_rate_hz * self._share(b, u))
+            if self.kind[b] == "ball" and self.track_mm > 0.0 and idx.shape[0]:
+                strength = strength * self._on_track(b, idx, slip_seed)
+            add(b, None, where, strength)
+        out = []
+        for i, (path, sos, zi) in enumerate(zip(paths, (self.sos, self.sos2),
+                                                (self.zi, self.zi2), strict=False)):
+            if pad:     # the delayed share that spilled past the last block's end
+                path[:pad] += self.carry[i]
+                self.carry[i] = path[n_fine:].copy()
+                path = path[:n_fine]
+            _ring(path, sos, zi)
+            out.append(path)
+        return out
+
+    def _on_track(self, b: str, idx: NDArray[np.int64], seed: int) -> NDArray[np.float64]:
+        """1 for the passes of a ball defect that strike, 0 for the others.
+
+        A ball's spin axis is not fixed: it wanders, and the defect is struck only while it
+        lies on the band of the ball's surface that rolls on the races (Smith & Randall,
+        MSSP 64-65 (2015): why the CWRU ball faults are the hardest to see). The band is
+        ``bearing_ball_track_mm`` wide (the contact ellipse's major axis); a defect of
+        width w is on it for a share (w + track) / (pi d) of the axis' positions, drawn
+        for each pass from its index (sensor.noise, so cut-independent)."""
+        d = self.geometry[b].element_diameter_mm
+        width = self.defect_mm[b] if self.defect_mm[b] > 0.0 else 0.0
+        share = min(1.0, (width + self.track_mm) / (math.pi * d))
+        z = noise(seed + 2 ** 40, int(idx[0]), int(idx.shape[0]))
+        return np.asarray(0.5 * (1.0 + _erf(z / math.sqrt(2.0))) < share, dtype=np.float64)
 
     def _impulse(self, b: str, rpm: NDArray[np.float64]) -> NDArray[np.float64] | float:
         """Each impact's impulse at the centre of the load zone (N s): the one set, or a

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -36,7 +36,7 @@ from gear_sim_ros.model.gear_pair import GearPair
 from gear_sim_ros.model.gearbox import Scale
 from gear_sim_ros.model.kernel import layout
 from gear_sim_ros.model.schema import RANGES, resolve
-from gear_sim_ros.model.sensor import Accelerometer, gearbox_rows
+from gear_sim_ros.model.sensor import SECOND_SENSOR_SEED, Accelerometer, gearbox_rows
 from gear_sim_ros.model.shaft_forces import ShaftForces
 from gear_sim_ros.model.stages import FIXED_KEYS, stage_key, stage_values
 from gear_sim_ros.model.stages import count as stage_count
@@ -80,6 +80,9 @@ class Block:
     events: int = 0
     finite: bool = True
     stages: tuple[Block, ...] = ()
+    # the second accelerometer's (accel2_bearing; empty without one), on the first's grid
+    accel2_time_s: Array = field(default_factory=lambda: np.empty(0))
+    acceleration2: Array = field(default_factory=lambda: np.empty(0))
 
     def __len__(self) -> int:
         return int(self.p.shape[0])
@@ -208,6 +211,9 @@ class StreamingIntegrator:
         self.fine_every = _fine_every(self.substeps, self.fs, fa)
         fine_rate = self.fs * self.substeps / self.fine_every
         self.accel = Accelerometer(self.params, fine_rate) if sensors else None
+        self.two_sensors = str(self.params["accel2_bearing"]) != "none"
+        self.accel2 = (Accelerometer(self.params, fine_rate, SECOND_SENSOR_SEED)
+                       if sensors and self.two_sensors else None)
         self.bearings = BearingPath(self.params, fine_rate, stage) if sensors else None
         self.shafts = ShaftForces(self.params, stage) if sensors else None
         self.foundation = FoundationPath(self.params) if sensors else None
@@ -215,6 +221,8 @@ class StreamingIntegrator:
                                                sensors=sensors, stage=s)
                            for s in range(2, stage_count(self.params) + 1)]
         self._sum = _AccelSum(1 + len(self.downstream)) if self.downstream and sensors else None
+        self._sum2 = (_AccelSum(1 + len(self.downstream))
+                      if self.downstream and self.accel2 is not None else None)
         self._pack()
 
     @property
@@ -254,6 +262,8 @@ class StreamingIntegrator:
         self.teeth_faults = (f1, f2)
         if self.accel is not None:
             self.accel.set_params(values)
+        if self.accel2 is not None:
+            self.accel2.set_params(values)
         if self.bearings is not None:
             self.bearings.set_params(values)
         if self.shafts is not None and self.foundation is not None:
@@ -341,6 +351,7 @@ class StreamingIntegrator:
                      sc.teeth1, sc.teeth2, int(self.params["tacho_ppr"]),
                      int(self.params["tacho_shaft"]))
         accel_t, accel = np.empty(0), np.empty(0)
+        accel2_t, accel2 = np.empty(0), np.empty(0)
         if self.accel is not None and fine.shape[0]:
             first_fine = k0 * self.substeps // self.fine_every + 1
             if self.no_mesh:
@@ -352,8 +363,14 @@ class StreamingIntegrator:
                                        out[layout.R_OM, :n], alpha[:n], self.sample_step_tau,
                                        self.substeps // self.fine_every, sc.omega_n,
                                        (sc.teeth1, sc.teeth2))
-                fine = fine + self.bearings.force(first_fine, motion) / sc.force_n
+                paths = self.bearings.forces(first_fine, motion)
+                fine2 = fine + paths[-1] / sc.force_n
+                fine = fine + paths[0] / sc.force_n
+            else:
+                fine2 = fine
             first, accel = self.accel.respond(fine, first_fine, sc.force_n)
+            if self.accel2 is not None:
+                _, accel2 = self.accel2.respond(fine2, first_fine, sc.force_n)
             assert self.shafts is not None and self.foundation is not None
             motion_rows = (out[layout.R_PH, :n], out[layout.R_CYC, :n], out[layout.R_OM, :n],
                            alpha[:n])
@@ -363,13 +380,23 @@ class StreamingIntegrator:
                 force = self.shafts.force_at(first, accel.shape[0], motion_rows, k0,
                                              self.sample_step_tau, self.fs / self.accel.rate_hz,
                                              sc.omega_n, self.accel.rate_hz)
-                accel = accel + self.foundation.respond(force)
+                moved = self.foundation.respond(force)
+                accel = accel + moved
+                if self.accel2 is not None:   # the machine moves under both sensors alike
+                    accel2 = accel2 + moved
             self.shafts.remember(motion_rows)
+            first2 = first
             if self._sum is not None:
                 first, accel = self._sum.add([accel, *(b.acceleration for b in later)])
+            if self._sum2 is not None:
+                first2, accel2 = self._sum2.add([accel2, *(b.acceleration2 for b in later)])
             if not self.part_of_train:
                 accel = self.accel.finish(first, accel)
+                if self.accel2 is not None:
+                    accel2 = self.accel2.finish(first2, accel2)
             accel_t = (first + np.arange(accel.shape[0])) / self.accel.rate_hz
+            if self.accel2 is not None:
+                accel2_t = (first2 + np.arange(accel2.shape[0])) / self.accel.rate_hz
         tacho = int(self.params["tacho_shaft"])
         if tacho > 2:   # read on a later stage's output shaft
             out[layout.R_TACHO, :n] = later[tacho - 3].tacho_v
@@ -379,7 +406,8 @@ class StreamingIntegrator:
                       rows[layout.R_PH], rows[layout.R_CYC], rows[layout.R_OM],
                       rows[layout.R_DTE_UM], rows[layout.R_FORCE_N], rows[layout.R_ANGLE1],
                       rows[layout.R_ANGLE2], rows[layout.R_RPM1], rows[layout.R_RPM2],
-                      rows[layout.R_TACHO], accel_t, accel, events, finite, later)
+                      rows[layout.R_TACHO], accel_t, accel, events, finite, later,
+                      accel2_t, accel2)
         self.sample_index += n
         return block
 

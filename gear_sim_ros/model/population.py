@@ -59,7 +59,7 @@ from gear_sim_ros.model.stages import (
 DISTRIBUTIONS = ("value", "uniform", "integer", "normal", "lognormal", "choice")
 CHANNELS = ("p", "velocity", "mesh_force", "backlash", "dte_um", "mesh_force_n",
             "shaft1_angle", "shaft2_angle", "shaft1_speed", "shaft2_speed", "tacho",
-            "acceleration")
+            "acceleration", "acceleration2")
 CHANNELS_DEFAULT = ("acceleration", "tacho", "dte_um", "shaft1_speed")
 SIX_SD = 6.0
 _TOP = {"units", "seed", "duration_s", "channels", "parameters", "faults", "operating"}

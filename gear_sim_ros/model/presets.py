@@ -71,6 +71,9 @@ def _cwru_rig() -> dict[str, float | int | str]:
     rated_torque = 3.0 * hp_w / (2.0 * math.pi * 1730.0 / 60.0)
     return {
         "stages": 0, "configure_by": "physical", "input_speed_rpm": 1797.0,
+        # the virtual pair only turns the shaft (no mesh reaches a sensor): a soft one, f_n
+        # some 200 Hz, integrates in 4 RK4 steps a sample instead of 100
+        "mesh_stiffness_n_per_m": 3.8e5,
         "motor_line_frequency_hz": 60.0, "motor_poles": 4, "motor_rated_slip": 70.0 / 1800.0,
         "motor_rated_torque_nm": rated_torque,
         # the accelerometers: 12 kHz, the DAQ's anti-alias below 6 kHz
@@ -86,6 +89,10 @@ def _cwru_rig() -> dict[str, float | int | str]:
         # a motor bearing's wave-spring preload loads every rolling element (Harris's
         # load distribution factor above 1: some load at the top of the bearing too)
         "bearing_load_zone_factor": 2.0,
+        # a ball rolls on a band of its surface the contact ellipse's width: 2a = 0.6 mm by
+        # Hertz for the 6205's inner-race contact at Q_max ~ 16 N (a* = 3.5, sum rho =
+        # 0.33 /mm; Harris), so its defect strikes on 3-5 % of its passes
+        "bearing_ball_track_mm": 0.6,
         # the rotor (6 kg assumed for a 2 hp frame) at G 1, aligned to 0.01 mm (both from 97), the
         # motor and base (40 kg assumed) on a bench with its mode at 60 Hz
         **_plant({1: 6.0}, 1.0, 0.01, 40.0, 60.0, 60.0, 2.0),
@@ -96,7 +103,12 @@ def _cwru_rig() -> dict[str, float | int | str]:
             ("pitch_diameter_mm", 1.122 * 25.4), ("contact_angle_deg", 0.0))},
         # the healthy machine: rolling noise of both bearings and the sensor's floor
         # (calibrated on 97: 0.070 g)
-        "bearing1_wear_n": 0.075, "bearing1b_wear_n": 0.075, "accel_noise_density": 0.004,
+        "bearing1_wear_n": 0.1, "bearing1b_wear_n": 0.1, "accel_noise_density": 0.004,
+        # the fan-end accelerometer on bearing 1b's housing: the drive end's impacts reach
+        # it through the motor frame at 0.3 of their force, 0.2 ms later (0.3 m at some
+        # 1500 m/s), ringing the fan end's own resonance (assumed 4 kHz)
+        "accel2_bearing": "1b", "accel_cross_gain": 0.3, "accel_cross_delay_ms": 0.2,
+        "accel2_housing_frequency_hz": 4000.0, "accel2_housing_damping": 0.03,
     }
 
 
@@ -137,6 +149,10 @@ PRESETS: dict[str, dict[str, float | int | str]] = {
         **_flanks(""), **_flanks("stage2_"), "bc_um": 50.0, "stage2_bc_um": 50.0,
         "input_speed_rpm": 1800.0, "input_torque_nm": 20.0,
         "tacho_ppr": 10, "accel_rate_hz": 200000.0 / 3.0,
+        # its two accelerometers: the input side's (on bearing 1) and the output side's (on
+        # bearing 3, the output shaft's input-side support); cross path and the second
+        # housing's resonance assumed as the schema's defaults
+        "accel2_bearing": "3",
         # G 6.3 (gears) on its three shafts, 0.03 mm alignment, a 60 Hz motor (the challenge
         # rig ran in the US); 100 kg on a rigid bench, its mode at 45 Hz (1.5 x 30 Hz);
         # masses assumed

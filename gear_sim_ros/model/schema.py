@@ -289,6 +289,10 @@ SCHEMA: tuple[ParamSpec, ...] = (
        "housing that the impacts ring, before the casing path", "sensor", read_only=True),
     _f("bearing_housing_damping", 0.03, 1e-3, 1.0, "", "damping ratio of that resonance",
        "sensor", read_only=True),
+    _f("bearing_ball_track_mm", 0.0, 0.0, 50.0, "mm", "width of the band of a ball's "
+       "surface that rolls on the races: a ball defect strikes on a share (w + band) / "
+       "(pi d) of its passes, its spin axis wandering; 0: on every pass", "gearbox",
+       read_only=True),
     _f("bearing_load_zone_factor", 0.5, 0.5, 10.0, "", "load distribution factor epsilon "
        "(Harris): 0.5 half of each bearing loaded (zero clearance), more with a preload",
        "gearbox", read_only=True),
@@ -347,6 +351,21 @@ SCHEMA: tuple[ParamSpec, ...] = (
        "quantisation or clipping", "sensor"),
     _f("accel_adc_range_v", 5.0, 0.01, 100.0, "V", "ADC full scale, +- this many volts",
        "sensor"),
+    # A second accelerometer, gear/acceleration2 (model/bearings.py BearingPath): the first
+    # then sits on bearing 1's housing, the second on accel2_bearing's.
+    ParamSpec("accel2_bearing", "str", "none", "the bearing whose housing carries a second "
+              "accelerometer (gear/acceleration2; the first then sits on bearing 1's): its "
+              "impacts reach it whole, the other bearings' by accel_cross_gain; none: one "
+              "sensor", choices=("none", *BEARINGS), scope="sensor", read_only=True),
+    _f("accel_cross_gain", 0.3, 0.0, 1.0, "", "share of a bearing's force that reaches a "
+       "sensor on another bearing's housing (with two sensors)", "sensor", read_only=True),
+    _f("accel_cross_delay_ms", 0.2, 0.0, 50.0, "ms", "how much later it arrives there (the "
+       "path through the casing)", "sensor", read_only=True),
+    _f("accel2_housing_frequency_hz", 4000.0, 100.0, 1.0e5, "Hz", "resonance of the housing "
+       "the second sensor sits on, that the impacts ring on their way to it", "sensor",
+       read_only=True),
+    _f("accel2_housing_damping", 0.03, 1e-3, 1.0, "", "damping ratio of that resonance",
+       "sensor", read_only=True),
     _i("noise_seed", 1, 0, 2 ** 31 - 1, "", "seed of the sensor noise (the same seed gives the "
        "same noise, live and offline, however the run is cut into blocks)", "sensor",
        read_only=True),

@@ -38,6 +38,7 @@ from gear_sim_ros.model.kernel import layout
 
 G0 = 9.80665            # m/s^2 per g
 NOISE_PAGE = 65536      # samples of noise drawn per generator key
+SECOND_SENSOR_SEED = 2 ** 32   # gear/acceleration2's noise: seeds no other stream uses
 TACHO_HIGH_V = 5.0      # TTL level of the tachometer pulse
 TACHO_DUTY = 0.5        # fraction of each pulse period spent high
 
@@ -120,14 +121,16 @@ def noise(seed: int, first: int, n: int) -> NDArray[np.float64]:
 class Accelerometer:
     """Streaming casing accelerometer: fine-grid mesh force in, accel_rate_hz samples out."""
 
-    def __init__(self, params: Mapping[str, Any], fine_rate_hz: float) -> None:
+    def __init__(self, params: Mapping[str, Any], fine_rate_hz: float,
+                 seed_offset: int = 0) -> None:
+        """``seed_offset``: a second sensor's noise is its own (SECOND_SENSOR_SEED)."""
         self.design = ChainDesign.from_params(params)
         self.fine_rate_hz = fine_rate_hz
         self.rate_hz = float(params["accel_rate_hz"])
         self.sos = self.design.sos(fine_rate_hz)
         self.unit_zi = signal.sosfilt_zi(self.sos)   # settled state for a unit constant input
         self.zi: NDArray[np.float64] | None = None
-        self.seed = int(params["noise_seed"])
+        self.seed = int(params["noise_seed"]) + seed_offset
         self.set_params(params)
         self.ring = np.zeros(4)       # the last four filtered fine samples
         self.last_fine = 0            # fine index of ring[3]

@@ -32,6 +32,7 @@ from std_msgs.msg import Float64MultiArray, String
 from gear_sim_ros.analysis import resample
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.io.layout import (
+    ACCEL2_TOPIC,
     ACCEL_TOPIC,
     CONDITION_TOPIC,
     PARAMETERS_TOPIC,
@@ -98,6 +99,8 @@ class GearNode(Node):
                            for topic, (stage, key)
                            in train_topics(int(self.values["stages"])).items()]
         self.accel_pub = self.create_publisher(Float64MultiArray, ACCEL_TOPIC, qos)
+        self.accel2_pub = (self.create_publisher(Float64MultiArray, ACCEL2_TOPIC, qos)
+                           if self.values["accel2_bearing"] != "none" else None)
         plot_rate = float(self.values["plot_rate_hz"])
         self.plot = (PlotStreams(self, fs, float(self.values["accel_rate_hz"]), plot_rate)
                      if plot_rate > 0 else None)
@@ -259,6 +262,8 @@ class GearNode(Node):
         msgs += [(pub, pairs_cdr(block.time_s, getattr(block.stage(stage), key)))
                  for stage, key, pub in self.train_pubs]
         msgs.append((self.accel_pub, pairs_cdr(block.accel_time_s, block.acceleration)))
+        if self.accel2_pub is not None:
+            msgs.append((self.accel2_pub, pairs_cdr(block.accel2_time_s, block.acceleration2)))
         # Signals never interrupt this (they only set a flag): all four topics carry every block.
         for pub, msg in msgs:
             pub.publish(msg)
@@ -280,7 +285,9 @@ class GearNode(Node):
         plot = self.plot.publishers if self.plot is not None else []
         view = self.view.publishers if self.view is not None else []
         train = [pub for _, _, pub in self.train_pubs]
-        lifecycle.wait_for_acks([*self.pubs.values(), *train, self.accel_pub, *plot, *view])
+        second = [self.accel2_pub] if self.accel2_pub is not None else []
+        lifecycle.wait_for_acks([*self.pubs.values(), *train, self.accel_pub, *second, *plot,
+                                 *view])
 
     def _publish_diagnostics(self) -> None:
         now = time.monotonic()

@@ -38,8 +38,9 @@ def build_parser() -> argparse.ArgumentParser:
                      "steps and ramps of parameters, faults included")
     sim.add_argument("--duration-s", type=float, help="run length in seconds of simulated "
                      "time (instead of --duration)")
-    sim.add_argument("--settle", type=float, default=1000.0,
-                     help="transient skipped by the summary, in tau")
+    sim.add_argument("--settle", type=float, default=None,
+                     help="transient skipped by the summary, in tau (default 1000, or half "
+                          "of a shorter run)")
     sim.add_argument("--output", "-o", metavar="PATH",
                      help="write the samples: .npz, .csv, .mcap, or a rosbag2 directory name")
     sim.set_defaults(func=cmd_simulate)

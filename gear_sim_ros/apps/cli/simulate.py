@@ -32,7 +32,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         duration = max(scenario.duration_s, 1.0) * 2 * math.pi * f_n
     else:
         duration = _positive("--duration", 3000.0 if args.duration is None else args.duration)
-    settle = _positive("--settle", args.settle, allow_zero=True)
+    settle = (min(1000.0, 0.5 * duration) if args.settle is None
+              else _positive("--settle", args.settle, allow_zero=True))
     if settle >= duration:
         raise GearSimError(f"--settle {settle} tau must be shorter than the run "
                            f"({duration:g} tau)")
