@@ -20,10 +20,8 @@ record diagnoses the 61 CWRU records (4 classes: normal, inner, ball, outer).
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 import os
-import subprocess
 import sys
 import tempfile
 import time

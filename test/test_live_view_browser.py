@@ -24,6 +24,9 @@ from test_foxglove import Logged
 from conftest import ROOT, ros_env
 from rosutil import NodeProcess
 
+# Deadlines under load are what these check: run alone, not beside a second worker.
+pytestmark = pytest.mark.serial
+
 VIEW = ROOT.parent / "shared" / "lichtblick" / "view.sh"
 LAYOUT = ROOT / "docs" / "foxglove" / "gear_sim_lichtblick.json"
 DRAWN = 100            # coloured pixels beyond the legend chips that make a plot "drawn"

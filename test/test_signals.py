@@ -23,6 +23,9 @@ from gear_sim_ros.io.reader import Recording
 
 from rosutil import NodeProcess, metadata_count, ros_node, spin_until, wait_for
 
+# Deadlines under load are what these check: run alone, not beside a second worker.
+pytestmark = pytest.mark.serial
+
 INT, TERM = signal.SIGINT, signal.SIGTERM
 
 

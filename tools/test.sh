@@ -9,4 +9,7 @@ bash tools/setup.sh
 echo "== ruff" && ruff check gear_sim_ros test bench tools launch
 echo "== mypy" && mypy
 echo "== pytest"
-exec python -m pytest -n 2 --dist loadfile test "$@"
+# Two workers (each on its own DDS domain), then the tests whose deadlines are the point
+# (marked serial) alone.
+python -m pytest -n 2 --dist loadfile -m "not serial" test "$@"
+exec python -m pytest -m serial test "$@"

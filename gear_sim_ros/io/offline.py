@@ -36,6 +36,13 @@ CLOCK = "rosgraph_msgs/msg/Clock"
 STRING = "std_msgs/msg/String"
 
 
+def yaml_text(data: Any) -> str:
+    """yaml.safe_dump's text (sort_keys off), by libyaml's emitter where PyYAML has it: the
+    same text seven times faster (a unit's parameters took a sixth of its time)."""
+    dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+    return str(yaml.dump(data, Dumper=dumper, sort_keys=False))
+
+
 def block_cdr(time_s: np.ndarray, values: np.ndarray) -> bytes:
     """CDR bytes of one telemetry block, the very bytes gear_node publishes."""
     return pairs_cdr(time_s, values)
@@ -48,7 +55,7 @@ def clock_cdr(seconds: float) -> bytes:
 
 
 def parameters_cdr(values: Mapping[str, ParamValue]) -> bytes:
-    text = yaml.safe_dump(dict(values), sort_keys=False)
+    text = yaml_text(dict(values))
     return bytes(STORE.serialize_cdr(_T[STRING](data=text), STRING))
 
 
@@ -119,7 +126,7 @@ def write_blocks(path: str | Path, blocks: Iterable[Block], params: Mapping[str,
 
         def write_conditions() -> None:
             for c in conditions() if conditions is not None else []:
-                text = yaml.safe_dump(c, sort_keys=False)
+                text = yaml_text(c)
                 bag.write(condition_topic, bytes(STORE.serialize_cdr(_T[STRING](data=text),
                                                                      STRING)),
                           start + round(float(c["time_s"]) * 1e9))

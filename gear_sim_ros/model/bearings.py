@@ -28,7 +28,7 @@ from scipy import signal
 from scipy.special import erf as _erf
 
 from gear_sim_ros.errors import GearSimError
-from gear_sim_ros.model.sensor import NOISE_PAGE, noise
+from gear_sim_ros.model.sensor import NOISE_PAGE, NoisePages, noise
 
 MM_PER_INCH = 25.4
 FAULT_KINDS = ("outer", "inner", "ball", "cage")
@@ -357,6 +357,7 @@ class BearingPath:
         self.element_load = dict.fromkeys(self.gear, 0.0)
         self.wear = dict.fromkeys(self.gear, 0.0)
         self.trains: dict[str, ImpactTrain | None] = dict.fromkeys(self.gear)
+        self.wear_noise: dict[str, NoisePages] = {}
         self.set_params(params)
 
     def set_params(self, params: Mapping[str, Any]) -> None:
@@ -415,8 +416,8 @@ class BearingPath:
                 # Distributed wear: white force of RMS wear x (speed / 1000 rpm), seeded by the
                 # fine sample's index (cut-independent), rung like the impacts.
                 rpm = np.abs(motion.mesh_rate_rpm) / motion.teeth[g - 1]
-                add(b, self.wear[b] * rpm / 1000.0 * noise(wear_seed, first_fine, n_fine),
-                    None, None)
+                pages = self.wear_noise.setdefault(b, NoisePages(wear_seed))
+                add(b, self.wear[b] * rpm / 1000.0 * pages.take(first_fine, n_fine), None, None)
             if not self._faulty(b):
                 continue
             train = self.trains[b]

@@ -118,6 +118,27 @@ def noise(seed: int, first: int, n: int) -> NDArray[np.float64]:
     return out
 
 
+class NoisePages:
+    """noise(seed, first, n) for a stream asked for in consecutive pieces, with the last
+    page of draws kept: drawing a whole page for every block of a few hundred samples cost
+    a third of a data set's unit (its bearings' wear noise)."""
+
+    def __init__(self, seed: int) -> None:
+        self.seed = seed
+        self._page_index = -1
+        self._page = np.empty(0)
+
+    def take(self, first: int, n: int) -> NDArray[np.float64]:
+        page = first // NOISE_PAGE
+        if n and (first + n - 1) // NOISE_PAGE == page:
+            if self._page_index != page:
+                self._page = noise(self.seed, page * NOISE_PAGE, NOISE_PAGE)
+                self._page_index = page
+            off = first - page * NOISE_PAGE
+            return self._page[off:off + n]
+        return noise(self.seed, first, n)
+
+
 class Accelerometer:
     """Streaming casing accelerometer: fine-grid mesh force in, accel_rate_hz samples out."""
 
