@@ -65,8 +65,12 @@ class Logged(NodeProcess):
         return code, "", "".join(self.lines)
 
     def port(self) -> int:
-        wait_for(lambda: any(serving_port(x) for x in self.lines), 60,
-                 "foxglove_node to log its port")
+        # 120 s: three nodes importing at once beside two CPU-bound processes (the browser
+        # test's own and the suite's competitor) took over 60 s to get here
+        wait_for(lambda: any(serving_port(x) for x in self.lines) or self.proc.poll() is not None,
+                 120, "foxglove_node to log its port")
+        if not any(serving_port(x) for x in self.lines):
+            raise AssertionError("foxglove_node exited before serving:\n" + "".join(self.lines))
         return next(p for p in map(serving_port, self.lines) if p)
 
 

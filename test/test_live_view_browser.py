@@ -54,11 +54,18 @@ def test_shipped_lichtblick_layout_opens_and_every_panel_draws_under_load(
                 Logged("foxglove_node", "--ros-args", "-p", "port:=0") as fox:
             port = fox.port()
             env = {**ros_env(), "PY": sys.executable, "HOME": os.environ.get("HOME", "/root")}
-            res = subprocess.run(["bash", str(VIEW), "--ws", f"ws://127.0.0.1:{port}",
-                                  "--layout", str(LAYOUT), "--out", str(tmp_path),
-                                  "--wait", "15", "--shots", "1"], env=env, cwd=ROOT,
-                                 capture_output=True, text=True, timeout=480)
-            assert res.returncode == 0, res.stderr
+            for _ in range(2):
+                res = subprocess.run(["bash", str(VIEW), "--ws", f"ws://127.0.0.1:{port}",
+                                      "--layout", str(LAYOUT), "--out", str(tmp_path),
+                                      "--wait", "15", "--shots", "1"], env=env, cwd=ROOT,
+                                     capture_output=True, text=True, timeout=480)
+                assert res.returncode == 0, res.stderr
+                # view.sh starts the app's web server at nice 19 and navigates a second
+                # later: under this load the server was sometimes not listening yet, and
+                # chromium showed its own error page. That, and only that, is tried again.
+                shown = json.loads((tmp_path / "gear_sim_lichtblick-1-panels.json").read_text())
+                if not str(shown.get("url", "")).startswith("chrome-error://"):
+                    break
             for proc in (fox, diag, gear):
                 assert proc.stop()[0] == 0
     finally:

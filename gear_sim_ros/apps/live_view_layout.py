@@ -56,7 +56,7 @@ def _time_plot(title: str, series: list[tuple[str, str]], y_label: str) -> fl.Pl
         paths=[fl.PlotSeries(value=path, label=label, timestamp_method="headerStamp")
                for path, label in series],
         x_axis_val="timestamp", time_window_mode="sliding", following_view_width=TREND_WINDOW_S,
-        is_synced=True, show_legend=True,
+        is_synced=True, show_legend=len(series) > 1,   # one series: the title names it
         x_axis_label="simulation time (s)", y_axis_label=y_label))
 
 
