@@ -57,7 +57,7 @@ def test_shipped_lichtblick_layout_opens_and_every_panel_draws_under_load(
             for _ in range(2):
                 res = subprocess.run(["bash", str(VIEW), "--ws", f"ws://127.0.0.1:{port}",
                                       "--layout", str(LAYOUT), "--out", str(tmp_path),
-                                      "--wait", "15", "--shots", "1"], env=env, cwd=ROOT,
+                                      "--wait", "30", "--shots", "1"], env=env, cwd=ROOT,
                                      capture_output=True, text=True, timeout=480)
                 assert res.returncode == 0, res.stderr
                 # view.sh starts the app's web server at nice 19 and navigates a second

@@ -93,9 +93,11 @@ def _cwru_rig() -> dict[str, float | int | str]:
         # Hertz for the 6205's inner-race contact at Q_max ~ 16 N (a* = 3.5, sum rho =
         # 0.33 /mm; Harris), so its defect strikes on 3-5 % of its passes
         "bearing_ball_track_mm": 0.6,
-        # the rotor (6 kg assumed for a 2 hp frame) at G 1, aligned to 0.01 mm (both from 97), the
-        # motor and base (40 kg assumed) on a bench with its mode at 60 Hz
-        **_plant({1: 6.0}, 1.0, 0.01, 40.0, 60.0, 60.0, 2.0),
+        # the rotor (6 kg assumed for a 2 hp frame) balanced to G 0.4, aligned to 0.0015 mm,
+        # 0.9 N of the motor's 2x line force: record 97's 1x, 2x and 120 Hz velocity lines
+        # (0.017, 0.005, 0.029 mm/s; calibrated on 97), on a bench with its mode at 60 Hz
+        # (the motor and base, 40 kg assumed)
+        **_plant({1: 6.0}, 0.4, 0.0015, 40.0, 60.0, 60.0, 0.9),
         # the flexible coupling to the torque transducer (tens of N/mm laterally, assumed)
         "coupling_stiffness_n_per_mm": 20.0,
         **{f"bearing1b_{k}": v for k, v in (
