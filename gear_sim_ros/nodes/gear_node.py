@@ -105,7 +105,8 @@ class GearNode(Node):
         self.plot = (PlotStreams(self, fs, float(self.values["accel_rate_hz"]), plot_rate)
                      if plot_rate > 0 else None)
         view_rate = float(self.values["live_view_rate_hz"])
-        self.view = LiveView(self, view_rate) if view_rate > 0 else None
+        self.view = (LiveView(self, view_rate, mesh=int(self.values["stages"]) >= 1)
+                     if view_rate > 0 else None)
         self._syncing = False  # True while this node sets the partner of a coupled pair
         self.clock_pub = (self.create_publisher(Clock, "/clock", 10)
                           if self.values["publish_clock"] else None)

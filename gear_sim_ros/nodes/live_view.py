@@ -70,13 +70,17 @@ def _decimate(t: NDArray[np.float64], x: NDArray[np.float64]) -> tuple[
 class LiveView:
     """The scope and summary publishers of one gear_node."""
 
-    def __init__(self, node: Node, rate_hz: float) -> None:
+    def __init__(self, node: Node, rate_hz: float, mesh: bool = True) -> None:
+        """``mesh`` False: a machine without a mesh (``stages`` 0) has the accelerometer's
+        scope only; its virtual pair's DTE and force reach no sensor, and are not shown."""
         self.period_s = 1.0 / rate_hz
+        self.mesh = mesh
         self._last = -float("inf")
         qos = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
                          depth=10, durability=DurabilityPolicy.VOLATILE)
         self.scope_pubs = {key: node.create_publisher(PolygonStamped, topic, qos)
-                           for key, topic in SCOPE_TOPICS.items()}
+                           for key, topic in SCOPE_TOPICS.items()
+                           if mesh or key == "acceleration"}
         self.summary_pub = node.create_publisher(JointState, SUMMARY_TOPIC, qos)
         self._summary = joint_state_template(tuple(SUMMARY))
         self.tails = {key: _Tail() for key in SCOPE_TOPICS}
@@ -89,8 +93,9 @@ class LiveView:
     def push(self, block: Block) -> None:
         """Keep the block's tail; publish when a view update is due (wall clock)."""
         self.tails["acceleration"].push(block.accel_time_s, block.acceleration)
-        self.tails["dte"].push(block.time_s, block.dte_um)
-        self.tails["mesh_force"].push(block.time_s, block.mesh_force_n)
+        if self.mesh:
+            self.tails["dte"].push(block.time_s, block.dte_um)
+            self.tails["mesh_force"].push(block.time_s, block.mesh_force_n)
         if len(block):
             self._speeds = (float(block.shaft1_speed_rpm[-1]), float(block.shaft2_speed_rpm[-1]))
         now = time.monotonic()
@@ -117,9 +122,11 @@ class LiveView:
                 pub.publish(polygon_cdr(stamp, (t - (t[0] if t.shape[0] else 0.0)) * 1e3, x))
         if not summary:
             return
-        values = {"shaft1_speed_rpm": self._speeds[0], "shaft2_speed_rpm": self._speeds[1],
-                  "acceleration_rms": rms["acceleration"], "dte_rms_um": rms["dte"],
-                  "mesh_force_rms_n": rms["mesh_force"]}
+        nan = float("nan")
+        values = {"shaft1_speed_rpm": self._speeds[0],
+                  "shaft2_speed_rpm": self._speeds[1] if self.mesh else nan,
+                  "acceleration_rms": rms["acceleration"], "dte_rms_um": rms.get("dte", nan),
+                  "mesh_force_rms_n": rms.get("mesh_force", nan)}
         row = np.array([[values[name] for name in SUMMARY]])
         for msg in self._summary.build(np.array([stamp], dtype=np.int64), row):
             self.summary_pub.publish(msg)
