@@ -28,7 +28,7 @@ from scipy import signal
 from scipy.special import erf as _erf
 
 from gear_sim_ros.errors import GearSimError
-from gear_sim_ros.model.sensor import NOISE_PAGE, NoisePages, noise
+from gear_sim_ros.model.sensor import NoisePages, noise
 
 MM_PER_INCH = 25.4
 FAULT_KINDS = ("outer", "inner", "ball", "cage")
@@ -205,7 +205,7 @@ def radial_load_n(params: Mapping[str, Any], shaft: int) -> float:
     without one)."""
     weight = float(params[f"shaft{shaft}_rotor_mass_kg"]) * G0
     mesh = 0.0
-    if int(params.get("stages", 1)) >= 1:
+    if int(params["stages"]) >= 1:
         mesh = abs(float(params["input_torque_nm"])) / float(params["base_radius1_m"])
     return 0.5 * (weight + mesh)
 
@@ -228,20 +228,7 @@ class ImpactTrain:
         self.order, self.jitter, self.seed = order, jitter, seed
         self.next_index = 0
         self.next_turn = first_turn
-        self._page_index = -1
-        self._page = np.zeros(0)
-
-    def _slips(self, first: int, m: int) -> NDArray[np.float64]:
-        """sensor.noise(seed, first, m), with the last page of draws kept: a page is 65536
-        impacts, and drawing it for every block cost more than the gearbox's physics."""
-        page = first // NOISE_PAGE
-        if (first + m - 1) // NOISE_PAGE != page:
-            return noise(self.seed, first, m)
-        if self._page_index != page:
-            self._page = noise(self.seed, page * NOISE_PAGE, NOISE_PAGE)
-            self._page_index = page
-        off = first - page * NOISE_PAGE
-        return self._page[off:off + m]
+        self._slips = NoisePages(seed).take   # sensor.noise(seed, first, m), paged
 
     def until(self, turns: float) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
         """(indices, shaft revolutions) of the impacts before revolution ``turns`` not yet
@@ -335,13 +322,13 @@ class BearingPath:
         # A second accelerometer (accel2_bearing): each sensor sits on one bearing's
         # housing; that bearing reaches it whole, every other one by accel_cross_gain and
         # accel_cross_delay_ms later. Sensor 2 rings its own housing resonance.
-        second = str(params.get("accel2_bearing", "none"))
+        second = str(params["accel2_bearing"])
         self.sensors = ("1", second) if second != "none" else (None,)
-        self.cross_gain = float(params.get("accel_cross_gain", 0.0))
-        self.cross_delay = round(float(params.get("accel_cross_delay_ms", 0.0)) * 1e-3
+        self.cross_gain = float(params["accel_cross_gain"])
+        self.cross_delay = round(float(params["accel_cross_delay_ms"]) * 1e-3
                                  * fine_rate_hz)
-        self.sos2 = _resonance_sos(float(params.get("accel2_housing_frequency_hz", 4000.0)),
-                                   float(params.get("accel2_housing_damping", 0.03)),
+        self.sos2 = _resonance_sos(float(params["accel2_housing_frequency_hz"]),
+                                   float(params["accel2_housing_damping"]),
                                    fine_rate_hz)
         self.zi2 = np.zeros((self.sos2.shape[0], 2))
         self.carry = [np.zeros(self.cross_delay) for _ in self.sensors]
@@ -382,11 +369,6 @@ class BearingPath:
                 or bool(np.any(np.abs(self.zi) > 1e-15))
                 or bool(np.any(np.abs(self.zi2) > 1e-15))
                 or any(bool(np.any(c != 0.0)) for c in self.carry))
-
-    def force(self, first_fine: int, motion: FineMotion) -> NDArray[np.float64]:
-        """The force (N) on the block's fine samples, from first_fine on (the first
-        sensor's: all of it, with one sensor)."""
-        return self.forces(first_fine, motion)[0]
 
     def forces(self, first_fine: int, motion: FineMotion) -> list[NDArray[np.float64]]:
         """The force (N) each sensor's path carries on the block's fine samples."""

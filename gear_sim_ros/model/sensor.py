@@ -121,7 +121,8 @@ def noise(seed: int, first: int, n: int) -> NDArray[np.float64]:
 class NoisePages:
     """noise(seed, first, n) for a stream asked for in consecutive pieces, with the last
     page of draws kept: drawing a whole page for every block of a few hundred samples cost
-    a third of a data set's unit (its bearings' wear noise)."""
+    a third of a data set's unit (its bearings' wear noise), and more than the gearbox's
+    physics for a bearing's slips. The sensor noise, the slips and the wear noise use it."""
 
     def __init__(self, seed: int) -> None:
         self.seed = seed
@@ -156,8 +157,7 @@ class Accelerometer:
         self.ring = np.zeros(4)       # the last four filtered fine samples
         self.last_fine = 0            # fine index of ring[3]
         self.next_index = 0           # next accelerometer sample to emit
-        self._page_index = -1
-        self._page = np.empty(0)
+        self._noise = NoisePages(self.seed)   # consecutive blocks mostly share a page
 
     def set_params(self, params: Mapping[str, Any]) -> None:
         """The live settings: gain, noise, sensitivity and ADC."""
@@ -182,7 +182,7 @@ class Accelerometer:
         train's stages each respond through their own casing path, and the one sensor
         reads their sum."""
         if self.noise_sigma > 0.0 and a.shape[0]:
-            a = a + self.noise_sigma * self._noise(first, a.shape[0])
+            a = a + self.noise_sigma * self._noise.take(first, a.shape[0])
         return self._adc(a)
 
     def respond(self, force: NDArray[np.float64], first_fine: int, scale_n: float = 1.0
@@ -200,17 +200,6 @@ class Accelerometer:
             force, self.sos, self.zi, self.ring, self.last_fine, self.next_index,
             self.fine_rate_hz / self.rate_hz, out)
         return first, (self.gain * scale_n) * out[:n]
-
-    def _noise(self, first: int, n: int) -> NDArray[np.float64]:
-        """noise(), with the last page kept: consecutive blocks mostly share one."""
-        page = first // NOISE_PAGE
-        if (first + n - 1) // NOISE_PAGE == page:
-            if self._page_index != page:
-                self._page = noise(self.seed, page * NOISE_PAGE, NOISE_PAGE)
-                self._page_index = page
-            off = first - page * NOISE_PAGE
-            return self._page[off:off + n]
-        return noise(self.seed, first, n)
 
     def _adc(self, a: NDArray[np.float64]) -> NDArray[np.float64]:
         if self.adc_bits <= 0:

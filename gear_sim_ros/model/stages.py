@@ -115,7 +115,7 @@ def stage_values(values: Mapping[str, Any], stage: int,
         out.update({f"coupling{k}_{key}": 0.0 for key in shaft_forces.COUPLING_KEYS})
         out.update({f"bearing{b}_looseness": 0.0 for b in bearings.on_shaft(k)})
     out["motor_broken_bars"] = 0       # the motor drives stage 1
-    second = str(values.get("accel2_bearing", "none"))
+    second = str(values["accel2_bearing"])
     if second != "none":   # by this stage's own names; on another shaft: all across the casing
         own_names = dict(zip(bearings.on_shaft(stage + 1), bearings.on_shaft(2), strict=True))
         out["accel2_bearing"] = own_names.get(second, "1b")
@@ -157,7 +157,7 @@ def check(values: Mapping[str, Any], ranges: Mapping[str, tuple[float, float]]) 
                 f"bearing {b} is on shaft {bearings.shaft_of(b)}, but a train of {n} stage(s) "
                 f"has shafts 1 .. {shafts}: 'bearing{b}_fault' must be none and "
                 f"'bearing{b}_wear_n' 0")
-    second = str(values.get("accel2_bearing", "none"))
+    second = str(values["accel2_bearing"])
     if second != "none" and bearings.shaft_of(second) > shafts:
         raise ParameterError(
             f"'accel2_bearing' = {second!r} is on shaft {bearings.shaft_of(second)}, but a "
