@@ -1,6 +1,6 @@
 """How many gearboxes fit live on this machine: gear_fleet processes against gear_node ones.
 
-Run: bash tools/bench.sh fleet [--counts 10,20,25] [--seconds 20] [--single 8]
+Run: bash tools/bench.sh fleet [--counts 10,20,25] [--seconds 60] [--single 8] [--shaft-sources]
 
 At the default model with the accelerometer on, every topic published, N gearboxes in
 /box1 .. /boxN started as `ros2 launch gear_sim_ros gear_sim.launch.py count:=N
@@ -30,10 +30,13 @@ import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
-from std_msgs.msg import Float64MultiArray
+from rclpy.qos import QoSProfile
+from rclpy.serialization import deserialize_message
+from scipy.stats import theilslopes
 
 from gear_sim_ros.nodes.fleet import plan, split
 from gear_sim_ros.nodes.gear_node import telemetry_qos
+from gear_sim_ros.nodes.topics import queued, raw_subscription
 
 from benchutil import cpu_seconds, private_domain
 
@@ -42,6 +45,8 @@ BIN = ROOT / "install" / "gear_sim_ros" / "lib" / "gear_sim_ros"
 PARAMS = ROOT / "config" / "gear_sim.yaml"
 FS = 20000.0
 WARM_S = float(os.environ.get("WARM_S", "8"))
+ENVELOPE_WINDOWS = 10   # the lateness envelope is taken in each tenth of the run
+TAKE_PERIOD_S = 0.02   # the queues hold two seconds of blocks; one take a block period
 
 
 def block_times(raw: bytes) -> np.ndarray:
@@ -57,7 +62,15 @@ def block_times(raw: bytes) -> np.ndarray:
 
 
 class Probe:
-    """Every box's gear/p sample indices and its real-time factors from /diagnostics."""
+    """Every box's gear/p sample indices and its real-time factors from /diagnostics.
+
+    Its subscriptions belong to a node no executor spins: take() empties their queues
+    (reliable, two seconds deep) every TAKE_PERIOD_S, as recorder_node does. Dispatched one
+    callback at a time by rclpy's executor, which rebuilds its wait set of 21 subscriptions
+    at every wake-up, the probe took 76 % of a core at 20 boxes (1000 blocks a second):
+    CPU the gearboxes then lacked, so the bench measured its own load as their lateness.
+    A block's lateness is read from its DDS source timestamp, so when it is taken does not
+    matter."""
 
     def __init__(self, node: Node, namespaces: list[str]) -> None:
         self.first: dict[str, list[np.ndarray]] = {ns: [] for ns in namespaces}
@@ -65,20 +78,25 @@ class Probe:
         self.overruns: dict[str, int] = dict.fromkeys(namespaces, 0)
         self.pace: dict[str, list[tuple[float, float]]] = {ns: [] for ns in namespaces}
         self.overruns_at_start: dict[str, int] = {}
-        self.subs = [node.create_subscription(Float64MultiArray, f"{ns}/gear/p", self._cb(ns),
-                                              telemetry_qos(50.0), raw=True)
-                     for ns in namespaces]
-        self.subs.append(node.create_subscription(DiagnosticArray, "/diagnostics", self._diag,
-                                                  100))
+        self.blocks = {ns: raw_subscription(node, "std_msgs/msg/Float64MultiArray",
+                                            f"{ns}/gear/p", _never_called, telemetry_qos(50.0))
+                       for ns in namespaces}
+        self.diagnostics = raw_subscription(node, "diagnostic_msgs/msg/DiagnosticArray",
+                                            "/diagnostics", _never_called,
+                                            QoSProfile(depth=1000))
+        self.subs = [*self.blocks.values(), self.diagnostics]
         self.recording = False
 
-    def _cb(self, ns: str):  # type: ignore[no-untyped-def]
-        def cb(raw: bytes, info: Any) -> None:
-            if self.recording:
-                t = block_times(raw)
-                self.first[ns].append(np.rint(t * FS).astype(np.int64))
-                self.pace[ns].append((info["source_timestamp"] / 1e9, float(t[-1])))
-        return cb
+    def take(self) -> None:
+        """Everything queued since the last take, in each topic's order of arrival."""
+        for ns, sub in self.blocks.items():
+            for raw, info in queued(sub):
+                if self.recording:
+                    t = block_times(raw)
+                    self.first[ns].append(np.rint(t * FS).astype(np.int64))
+                    self.pace[ns].append((info["source_timestamp"] / 1e9, float(t[-1])))
+        for raw, _info in queued(self.diagnostics):
+            self._diag(deserialize_message(raw, DiagnosticArray))
 
     def pace_of(self, ns: str) -> tuple[float, float]:
         """(real-time factor, p99 lateness in ms) of a box's blocks over the run.
@@ -86,19 +104,22 @@ class Probe:
         A block's lateness is the time it was published (DDS source timestamp) minus its
         simulation time. Kept pace means a constant lower envelope: the blocks whose tick
         fired at once are on the schedule, the others late by the executor's queue (ten
-        boxes of one process tick together). So the factor is taken from the envelope, the
-        10th percentile of the lateness in the first and in the last third of the run (a
-        regression through every block would be the scheduling noise's, 2e-4 in 15 s), and
-        the jitter is reported on its own: the p99 of the lateness above the envelope.
+        boxes of one process tick together). So the factor is the trend of the envelope,
+        the 10th percentile of the lateness in each tenth of the run, by Theil and Sen's
+        median of pairwise slopes. The envelope also steps by a millisecond or two when the
+        order in which one process serves its boxes changes, and does not drift after it:
+        taken from its first and last thirds alone, such a step read as a factor of 0.9999
+        or 1.0002 at 10 boxes using a quarter of the machine. The jitter is reported on its
+        own: the p99 of the lateness above the envelope.
         """
         if len(self.pace[ns]) < 30:
             return float("nan"), float("nan")
         wall, sim = np.array(self.pace[ns]).T
         late = wall - sim
-        third = len(late) // 3
-        first, last = np.percentile(late[:third], 10), np.percentile(late[-third:], 10)
-        span = float(np.mean(sim[-third:]) - np.mean(sim[:third]))
-        rtf = 1.0 / (1.0 + (last - first) / span)
+        parts = np.array_split(np.arange(len(late)), ENVELOPE_WINDOWS)
+        envelope = [np.percentile(late[i], 10) for i in parts]
+        slope = theilslopes(envelope, [np.mean(sim[i]) for i in parts]).slope
+        rtf = 1.0 / (1.0 + slope)
         return rtf, 1e3 * float(np.percentile(late - np.percentile(late, 10), 99))
 
     def _diag(self, msg: DiagnosticArray) -> None:
@@ -121,10 +142,16 @@ class Probe:
         return int(np.sum(np.diff(k) != 1))
 
 
-def spin_for(node: Node, seconds: float) -> None:
+def _never_called(_msg: Any) -> None:
+    """The probe's subscriptions' callback: their node is never spun, Probe.take takes."""
+
+
+def spin_for(probe: Probe, seconds: float) -> None:
     end = time.monotonic() + seconds
     while time.monotonic() < end:
-        rclpy.spin_once(node, timeout_sec=0.01)
+        probe.take()
+        time.sleep(TAKE_PERIOD_S)
+    probe.take()
 
 
 def with_sources(path: Path, values: dict[str, Any]) -> Path:
@@ -160,12 +187,12 @@ def measure(count: int, seconds: float, single: bool) -> dict[str, float]:
     node = Node(f"bench_fleet_probe_{count}_{int(single)}")
     probe = Probe(node, namespaces)
     procs = start(count, single)
-    spin_for(node, WARM_S + 0.25 * count)   # start-up: discovery, kernels, catching up
+    spin_for(probe, WARM_S + 0.25 * count)   # start-up: discovery, kernels, catching up
     probe.recording = True
     c0 = sum(cpu_seconds(p.pid) for p in procs)
     own0 = time.process_time()
     w0 = time.monotonic()
-    spin_for(node, seconds)
+    spin_for(probe, seconds)
     c1 = sum(cpu_seconds(p.pid) for p in procs)
     w1 = time.monotonic()
     probe_cpu = 100.0 * (time.process_time() - own0) / (w1 - w0)
@@ -194,7 +221,10 @@ def measure(count: int, seconds: float, single: bool) -> dict[str, float]:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--counts", default="10,20,25", help="fleet sizes to try")
-    ap.add_argument("--seconds", type=float, default=30.0, help="measured seconds per size")
+    # 60 s: a box's lateness envelope steps by 1-2 ms when its process serves its boxes
+    # in a new order, without drifting after; over 30 s such a step alone moved the factor
+    # by 1e-4, twice the tolerance, at 10 boxes on a quarter of the machine.
+    ap.add_argument("--seconds", type=float, default=60.0, help="measured seconds per size")
     ap.add_argument("--single", type=int, default=8,
                     help="gearboxes in gear_node processes of their own, for comparison "
                          "(0: skip)")
