@@ -6,9 +6,10 @@ At the default model with the accelerometer on, every topic published, N gearbox
 /box1 .. /boxN started as `ros2 launch gear_sim_ros gear_sim.launch.py count:=N
 diagnostics:=false` starts them (nodes/fleet.py split: one gear_fleet process per CPU
 core). A probe in a third process takes every box's gear/p and /diagnostics. Per N: the
-fleet's CPU (all its processes, % of one core), each box's median real-time factor (of
-the once-a-second figures on /diagnostics), overruns, and the samples missing or out of
-order on gear/p, and the worst box's p99 lateness of a block behind its schedule. N fits
+fleet's CPU (all its processes, % of one core), each box's real-time factor (the trend
+of its blocks' lateness, Probe.pace_of), its overruns (from /diagnostics), the samples
+missing or out of order on gear/p, and the worst box's p99 lateness of a block behind
+its schedule. N fits
 when every box shows 1.0000 (within 5e-5), no overrun, no gap and a p99 lateness within
 one block period (20 ms).
 For comparison in the same run, ``--single`` gearboxes each in a gear_node process of its
