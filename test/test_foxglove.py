@@ -528,6 +528,15 @@ def test_shipped_lichtblick_layout_is_the_same_view_in_the_form_lichtblick_impor
         if key.startswith("Plot!"):
             assert config["paths"] and all(p["enabled"] is True for p in config["paths"])
             assert config["xAxisVal"] in ("timestamp", "currentCustom")
+            # the legend in a column beside the plot, never floating over its data; the
+            # column as wide as its longest label needs (Lichtblick's default, 240 px, is
+            # wider than the side tiles and left their plots nothing to draw in)
+            assert config["legendDisplay"] == "left", key
+            labels = [p["label"] for p in config["paths"]]
+            assert config["showLegend"] is (len(labels) > 1), key
+            if len(labels) > 1:
+                assert len(set(labels)) == len(labels), labels
+                assert 8 * max(map(len, labels)) < config["sidebarDimension"] <= 200, key
 
 
 def _check_fields(msgtype: str, fields: str, path: str) -> None:

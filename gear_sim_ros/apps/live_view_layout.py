@@ -36,6 +36,7 @@ from gear_sim_ros.io.stamped import (
 
 TREND_WINDOW_S = 30.0   # the sliding window of the slow time plots, simulated seconds
 TREND_INDICATOR = "fm4"  # the indicator the trend panel shows with its thresholds
+GREEN, ORANGE, RED = "#2ca02c", "#ff7f0e", "#d62728"   # limits: the zones' colours
 
 
 def topic(namespace: str, name: str) -> str:
@@ -51,13 +52,44 @@ def _trend(namespace: str, shaft: int, name: str) -> str:
     return f"{topic(namespace, INDICATOR_TREND_TOPICS[shaft])}.position[{TREND_NAMES.index(name)}]"
 
 
-def _time_plot(title: str, series: list[tuple[str, str]], y_label: str) -> fl.PlotPanel:
+# The legend of a plot sits in a column beside it (legendDisplay "left"), off the data; a
+# plot of one series has it collapsed to its toggle there (its title names the series),
+# where a floating legend's toggle would sit on the data. Lichtblick sizes that column (or
+# the row of legendDisplay "top") by the config's sidebarDimension, 240 px unless set:
+# wider than the side tiles, which left their plots nothing to draw in. So each column is
+# as wide as its longest label needs: 8.5 px a character of the legend's 12-px
+# monospace font and 80 px for the colour chip, the gaps and the value column Lichtblick
+# keeps beside the label (measured on its screenshots: at 28 px, "FM4" showed as "F";
+# at 64 px and 7.5 px a character, "ERROR" as "ERRO").
+LEGEND_CHAR_PX = 8.5
+LEGEND_CHIP_PX = 80.0
+
+
+def _legend(labels: list[str]) -> dict[str, Any]:
+    """The legend settings of a plot of these series."""
+    if len(labels) < 2:
+        return {"show_legend": False, "legend_display": "left"}
+    return {"show_legend": True, "legend_display": "left",
+            "sidebar_dimension": LEGEND_CHIP_PX + LEGEND_CHAR_PX * max(map(len, labels))}
+
+
+# (label, colour) of a limit drawn dashed beside its indicator: the zones' colours.
+Limit = tuple[str, str]
+
+
+def _time_plot(title: str, series: list[tuple[str, str]], y_label: str,
+               limits: list[tuple[str, Limit]] | None = None) -> fl.PlotPanel:
+    """``limits``: (path, (label, colour)) of thresholds drawn as dashed lines."""
+    paths = [fl.PlotSeries(value=path, label=label, timestamp_method="headerStamp")
+             for path, label in series]
+    paths += [fl.PlotSeries(value=path, label=label, color=colour, line_style="dashed",
+                            timestamp_method="headerStamp")
+              for path, (label, colour) in (limits or [])]
     return fl.PlotPanel(title=title, config=fl.PlotConfig(
-        paths=[fl.PlotSeries(value=path, label=label, timestamp_method="headerStamp")
-               for path, label in series],
+        paths=paths,
         x_axis_val="timestamp", time_window_mode="sliding", following_view_width=TREND_WINDOW_S,
-        is_synced=True, show_legend=len(series) > 1,   # one series: the title names it
-        x_axis_label="simulation time (s)", y_axis_label=y_label))
+        is_synced=True, x_axis_label="simulation time (s)", y_axis_label=y_label,
+        **_legend([p.label or "" for p in paths])))
 
 
 def _xy_plot(title: str, xy_topic: str, x_label: str, y_label: str, line: bool,
@@ -74,7 +106,8 @@ def _xy_plot(title: str, xy_topic: str, x_label: str, y_label: str, line: bool,
         paths=series,
         x_axis_val="custom", time_range="latest",
         x_axis_path=fl.PlotXAxisPath(value=f"{points}.x"),
-        x_axis_label=x_label, y_axis_label=y_label, show_legend=marks is not None))
+        x_axis_label=x_label, y_axis_label=y_label,
+        **_legend([p.label or "" for p in series])))
 
 
 def _scope(ns: str, key: str, title: str, unit: str) -> fl.SplitItem:
@@ -99,7 +132,7 @@ def build(namespace: str = "/") -> fl.Layout:
         fl.SplitItem(content=_xy_plot("Casing spectrum", topic(ns, CASING_SPECTRUM_XY_TOPIC),
                                       "frequency (Hz)", "m/s^2", line=True,
                                       marks=(topic(ns, CASING_SPECTRUM_MARKS_TOPIC),
-                                             "meshes, sidebands"))),
+                                             "mesh, sideband"))),
         fl.SplitItem(content=_xy_plot("Poincaré map", topic(ns, POINCARE_XY_TOPIC), "p'",
                                       "dp'/dtau", line=False)),
         fl.SplitItem(content=_time_plot(
@@ -115,15 +148,15 @@ def build(namespace: str = "/") -> fl.Layout:
                 topic_to_render="/diagnostics", sort_by_level=True))),
         fl.SplitItem(content=_time_plot(
             f"Shaft 1 {TREND_INDICATOR.upper()} and its thresholds",
-            [(_trend(ns, 1, TREND_INDICATOR), TREND_INDICATOR.upper()),
-             (_trend(ns, 1, f"{TREND_INDICATOR}_warn"), "WARN"),
-             (_trend(ns, 1, f"{TREND_INDICATOR}_error"), "ERROR")], "")),
+            [(_trend(ns, 1, TREND_INDICATOR), TREND_INDICATOR.upper())], "",
+            [(_trend(ns, 1, f"{TREND_INDICATOR}_warn"), ("WARN", ORANGE)),
+             (_trend(ns, 1, f"{TREND_INDICATOR}_error"), ("ERROR", RED))])),
         fl.SplitItem(content=_time_plot(
             "Shaft 1 ISO 20816-3 velocity, 10-1000 Hz, and its zones",
-            [(_trend(ns, 1, "velocity_rms_mm_s"), "velocity"),
-             (_trend(ns, 1, "iso_zone_ab_mm_s"), "A/B"),
-             (_trend(ns, 1, "iso_zone_bc_mm_s"), "B/C"),
-             (_trend(ns, 1, "iso_zone_cd_mm_s"), "C/D")], "mm/s")),
+            [(_trend(ns, 1, "velocity_rms_mm_s"), "RMS")], "mm/s",
+            [(_trend(ns, 1, "iso_zone_ab_mm_s"), ("A/B", GREEN)),
+             (_trend(ns, 1, "iso_zone_bc_mm_s"), ("B/C", ORANGE)),
+             (_trend(ns, 1, "iso_zone_cd_mm_s"), ("C/D", RED))])),
         fl.SplitItem(content=fl.RawMessagesPanel(
             title="Ground truth (gear/condition)",
             config=fl.RawMessagesConfig(topic_path=topic(ns, CONDITION_TOPIC)))),
