@@ -3,6 +3,7 @@ in the load zone, and the cwru_rig preset that uses them (model/bearings.py, iss
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -138,7 +139,10 @@ def test_the_rig_preset_follows_its_slip_line_and_its_faults_are_diagnosed(tmp_p
     assert done.returncode == 0, done.stderr
     diag = run_cli("diagnose", str(out), "--json")
     assert diag.returncode == 0, diag.stderr
-    assert '"fault": "inner"' in diag.stdout
+    result = json.loads(diag.stdout)
+    assert result["fault"] == "inner", result
+    # no mesh, so no mesh modulation in the raw envelope: all three methods read it
+    assert {"raw", "cpw", "drs_kurtogram"} <= set(result["scores"]["inner"]), result["scores"]
 
 
 QUIET_RIG = {"preset": "cwru_rig", "accel_noise_density": 0.0, "bearing1_wear_n": 0.0,

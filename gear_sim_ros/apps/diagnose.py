@@ -223,7 +223,10 @@ def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0,
         raise RecordingError(f"{path}: no shaft speed recorded (gear/shaft<k>_speed): the "
                              "bearing lines cannot be placed")
     measured = bool(conditions and conditions[0].get("measured"))
-    has_gears = not measured or bool(conditions[0].get("gears_known"))
+    # a machine without a mesh (stages 0, the cwru_rig preset) has no mesh modulation in
+    # its raw envelope: it is read by all three methods, as a measurement without gears is
+    has_gears = stages.count(params) >= 1 and (
+        not measured or bool(conditions[0].get("gears_known")))
     settings = Settings(methods=GEARBOX_METHODS) if has_gears else Settings()
     result = diagnose_bearings(a - np.mean(a), fs, reference, bearings, settings)
     gears: list[dict[str, Any]] = []
