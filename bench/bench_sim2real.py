@@ -2,6 +2,7 @@
 record diagnoses the 61 CWRU records (4 classes: normal, inner, ball, outer).
 
     bash tools/bench.sh sim2real [--units 2000] [--jobs 2] [--out DIR] [--cwru DIR]
+                                 [--features indicators|margins] [--reuse]
 
 1. ``gear_sim dataset docs/scenarios/cwru_sim2real.yaml`` (the virtual rig over loads,
    defect sizes and positions, resonances, damping, path gains, noise, mounting, preload)
@@ -12,9 +13,17 @@ record diagnoses the 61 CWRU records (4 classes: normal, inner, ball, outer).
    of cyclostationarity at BPFO, BPFI, 2 BSF and FTF (log), and the raw kurtosis and crest
    factor (log), each unit's median over its windows. Dimensionless on purpose: a level
    in g depends on the path, which the simulation does not know for a given rig.
+   ``--features margins`` instead: the diagnosis's own evidence (analysis/
+   bearing_diagnosis.py), the margin over its threshold of each fault type (outer, inner,
+   ball, cage) of bearing 1 by each of the three methods, 12 numbers a record, each
+   already a statistic against the record's own background; the real records read whole
+   (10 s) and, with ``--real-window-s 2``, their last 2 s, the simulated records' length.
 3. A random forest (scikit-learn) trained on the simulated units only, applied to the real
    records: accuracy and confusion matrix. The reference beside it, measured in the same
    run: the same classifier trained and tested on the real records, leave one load out.
+
+``--reuse`` takes the data set already in DIR (complete, from an earlier run) instead of
+generating it, and then measures no rate.
 """
 
 from __future__ import annotations
@@ -49,6 +58,28 @@ def unit_features(rows: list[dict[str, float]]) -> list[float]:
                 and math.isfinite(float(r[name])) and float(r[name]) > 0]
         out.append(math.log(float(np.median(vals))) if vals else math.nan)
     return out
+
+
+MARGIN_METHODS = ("raw", "cpw", "drs_kurtogram")
+MARGIN_FAULTS = ("outer", "inner", "ball", "cage")
+
+
+def margin_features(path: Path, window_s: float = 0.0) -> list[float]:
+    """The margin (sigma over threshold) of each fault type of bearing 1 by each method,
+    as `gear_sim diagnose` reads the recording."""
+    from gear_sim_ros.apps.diagnose import diagnose_recording
+
+    d = diagnose_recording(str(path), window_s=window_s).diagnosis
+    return [max((h.margin for h in d.hypotheses
+                 if h.fault == f and h.method == m and h.bearing == "1"), default=math.nan)
+            for m in MARGIN_METHODS for f in MARGIN_FAULTS]
+
+
+def _unit_margins(path: Path) -> list[float]:
+    try:
+        return margin_features(path)
+    except Exception:   # a unit the diagnosis refuses is left out, as a failed unit is
+        return [math.nan] * (len(MARGIN_METHODS) * len(MARGIN_FAULTS))
 
 
 def kernel_ceiling(seconds: float, cores: int) -> float:
@@ -86,6 +117,11 @@ def main() -> int:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", type=Path, default=ROOT / "build" / "sim2real")
     ap.add_argument("--cwru", type=Path, default=default_cwru())
+    ap.add_argument("--features", choices=("indicators", "margins"), default="indicators")
+    ap.add_argument("--real-window-s", type=float, default=0.0,
+                    help="margins: read the real records' last S seconds (0: whole)")
+    ap.add_argument("--reuse", action="store_true",
+                    help="take the data set already in --out instead of generating it")
     args = ap.parse_args()
     if not (args.cwru / "records.csv").exists():
         print(f"no CWRU data set at {args.cwru} (records.csv): give --cwru DIR", file=sys.stderr)
@@ -100,30 +136,49 @@ def main() -> int:
     args.out.parent.mkdir(parents=True, exist_ok=True)
     text = SPEC.read_text()
     spec.write_text(text.replace("units: 2000", f"units: {args.units}"))
-    ceiling = kernel_ceiling(2.0, args.jobs)    # first: the source may change meanwhile
-    t0 = time.perf_counter()
-    done = gear_sim("dataset", str(spec), "-o", str(args.out), "--jobs", str(args.jobs),
-                    "--quiet")
-    wall = time.perf_counter() - t0
-    if done.returncode != 0:
-        print(done.stderr, file=sys.stderr)
-        return 1
-    print(f"data set: {args.units} records of 2 s at 12 kHz in {wall:.0f} s "
-          f"({args.units / wall:.2f} records/s; the kernel's ceiling on {args.jobs} cores "
-          f"{ceiling:.2f} records/s, ratio {args.units / wall / ceiling:.2f}) -> {args.out}")
+    if args.reuse:
+        if not (args.out / "index.parquet").exists():
+            print(f"--reuse: no data set in {args.out}", file=sys.stderr)
+            return 2
+        print(f"data set: reused from {args.out} (no rate measured)")
+    else:
+        ceiling = kernel_ceiling(2.0, args.jobs)    # first: the source may change meanwhile
+        t0 = time.perf_counter()
+        done = gear_sim("dataset", str(spec), "-o", str(args.out), "--jobs", str(args.jobs),
+                        "--quiet")
+        wall = time.perf_counter() - t0
+        if done.returncode != 0:
+            print(done.stderr, file=sys.stderr)
+            return 1
+        print(f"data set: {args.units} records of 2 s at 12 kHz in {wall:.0f} s "
+              f"({args.units / wall:.2f} records/s; the kernel's ceiling on {args.jobs} "
+              f"cores {ceiling:.2f} records/s, ratio {args.units / wall / ceiling:.2f}) "
+              f"-> {args.out}")
     index = pq.read_table(args.out / "index.parquet").to_pylist()
-    feats = pq.read_table(args.out / "features.parquet").to_pylist()
-    by_unit: dict[int, list[dict[str, float]]] = {}
-    for r in feats:
-        by_unit.setdefault(int(r["unit"]), []).append(r)
+    ok_units = [u for u in index if u["status"] == "ok"]
     x_sim, y_sim = [], []
-    for u in index:
-        if u["status"] != "ok" or int(u["unit"]) not in by_unit:
-            continue
-        f = unit_features(by_unit[int(u["unit"])])
-        if all(math.isfinite(v) for v in f):
-            x_sim.append(f)
-            y_sim.append(str(u["bearing1_fault"]))
+    if args.features == "margins":
+        from multiprocessing import Pool
+
+        paths = [args.out / "units" / f"unit_{int(u['unit']):05d}.mcap" for u in ok_units]
+        with Pool(args.jobs) as pool:
+            rows_sim = pool.map(_unit_margins, paths, chunksize=20)
+        for u, f in zip(ok_units, rows_sim, strict=True):
+            if all(math.isfinite(v) for v in f):
+                x_sim.append(f)
+                y_sim.append(str(u["bearing1_fault"]))
+    else:
+        feats = pq.read_table(args.out / "features.parquet").to_pylist()
+        by_unit: dict[int, list[dict[str, float]]] = {}
+        for r in feats:
+            by_unit.setdefault(int(r["unit"]), []).append(r)
+        for u in ok_units:
+            if int(u["unit"]) not in by_unit:
+                continue
+            f = unit_features(by_unit[int(u["unit"])])
+            if all(math.isfinite(v) for v in f):
+                x_sim.append(f)
+                y_sim.append(str(u["bearing1_fault"]))
     # 2. the real records, through the import and the same indicators
     with tempfile.TemporaryDirectory() as tmp:
         rows = manifest(args.cwru, Path(tmp) / "manifest.csv")
@@ -134,12 +189,18 @@ def main() -> int:
             return 1
         x_real, y_real, loads = [], [], []
         for r in rows:
-            ex = extract(Path(tmp) / f"rec{r['record']}")
-            x_real.append(unit_features([w for w in ex.rows if int(w["shaft"]) == 1]))
+            path = Path(tmp) / f"rec{r['record']}"
+            if args.features == "margins":
+                x_real.append(margin_features(path, args.real_window_s))
+            else:
+                ex = extract(path)
+                x_real.append(unit_features([w for w in ex.rows if int(w["shaft"]) == 1]))
             y_real.append(TRUTH[r["fault"]])
             loads.append(r["load_hp"])
     x_real_a = np.nan_to_num(np.array(x_real), nan=0.0)
     counts = {c: y_sim.count(c) for c in CLASSES}
+    print(f"features: {args.features}"
+          + (f", the real records' last {args.real_window_s:g} s" if args.real_window_s else ""))
     print(f"training: {len(y_sim)} simulated records {counts}; test: {len(y_real)} real records")
     # 3. trained on simulation only
     model = RandomForestClassifier(n_estimators=300, min_samples_leaf=2, random_state=0,
