@@ -202,6 +202,18 @@ def main() -> int:
     print(f"features: {args.features}"
           + (f", the real records' last {args.real_window_s:g} s" if args.real_window_s else ""))
     print(f"training: {len(y_sim)} simulated records {counts}; test: {len(y_real)} real records")
+    if args.features == "margins":
+        # where the two domains part: each class's median of each fault type's best margin
+        xs, xr = np.array(x_sim), x_real_a
+        k = len(MARGIN_FAULTS)
+        print("  median margin, best of the methods:  "
+              + "".join(f"{f:>13s}" for f in MARGIN_FAULTS))
+        for c in CLASSES:
+            for label, x, y in (("simulated", xs, y_sim), ("real", xr, y_real)):
+                rows_c = x[[i for i, t in enumerate(y) if t == c]]
+                best = rows_c.reshape(len(rows_c), -1, k).max(axis=1)
+                print(f"  {c:6s} {label:10s}" + " " * 21
+                      + "".join(f"{v:13.2f}" for v in np.median(best, axis=0)))
     # 3. trained on simulation only
     model = RandomForestClassifier(n_estimators=300, min_samples_leaf=2, random_state=0,
                                    n_jobs=args.jobs)
