@@ -200,3 +200,25 @@ def test_a_second_sensor_where_the_machine_has_no_bearing_is_refused() -> None:
         resolve({"accel2_bearing": "1"})
     one = resolve({"preset": "phm09_two_stage"})
     assert one["accel2_bearing"] == "3"
+
+
+def test_the_plot_stream_of_a_machine_without_a_mesh_has_no_virtual_pair_in_it() -> None:
+    from gear_sim_ros.analysis.resample import StreamResampler
+    from gear_sim_ros.io.stamped import PLOT_SIGNALS
+    from gear_sim_ros.model.runner import GearboxRun
+    from gear_sim_ros.nodes.plot_streams import MESH_SIGNALS, signal_rows
+
+    box = GearboxRun({"preset": "cwru_rig"})
+    block = box.step(round(0.2 * box.fs))
+    rows = signal_rows(block, mesh=False)
+    _, out = StreamResampler(box.fs, 1000.0, len(PLOT_SIGNALS)).push(rows)
+    assert out.shape[1] > 100
+    names = list(PLOT_SIGNALS)
+    for i, name in enumerate(names):
+        if name in MESH_SIGNALS:
+            assert np.all(np.isnan(out[i])), name
+        else:   # the shaft's speed, read through the same filter, untouched by the NaN
+            assert np.all(np.isfinite(out[i])), name
+    assert np.median(out[names.index("shaft1_speed_rpm")]) == pytest.approx(1797.0, rel=0.01)
+    # a gearbox keeps every channel as the block has it
+    assert np.array_equal(signal_rows(block), np.vstack([getattr(block, f) for f in names]))

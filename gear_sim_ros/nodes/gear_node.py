@@ -102,7 +102,8 @@ class GearNode(Node):
         self.accel2_pub = (self.create_publisher(Float64MultiArray, ACCEL2_TOPIC, qos)
                            if self.values["accel2_bearing"] != "none" else None)
         plot_rate = float(self.values["plot_rate_hz"])
-        self.plot = (PlotStreams(self, fs, float(self.values["accel_rate_hz"]), plot_rate)
+        self.plot = (PlotStreams(self, fs, float(self.values["accel_rate_hz"]), plot_rate,
+                                 mesh=int(self.values["stages"]) >= 1)
                      if plot_rate > 0 else None)
         view_rate = float(self.values["live_view_rate_hz"])
         self.view = (LiveView(self, view_rate, mesh=int(self.values["stages"]) >= 1)

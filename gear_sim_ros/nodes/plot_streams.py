@@ -53,11 +53,29 @@ class _Stream:
                 self.publisher.publish(msg)
 
 
+# What a machine without a mesh (stages 0) has none of: its virtual pair's kinematics
+# turn shaft 1, but no tooth force reaches a sensor and there is no shaft 2.
+MESH_SIGNALS = ("p", "velocity", "mesh_force", "backlash", "dte_um", "mesh_force_n",
+                "shaft2_speed_rpm")
+
+
+def signal_rows(block: Block, mesh: bool = True) -> NDArray[np.float64]:
+    """gear/plot/signals' channels of a block (channels x n); NaN for what a machine
+    without a mesh does not have, as the live view's levels."""
+    rows = np.vstack([getattr(block, f) for f in PLOT_SIGNALS]).astype(np.float64)
+    if not mesh:
+        for i, name in enumerate(PLOT_SIGNALS):
+            if name in MESH_SIGNALS:
+                rows[i] = np.nan
+    return rows
+
+
 class PlotStreams:
     """The two stamped streams of one gear_node."""
 
     def __init__(self, node: Node, sample_rate_hz: float, accel_rate_hz: float,
-                 rate_hz: float) -> None:
+                 rate_hz: float, mesh: bool = True) -> None:
+        self.mesh = mesh
         try:
             signals = StreamResampler(sample_rate_hz, rate_hz, len(PLOT_SIGNALS))
             accel = StreamResampler(accel_rate_hz, rate_hz, 1)
@@ -85,8 +103,7 @@ class PlotStreams:
         attached as much as its physics, and so did filtering for nobody. A stream taken
         up again restarts its filter at the block (resample.py: restart_at), so its samples
         and stamps are those of an uninterrupted run from its first message on."""
-        self.signals.feed(block.sample0,
-                          lambda: np.vstack([getattr(block, f) for f in PLOT_SIGNALS]))
+        self.signals.feed(block.sample0, lambda: signal_rows(block, self.mesh))
         if block.acceleration.shape[0]:
             self.accel.feed(round(float(block.accel_time_s[0]) * self.accel_rate_hz),
                             lambda: block.acceleration[np.newaxis, :])
