@@ -75,7 +75,6 @@ class Probe:
 
     def __init__(self, node: Node, namespaces: list[str]) -> None:
         self.first: dict[str, list[np.ndarray]] = {ns: [] for ns in namespaces}
-        self.rtf: dict[str, list[float]] = {ns: [] for ns in namespaces}
         self.overruns: dict[str, int] = dict.fromkeys(namespaces, 0)
         self.pace: dict[str, list[tuple[float, float]]] = {ns: [] for ns in namespaces}
         self.overruns_at_start: dict[str, int] = {}
@@ -128,9 +127,8 @@ class Probe:
             return
         for s in msg.status:
             ns = s.hardware_id.rsplit("/gear_node", 1)[0]
-            if s.name.endswith("gear_node: simulation") and ns in self.rtf:
+            if s.name.endswith("gear_node: simulation") and ns in self.overruns:
                 values = {kv.key: kv.value for kv in s.values}
-                self.rtf[ns].append(float(values["real_time_factor_achieved"]))
                 seen = int(values["overruns"])   # since the node started
                 self.overruns_at_start.setdefault(ns, seen)
                 self.overruns[ns] = seen - self.overruns_at_start[ns]

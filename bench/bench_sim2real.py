@@ -76,9 +76,11 @@ def margin_features(path: Path, window_s: float = 0.0) -> list[float]:
 
 
 def _unit_margins(path: Path) -> list[float]:
+    from gear_sim_ros.errors import GearSimError
+
     try:
         return margin_features(path)
-    except Exception:   # a unit the diagnosis refuses is left out, as a failed unit is
+    except GearSimError:   # a unit the diagnosis refuses is left out, as a failed unit is
         return [math.nan] * (len(MARGIN_METHODS) * len(MARGIN_FAULTS))
 
 

@@ -101,13 +101,13 @@ class GearNode(Node):
         self.accel_pub = self.create_publisher(Float64MultiArray, ACCEL_TOPIC, qos)
         self.accel2_pub = (self.create_publisher(Float64MultiArray, ACCEL2_TOPIC, qos)
                            if self.values["accel2_bearing"] != "none" else None)
+        mesh = int(self.values["stages"]) >= 1   # stages 0: no mesh reaches a sensor
         plot_rate = float(self.values["plot_rate_hz"])
         self.plot = (PlotStreams(self, fs, float(self.values["accel_rate_hz"]), plot_rate,
-                                 mesh=int(self.values["stages"]) >= 1)
+                                 mesh=mesh)
                      if plot_rate > 0 else None)
         view_rate = float(self.values["live_view_rate_hz"])
-        self.view = (LiveView(self, view_rate, mesh=int(self.values["stages"]) >= 1)
-                     if view_rate > 0 else None)
+        self.view = LiveView(self, view_rate, mesh=mesh) if view_rate > 0 else None
         self._syncing = False  # True while this node sets the partner of a coupled pair
         self.clock_pub = (self.create_publisher(Clock, "/clock", 10)
                           if self.values["publish_clock"] else None)

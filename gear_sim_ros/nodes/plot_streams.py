@@ -62,11 +62,9 @@ MESH_SIGNALS = ("p", "velocity", "mesh_force", "backlash", "dte_um", "mesh_force
 def signal_rows(block: Block, mesh: bool = True) -> NDArray[np.float64]:
     """gear/plot/signals' channels of a block (channels x n); NaN for what a machine
     without a mesh does not have, as the live view's levels."""
-    rows = np.vstack([getattr(block, f) for f in PLOT_SIGNALS]).astype(np.float64)
+    rows = np.vstack([getattr(block, f) for f in PLOT_SIGNALS])   # a new array: ours
     if not mesh:
-        for i, name in enumerate(PLOT_SIGNALS):
-            if name in MESH_SIGNALS:
-                rows[i] = np.nan
+        rows[[i for i, name in enumerate(PLOT_SIGNALS) if name in MESH_SIGNALS]] = np.nan
     return rows
 
 
