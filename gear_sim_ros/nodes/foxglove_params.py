@@ -23,6 +23,7 @@ from rclpy.parameter_client import AsyncParameterClient
 from rclpy.task import Future
 
 TIMEOUT_S = 3.0
+DISCOVERY_S = 2.0   # how long a request waits for the remote's parameter services
 MAX_NAMES = 1000    # parameters one request may name (the node has about 150)
 QUOTE_CHARS = 80    # how much of a refused value a refusal quotes
 ALLOWED = ("a bool, an integer, a float, a string, or a flat list of one of them "
@@ -114,7 +115,10 @@ class ParameterProxy:
         return name[len(prefix):]
 
     def _available(self) -> None:
-        if not self.client.services_are_ready():
+        # A node's parameter services are discovered after its topics: a Parameters panel
+        # that asks the moment the node's data arrives found them missing (seen in the
+        # suite right after a fresh install). So a moment's wait before "not running".
+        if not self.client.wait_for_services(timeout_sec=DISCOVERY_S):
             raise ProxyError(f"{self.remote} is not running (its parameter services are not "
                              "available)")
 
