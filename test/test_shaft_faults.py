@@ -108,6 +108,18 @@ def test_each_source_has_its_signature_in_the_velocity_spectrum() -> None:
     assert bars["1x-fp"] > 0.0 and bars["1x+fp"] > 0.0
 
 
+def test_a_speed_read_above_the_synchronous_one_gives_no_broken_bar_reading() -> None:
+    """A motor at no load turns within a fraction of a per cent of its synchronous speed; a
+    1x read just above it (1801 rpm on 60 Hz) suggests 2 poles, whose pole-pass frequency
+    (60 Hz) puts the lower sideband below 0 Hz: said so, not an error."""
+    fs = 12000.0
+    t = np.arange(round(4.0 * fs)) / fs
+    a = 0.05 * np.sin(2 * np.pi * (1801.0 / 60.0) * t)
+    r = read_shaft(a, fs, 1801.0 / 60.0, 1.0, 0.01, line_hz=60.0)
+    assert r.call != "broken_rotor_bar" and "1x-fp" not in r.lines
+    assert any("outside the spectrum" in e for e in r.evidence), r.evidence
+
+
 def test_the_motor_has_the_poles_and_pole_pass_frequency_of_its_speed() -> None:
     assert motor_poles(60.0, 1797.0) == 4 and motor_poles(50.0, 1480.0) == 4
     assert motor_poles(50.0, 2950.0) == 2 and motor_poles(50.0, 980.0) == 6

@@ -199,6 +199,12 @@ def _pole_pass(power: Array, bg: Array, df: float, speed_hz: float, line_hz: flo
                                "bins) does not resolve broken-bar sidebands"]
     # f_p's uncertainty: P times the 1x's (a tenth of a bin), and a bin
     w = 1 + int(np.ceil(poles * 0.1))
+    if round((speed_hz - fp) / df) - w < 1 or round((speed_hz + fp) / df) + w + 2 > power.shape[0]:
+        # a speed at or above the synchronous speed of the poles it suggests (a motor at no
+        # load, its speed read a little high): f_p would be the 1x itself or more
+        return {}, {}, False, [f"pole-pass frequency {fp:.3g} Hz ({poles} poles, line "
+                               f"{line_hz:g} Hz, 1x {speed_hz:.4g} Hz): its sidebands fall "
+                               "outside the spectrum; no broken-bar reading"]
     levels, here = {}, {}
     for sign, name in ((-1, "1x-fp"), (1, "1x+fp")):
         c = round((speed_hz + sign * fp) / df)
