@@ -124,6 +124,9 @@
     bearing_slip: 0.015  # random slip: standard deviation of each impact's interval, as a fraction of its period (1-2 % in real bearings); a number in [0, 0.1] (read-only)
     bearing_housing_frequency_hz: 4000.0  # resonance of the bearing housing that the impacts ring, before the casing path [Hz]; a number in [100, 100000] Hz (read-only)
     bearing_housing_damping: 0.03  # damping ratio of that resonance; a number in [0.001, 1] (read-only)
+    bearing_housing_horizontal_gain: 0.0  # the housing's horizontal mode as the first sensor sees it, per newton of horizontal impact, relative to the vertical mode's: an impact's force splits along its direction (the defect's angle from the load zone's centre), the vertical part ringing bearing_housing_frequency_hz, the horizontal part this mode; 0: every impact rings the one vertical mode whatever its direction; a number in [0, 20] (read-only)
+    bearing_housing_horizontal_frequency_hz: 4000.0  # resonance of the housing's horizontal mode [Hz]; a number in [100, 100000] Hz (read-only)
+    bearing_housing_horizontal_damping: 0.03  # damping ratio of that resonance; a number in [0.001, 1] (read-only)
     bearing_ball_track_mm: 0.0  # width of the band of a ball's surface that rolls on the races: a ball defect strikes on a share (w + band) / (pi d) of its passes, its spin axis wandering; 0: on every pass [mm]; a number in [0, 50] mm (read-only)
     bearing_load_zone_factor: 0.5  # load distribution factor epsilon (Harris): 0.5 half of each bearing loaded (zero clearance), more with a preload; a number in [0.5, 10] (read-only)
     shaft1_balance_grade: 0.0  # ISO 21940-11 balance quality grade G of shaft 1's rotor (e omega at the speed it was balanced at: the start's); 0: perfectly balanced [mm/s]; a number in [0, 4000] mm/s

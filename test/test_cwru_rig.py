@@ -115,8 +115,10 @@ def test_the_position_in_the_load_zone_sets_an_outer_race_defects_impacts() -> N
     psi = np.radians([0.0, 90.0, 180.0])
     assert np.allclose(load_zone(psi), [1.0, 0.0, 0.0])
     assert np.allclose(load_zone(psi, 2.0), [1.0, 0.75 ** 1.5, 0.5 ** 1.5])
+    # one housing mode whatever the impact's direction: the load share alone sets the level
     base = {"preset": "cwru_rig", "accel_noise_density": 0.0, "bearing1_wear_n": 0.0,
-            "bearing1b_wear_n": 0.0, "bearing1_fault": "outer", "bearing1_defect_mm": 0.178}
+            "bearing1b_wear_n": 0.0, "bearing1_fault": "outer", "bearing1_defect_mm": 0.178,
+            "bearing_housing_horizontal_gain": 0.0}
     rms = {}
     for angle in (0.0, 90.0, 180.0):
         a, fs, _ = _accel({**base, "bearing1_defect_angle_deg": angle}, 1.5)
@@ -125,6 +127,40 @@ def test_the_position_in_the_load_zone_sets_an_outer_race_defects_impacts() -> N
     share = load_zone(psi, 2.0)
     assert rms[90.0] / rms[0.0] == pytest.approx(share[1], rel=0.05)
     assert rms[180.0] / rms[0.0] == pytest.approx(share[2], rel=0.05)
+
+
+def test_an_impact_splits_along_its_direction_between_the_housings_two_modes() -> None:
+    """With the horizontal mode on, an outer-race defect's impact force acts along the
+    defect's angle: @6 and @12 ring the vertical mode only (opposite in sign), @3 the
+    horizontal one, and a defect at 45 degrees is, sample for sample, cos 45 of the first
+    and sin 45 of the second at its own load share (the paths are linear, and the impacts
+    fall on the same samples whatever the angle)."""
+    base = {**QUIET_RIG, "bearing1_fault": "outer", "bearing1_defect_mm": 0.3,
+            "accel2_bearing": "none", "bearing_housing_horizontal_gain": 1.5}
+    a = {ang: _accel({**base, "bearing1_defect_angle_deg": ang}, 1.0)[0]
+         for ang in (0.0, 45.0, 90.0, 180.0)}
+    fs = float(resolve(base)["accel_rate_hz"])
+    share = dict(zip((0.0, 45.0, 90.0, 180.0),
+                     load_zone(np.radians([0.0, 45.0, 90.0, 180.0]), 2.0), strict=True))
+    tol = 1e-7 * float(np.max(np.abs(a[0.0])))
+    vertical, across = a[0.0] / share[0.0], a[90.0] / share[90.0]
+    c = math.cos(math.radians(45.0))
+    np.testing.assert_allclose(a[45.0], share[45.0] * c * (vertical + across), atol=tol)
+    np.testing.assert_allclose(a[180.0], -share[180.0] * vertical, atol=tol)
+
+    def peak_hz(x: np.ndarray) -> float:
+        f, p = signal.welch(x, fs=fs, nperseg=2048)
+        band = f > 1500.0
+        return float(f[band][np.argmax(p[band])])
+
+    p = resolve(base)
+    assert peak_hz(a[0.0]) == pytest.approx(float(p["bearing_housing_frequency_hz"]), rel=0.03)
+    assert peak_hz(a[90.0]) == pytest.approx(
+        float(p["bearing_housing_horizontal_frequency_hz"]), rel=0.03)
+    # the horizontal mode's own gain, against the same impacts without it
+    off = _accel({**base, "bearing1_defect_angle_deg": 90.0,
+                  "bearing_housing_horizontal_gain": 0.75}, 1.0)[0]
+    np.testing.assert_allclose(off, 0.5 * a[90.0], atol=tol)
 
 
 def test_the_rig_preset_follows_its_slip_line_and_its_faults_are_diagnosed(tmp_path) -> None:

@@ -2,7 +2,7 @@
 # bench/bench_sim2real.py): 2 s records at 12 kHz of the cwru_rig preset, each healthy or
 # with one drive-end bearing fault (inner race, ball, outer race at 3, 6 or 12 o'clock)
 # of 0.15-0.75 mm, at any load of the slip line, with the resonances, damping, path gain,
-# noise floor and mounting drawn around the preset's.
+# noise floor and mounting drawn around the preset's (the housing's two modes each).
 units: 2000
 seed: 33
 duration_s: 2.0
@@ -15,6 +15,8 @@ parameters:
   bearing1_defect_angle_deg: {choice: [0.0, 90.0, 180.0]}
   bearing_housing_frequency_hz: {uniform: [2600, 4000]}
   bearing_housing_damping: {uniform: [0.01, 0.06]}
+  bearing_housing_horizontal_frequency_hz: {uniform: [2300, 3300]}
+  bearing_housing_horizontal_gain: {uniform: [0.5, 2.0]}
   bearing_load_zone_factor: {uniform: [0.6, 3.0]}
   bearing_slip: {uniform: [0.005, 0.02]}
   casing_gain_m_s2_per_n: {lognormal: [-0.69, 0.5], clip: [0.05, 5.0]}

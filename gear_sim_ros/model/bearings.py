@@ -319,6 +319,16 @@ class BearingPath:
         self.sos = _resonance_sos(float(params["bearing_housing_frequency_hz"]),
                                   float(params["bearing_housing_damping"]), fine_rate_hz)
         self.zi = np.zeros((self.sos.shape[0], 2))
+        # The housing's horizontal mode (bearing_housing_horizontal_gain > 0): an impact's
+        # force acts along its direction, so its horizontal part rings that mode on its way
+        # to the first sensor, its vertical part the vertical mode above. A foot-mounted
+        # housing is less stiff across than along the load line; the sensor on top sees
+        # its horizontal mode through the end shield's rocking, by that gain.
+        self.h_gain = float(params["bearing_housing_horizontal_gain"])
+        self.sos_h = _resonance_sos(float(params["bearing_housing_horizontal_frequency_hz"]),
+                                    float(params["bearing_housing_horizontal_damping"]),
+                                    fine_rate_hz)
+        self.zi_h = np.zeros((self.sos_h.shape[0], 2))
         # A second accelerometer (accel2_bearing): each sensor sits on one bearing's
         # housing; that bearing reaches it whole, every other one by accel_cross_gain and
         # accel_cross_delay_ms later. Sensor 2 rings its own housing resonance.
@@ -332,6 +342,7 @@ class BearingPath:
                                    fine_rate_hz)
         self.zi2 = np.zeros((self.sos2.shape[0], 2))
         self.carry = [np.zeros(self.cross_delay) for _ in self.sensors]
+        self.carry_h = np.zeros(self.cross_delay)
         # each bearing carried here (its name in the stage's params), with the gear its shaft
         # turns with, and its name in the train
         self.gear = {b: g for g in ((1, 2) if stage == 1 else (2,)) for b in on_shaft(g)}
@@ -368,17 +379,21 @@ class BearingPath:
         return (any(self._faulty(b) or self.wear[b] > 0.0 for b in self.gear)
                 or bool(np.any(np.abs(self.zi) > 1e-15))
                 or bool(np.any(np.abs(self.zi2) > 1e-15))
-                or any(bool(np.any(c != 0.0)) for c in self.carry))
+                or bool(np.any(np.abs(self.zi_h) > 1e-15))
+                or any(bool(np.any(c != 0.0)) for c in self.carry)
+                or bool(np.any(self.carry_h != 0.0)))
 
     def forces(self, first_fine: int, motion: FineMotion) -> list[NDArray[np.float64]]:
         """The force (N) each sensor's path carries on the block's fine samples."""
         n_fine = motion.mesh_revs.shape[0]
         pad = self.cross_delay if len(self.sensors) > 1 else 0
         paths = [np.zeros(n_fine + pad) for _ in self.sensors]
+        across = np.zeros(n_fine + pad) if self.h_gain > 0.0 else None
 
         def add(b: str, wear: NDArray[np.float64] | None, where: NDArray[np.int64] | None,
-                strength: NDArray[np.float64] | None) -> None:
-            for sensor, out in zip(self.sensors, paths, strict=True):
+                strength: NDArray[np.float64] | None,
+                angle: NDArray[np.float64] | None = None) -> None:
+            for i, (sensor, out) in enumerate(zip(self.sensors, paths, strict=True)):
                 own = sensor is None or sensor == b     # by the stage's own bearing names
                 w, d = (1.0, 0) if own else (self.cross_gain, self.cross_delay)
                 if wear is not None:
@@ -387,7 +402,11 @@ class BearingPath:
                     else:
                         out[d:d + n_fine] += w * wear
                 if where is not None and strength is not None:
-                    np.add.at(out, where + d, strength if own else w * strength)
+                    s = strength if own else w * strength
+                    if i == 0 and across is not None and angle is not None:
+                        np.add.at(across, where + d, self.h_gain * s * np.sin(angle))
+                        s = s * np.cos(angle)
+                    np.add.at(out, where + d, s)
 
         for b, g in self.gear.items():
             if not (self._faulty(b) or self.wear[b] > 0.0):
@@ -416,7 +435,7 @@ class BearingPath:
                         * self.fine_rate_hz * self._share(b, u))
             if self.kind[b] == "ball" and self.track_mm > 0.0 and idx.shape[0]:
                 strength = strength * self._on_track(b, idx, slip_seed)
-            add(b, None, where, strength)
+            add(b, None, where, strength, self._angle(b, u))
         out = []
         for i, (path, sos, zi) in enumerate(zip(paths, (self.sos, self.sos2),
                                                 (self.zi, self.zi2), strict=False)):
@@ -425,8 +444,27 @@ class BearingPath:
                 self.carry[i] = path[n_fine:].copy()
                 path = path[:n_fine]
             _ring(path, sos, zi)
+            if i == 0 and across is not None:
+                if pad:
+                    across[:pad] += self.carry_h
+                    self.carry_h = across[n_fine:].copy()
+                    across = across[:n_fine]
+                _ring(across, self.sos_h, self.zi_h)
+                path += across
             out.append(path)
         return out
+
+    def _angle(self, b: str, turns: NDArray[np.float64]) -> NDArray[np.float64] | None:
+        """The direction of each impact's force, from the load zone's centre (rad): where
+        the defect meets its mate; None for a cage fault (no one direction)."""
+        kind, at = self.kind[b], self.defect_angle[b]
+        if kind == "inner":
+            return np.asarray(2.0 * math.pi * turns + at)
+        if kind == "ball":
+            return np.asarray(2.0 * math.pi * self.geometry[b].orders()["ftf"] * turns + at)
+        if kind == "outer":
+            return np.full_like(turns, at)
+        return None
 
     def _on_track(self, b: str, idx: NDArray[np.int64], seed: int) -> NDArray[np.float64]:
         """1 for the passes of a ball defect that strike, 0 for the others.

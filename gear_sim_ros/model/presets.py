@@ -86,6 +86,13 @@ def _cwru_rig() -> dict[str, float | int | str]:
         "accel_mount_frequency_hz": 4200.0, "accel_mount_damping": 0.15,
         # the band the 7-mil faults ring at 0 hp (3.3 kHz; calibrated, 105/118/130)
         "bearing_housing_frequency_hz": 3300.0, "bearing_housing_damping": 0.02,
+        # the housing's horizontal mode: an impact at 3 o'clock pushes the housing across
+        # its load line, and the rig's @3 records ring 2.7 kHz where @6 and @12 ring 3.3
+        # (calibrated on 144, 7 mil at 0 hp); as compliant across as along (gain 1) and as
+        # damped (assumed: the @3 records' level, louder than @6's, is not fitted)
+        "bearing_housing_horizontal_gain": 1.0,
+        "bearing_housing_horizontal_frequency_hz": 2700.0,
+        "bearing_housing_horizontal_damping": 0.02,
         # a motor bearing's wave-spring preload loads every rolling element (Harris's
         # load distribution factor above 1: some load at the top of the bearing too)
         "bearing_load_zone_factor": 2.0,

@@ -289,6 +289,16 @@ SCHEMA: tuple[ParamSpec, ...] = (
        "housing that the impacts ring, before the casing path", "sensor", read_only=True),
     _f("bearing_housing_damping", 0.03, 1e-3, 1.0, "", "damping ratio of that resonance",
        "sensor", read_only=True),
+    _f("bearing_housing_horizontal_gain", 0.0, 0.0, 20.0, "", "the housing's horizontal "
+       "mode as the first sensor sees it, per newton of horizontal impact, relative to the "
+       "vertical mode's: an impact's force splits along its direction (the defect's angle "
+       "from the load zone's centre), the vertical part ringing bearing_housing_frequency_hz, "
+       "the horizontal part this mode; 0: every impact rings the one vertical mode whatever "
+       "its direction", "sensor", read_only=True),
+    _f("bearing_housing_horizontal_frequency_hz", 4000.0, 100.0, 1.0e5, "Hz", "resonance of "
+       "the housing's horizontal mode", "sensor", read_only=True),
+    _f("bearing_housing_horizontal_damping", 0.03, 1e-3, 1.0, "", "damping ratio of that "
+       "resonance", "sensor", read_only=True),
     _f("bearing_ball_track_mm", 0.0, 0.0, 50.0, "mm", "width of the band of a ball's "
        "surface that rolls on the races: a ball defect strikes on a share (w + band) / "
        "(pi d) of its passes, its spin axis wandering; 0: on every pass", "gearbox",
