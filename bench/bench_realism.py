@@ -11,7 +11,7 @@ the SES line over its background at the defect frequency, and the diagnosis, rea
 The target (issue 33): for the healthy rig and the 7 and 21 mil faults, each simulated
 figure within a factor of 1.5 of the real record's (the band centre within 15 %), and the
 simulated faults of 14 mil and more named. Calibrated on: record 97 (the healthy level,
-its shaft and motor content, the mounted resonance), the 7-mil records at 0 hp (105,
+its shaft, motor and cage-rate content, the mounted resonance), the 7-mil records at 0 hp (105,
 118, 130: the housing's vertical resonance and its damping; 144, @3: its horizontal
 resonance), as the cwru_rig preset says; the 14 and 28 mil records were in no
 calibration. The baseline beside the project's: the real records' figures themselves

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from gear_sim_ros.analysis.envelope import squared_envelope_spectrum
+from gear_sim_ros.analysis.envelope import squared_envelope, squared_envelope_spectrum
 from gear_sim_ros.errors import ParameterError
 from gear_sim_ros.io.reader import Recording
 from gear_sim_ros.model.bearings import (
@@ -161,6 +161,28 @@ def test_an_impact_splits_along_its_direction_between_the_housings_two_modes() -
     off = _accel({**base, "bearing1_defect_angle_deg": 90.0,
                   "bearing_housing_horizontal_gain": 0.75}, 1.0)[0]
     np.testing.assert_allclose(off, 0.5 * a[90.0], atol=tol)
+
+
+def test_unequal_balls_modulate_the_rolling_noise_at_the_cage_rate() -> None:
+    """bearing_cage_modulation m: the rolling noise times 1 + m cos(2 pi FTF t), so its
+    squared envelope carries a line at FTF of 2m / (1 + m^2 / 2) of its mean; its RMS
+    stays (the same seed with m = 0); and nothing at FTF without it."""
+    base = {**QUIET_RIG, "accel2_bearing": "none", "bearing1_wear_n": 0.1}
+    fr = 1797.0 / 60.0
+    ftf = Geometry.skf_6205().orders()["ftf"] * fr
+
+    def reading(m: float) -> tuple[float, float]:
+        a, fs, _ = _accel({**base, "bearing_cage_modulation": m}, 6.0)
+        se = squared_envelope(a, fs, (1500.0, 5000.0))
+        f, amp = squared_envelope_spectrum(a, fs, (1500.0, 5000.0))
+        near = np.abs(f - ftf) <= 0.02 * ftf
+        return float(np.max(amp[near]) / np.mean(se)), float(np.std(a))
+
+    line, rms = reading(0.2)
+    assert line == pytest.approx(0.4 / 1.02, rel=0.25)
+    line0, rms0 = reading(0.0)
+    assert line0 < 0.25 * line
+    assert rms == pytest.approx(rms0, rel=0.03)
 
 
 def test_the_rig_preset_follows_its_slip_line_and_its_faults_are_diagnosed(tmp_path) -> None:

@@ -2,7 +2,9 @@
 # bench/bench_sim2real.py): 2 s records at 12 kHz of the cwru_rig preset, each healthy or
 # with one drive-end bearing fault (inner race, ball, outer race at 3, 6 or 12 o'clock)
 # of 0.15-0.75 mm, at any load of the slip line, with the resonances, damping, path gain,
-# noise floor and mounting drawn around the preset's (the housing's two modes each).
+# noise floor and mounting drawn around the preset's (the housing's two modes each), and
+# the two ball behaviours the model is least sure of: how unequal the balls are and how
+# wide the band a ball's defect must lie on to strike.
 units: 2000
 seed: 33
 duration_s: 2.0
@@ -18,6 +20,8 @@ parameters:
   bearing_housing_horizontal_frequency_hz: {uniform: [2300, 3300]}
   bearing_housing_horizontal_gain: {uniform: [0.5, 2.0]}
   bearing_load_zone_factor: {uniform: [0.6, 3.0]}
+  bearing_cage_modulation: {uniform: [0.0, 0.14]}
+  bearing_ball_track_mm: {uniform: [0.3, 3.0]}
   bearing_slip: {uniform: [0.005, 0.02]}
   casing_gain_m_s2_per_n: {lognormal: [-0.69, 0.5], clip: [0.05, 5.0]}
   accel_mount_frequency_hz: {uniform: [3500, 7000]}

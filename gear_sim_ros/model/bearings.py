@@ -315,6 +315,7 @@ class BearingPath:
         self.resonance_hz = float(params["bearing_housing_frequency_hz"])
         self.zone_factor = float(params["bearing_load_zone_factor"])
         self.track_mm = float(params["bearing_ball_track_mm"])
+        self.cage_modulation = float(params["bearing_cage_modulation"])
         self.seed = int(params["noise_seed"])
         self.sos = _resonance_sos(float(params["bearing_housing_frequency_hz"]),
                                   float(params["bearing_housing_damping"]), fine_rate_hz)
@@ -418,7 +419,11 @@ class BearingPath:
                 # fine sample's index (cut-independent), rung like the impacts.
                 rpm = np.abs(motion.mesh_rate_rpm) / motion.teeth[g - 1]
                 pages = self.wear_noise.setdefault(b, NoisePages(wear_seed))
-                add(b, self.wear[b] * rpm / 1000.0 * pages.take(first_fine, n_fine), None, None)
+                rolling = self.wear[b] * rpm / 1000.0 * pages.take(first_fine, n_fine)
+                if self.cage_modulation > 0.0:
+                    rolling = rolling * self._cage(b, u_fine) / math.sqrt(
+                        1.0 + 0.5 * self.cage_modulation ** 2)
+                add(b, rolling, None, None)
             if not self._faulty(b):
                 continue
             train = self.trains[b]
@@ -433,6 +438,8 @@ class BearingPath:
             where = np.minimum(where, n_fine - 1)
             strength = (self._impulse(b, motion.mesh_rate_rpm[where] / motion.teeth[g - 1])
                         * self.fine_rate_hz * self._share(b, u))
+            if self.kind[b] == "outer" and self.cage_modulation > 0.0:
+                strength = strength * self._cage(b, u)
             if self.kind[b] == "ball" and self.track_mm > 0.0 and idx.shape[0]:
                 strength = strength * self._on_track(b, idx, slip_seed)
             add(b, None, where, strength, self._angle(b, u))
@@ -490,6 +497,13 @@ class BearingPath:
         return np.array([defect_impulse(self.defect_mm[b], self.element_load[b],
                                         g.contact_speed_m_s(kind, r / 60.0), self.resonance_hz)
                          for r in rpm])
+
+    def _cage(self, b: str, turns: NDArray[np.float64]) -> NDArray[np.float64]:
+        """1 + m cos(2 pi FTF u): the load the elements carry past a fixed point as the cage
+        turns, with one element larger than the rest (bearing_cage_modulation m), at shaft
+        turns u (absolute, so cut-independent)."""
+        ftf = self.geometry[b].orders()["ftf"]
+        return np.asarray(1.0 + self.cage_modulation * np.cos(2.0 * math.pi * ftf * turns))
 
     def _share(self, b: str, turns: NDArray[np.float64]) -> NDArray[np.float64]:
         """Each impact's share of the largest load: an inner-race defect turns with the

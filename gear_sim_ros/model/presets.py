@@ -100,6 +100,10 @@ def _cwru_rig() -> dict[str, float | int | str]:
         # Hertz for the 6205's inner-race contact at Q_max ~ 16 N (a* = 3.5, sum rho =
         # 0.33 /mm; Harris), so its defect strikes on 3-5 % of its passes
         "bearing_ball_track_mm": 0.6,
+        # unequal balls: the rolling noise and an outer race's impacts modulated at the
+        # cage's rate by 7 % (calibrated on 97: its cage-rate lines read 0.74 of the
+        # diagnosis's threshold; over 20 seeds 6 % gives a median 0.21, 7 % 0.88, 8 % 1.00)
+        "bearing_cage_modulation": 0.07,
         # the rotor (6 kg assumed for a 2 hp frame) balanced to G 0.4, aligned to 0.0015 mm,
         # 0.9 N of the motor's 2x line force: record 97's 1x, 2x and 120 Hz velocity lines
         # (0.017, 0.005, 0.029 mm/s; calibrated on 97), on a bench with its mode at 60 Hz

@@ -285,6 +285,10 @@ SCHEMA: tuple[ParamSpec, ...] = (
     _f("bearing_slip", 0.015, 0.0, 0.1, "", "random slip: standard deviation of each "
        "impact's interval, as a fraction of its period (1-2 % in real bearings)", "sensor",
        read_only=True),
+    _f("bearing_cage_modulation", 0.0, 0.0, 1.0, "", "depth of the modulation at each "
+       "bearing's cage rate (FTF) of its rolling noise and of its outer-race impacts: unequal "
+       "rolling elements, the larger carrying more of the load each time the cage brings it "
+       "round; the rolling noise keeps its RMS; 0: equal elements", "sensor", read_only=True),
     _f("bearing_housing_frequency_hz", 4000.0, 100.0, 1.0e5, "Hz", "resonance of the bearing "
        "housing that the impacts ring, before the casing path", "sensor", read_only=True),
     _f("bearing_housing_damping", 0.03, 1e-3, 1.0, "", "damping ratio of that resonance",
