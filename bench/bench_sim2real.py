@@ -19,8 +19,12 @@ record diagnoses the 61 CWRU records (4 classes: normal, inner, ball, outer).
    already a statistic against the record's own background; the real records read whole
    (10 s) and, with ``--real-window-s 2``, their last 2 s, the simulated records' length.
 3. A random forest (scikit-learn) trained on the simulated units only, applied to the real
-   records: accuracy and confusion matrix. The reference beside it, measured in the same
-   run: the same classifier trained and tested on the real records, leave one load out.
+   records: accuracy and confusion matrix. With the margins, also the two questions
+   apart: a fault is present where some hypothesis stands above its threshold (each
+   record's own statistics, `gear_sim diagnose`'s rule, nothing learnt), and its type is
+   the call of a forest trained on the simulated faults only. The reference beside them,
+   measured in the same run: the same classifier trained and tested on the real records,
+   leave one load out.
 
 ``--reuse`` takes the data set already in DIR (complete, from an earlier run) instead of
 generating it, and then measures no rate.
@@ -91,7 +95,7 @@ def kernel_ceiling(seconds: float, cores: int) -> float:
     t0 = time.perf_counter()
     n = 0
     for kind in CLASSES:
-        p = {"preset": "cwru_rig"}
+        p: dict[str, object] = {"preset": "cwru_rig"}
         if kind != "none":
             p.update({"bearing1_fault": kind, "bearing1_defect_mm": 0.4})
         box = GearboxRun(p)
@@ -111,6 +115,12 @@ def show(title: str, truth: list[str], called: list[str]) -> None:
     print("  truth \\ called " + "".join(f"{c:>7s}" for c in CLASSES))
     for name, row in zip(CLASSES, confusion(truth, called), strict=True):
         print(f"  {name:15s} " + "".join(f"{v:7d}" for v in row))
+
+
+def missed(rows: list[dict[str, str]], called: list[str]) -> None:
+    misses = [f"{r['record']} ({TRUTH[r['fault']]} {r['size_mil']} mil -> {c})"
+              for r, c in zip(rows, called, strict=True) if TRUTH[r["fault"]] != c]
+    print("  missed: " + ", ".join(misses))
 
 
 def main() -> int:
@@ -222,9 +232,21 @@ def main() -> int:
     model.fit(np.array(x_sim), y_sim)
     called = [str(c) for c in model.predict(x_real_a)]
     show("trained on simulation, tested on the 61 real records", y_real, called)
-    misses = [f"{r['record']} ({TRUTH[r['fault']]} {r['size_mil']} mil -> {c})"
-              for r, c in zip(rows, called, strict=True) if TRUTH[r["fault"]] != c]
-    print("  missed: " + ", ".join(misses))
+    missed(rows, called)
+    if args.features == "margins":
+        # the two questions apart: is there a fault (the record's own statistics, as
+        # `gear_sim diagnose` asks it: some hypothesis above its threshold), and which
+        # (a forest trained on the simulated faults only)
+        faulty = [i for i, t in enumerate(y_sim) if t != "none"]
+        typer = RandomForestClassifier(n_estimators=300, min_samples_leaf=2, random_state=0,
+                                       n_jobs=args.jobs)
+        typer.fit(np.array(x_sim)[faulty], [y_sim[i] for i in faulty])
+        present = x_real_a.max(axis=1) > 1.0
+        typed = [str(t) if p else "none" for p, t in zip(present, typer.predict(x_real_a),
+                                                         strict=True)]
+        show("detected by each record's own statistics (a margin over 1), typed by the "
+             "forest trained on the simulated faults", y_real, typed)
+        missed(rows, typed)
     # the reference: real on real, leave one load out
     ref = [""] * len(y_real)
     for held in sorted(set(loads)):
