@@ -436,26 +436,23 @@ class BearingPath:
             # however the run is cut into blocks.
             where = np.searchsorted(u_fine, u, side="left")
             where = np.minimum(where, n_fine - 1)
+            angle = self._angle(b, u)
             strength = (self._impulse(b, motion.mesh_rate_rpm[where] / motion.teeth[g - 1])
-                        * self.fine_rate_hz * self._share(b, u))
+                        * self.fine_rate_hz * self._share(b, u, angle))
             if self.kind[b] == "outer" and self.cage_modulation > 0.0:
                 strength = strength * self._cage(b, u)
             if self.kind[b] == "ball" and self.track_mm > 0.0 and idx.shape[0]:
                 strength = strength * self._on_track(b, idx, slip_seed)
-            add(b, None, where, strength, self._angle(b, u))
+            add(b, None, where, strength, angle)
         out = []
         for i, (path, sos, zi) in enumerate(zip(paths, (self.sos, self.sos2),
                                                 (self.zi, self.zi2), strict=False)):
-            if pad:     # the delayed share that spilled past the last block's end
-                path[:pad] += self.carry[i]
-                self.carry[i] = path[n_fine:].copy()
-                path = path[:n_fine]
+            if pad:
+                path, self.carry[i] = _with_carry(path, self.carry[i], n_fine)
             _ring(path, sos, zi)
             if i == 0 and across is not None:
                 if pad:
-                    across[:pad] += self.carry_h
-                    self.carry_h = across[n_fine:].copy()
-                    across = across[:n_fine]
+                    across, self.carry_h = _with_carry(across, self.carry_h, n_fine)
                 _ring(across, self.sos_h, self.zi_h)
                 path += across
             out.append(path)
@@ -505,22 +502,29 @@ class BearingPath:
         ftf = self.geometry[b].orders()["ftf"]
         return np.asarray(1.0 + self.cage_modulation * np.cos(2.0 * math.pi * ftf * turns))
 
-    def _share(self, b: str, turns: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Each impact's share of the largest load: an inner-race defect turns with the
-        shaft through the load zone (centred at angle 0), a rolling element's with the cage;
-        an outer-race defect sits where ``bearing<b>_defect_angle_deg`` puts it (0: the
-        zone's centre); a cage fault is not load-bound."""
+    def _share(self, b: str, turns: NDArray[np.float64],
+               angle: NDArray[np.float64] | None) -> NDArray[np.float64]:
+        """Each impact's share of the largest load, at its ``angle`` (_angle): an inner-race
+        defect turns with the shaft through the load zone (centred at angle 0), a rolling
+        element's with the cage; an outer-race defect sits where
+        ``bearing<b>_defect_angle_deg`` puts it (0: the zone's centre); a cage fault is not
+        load-bound."""
         kind, at = self.kind[b], self.defect_angle[b]
-        if kind == "inner":
-            return load_zone(2.0 * math.pi * turns + at, self.zone_factor)
-        if kind == "ball":
-            return load_zone(2.0 * math.pi * self.geometry[b].orders()["ftf"] * turns + at,
-                             self.zone_factor)
+        if kind in ("inner", "ball") and angle is not None:
+            return load_zone(angle, self.zone_factor)
         if kind == "outer":
             if at == 0.0 and self.zone_factor == 0.5:
                 return np.ones_like(turns)
             return np.full_like(turns, float(load_zone(np.array(at), self.zone_factor)))
         return np.ones_like(turns)
+
+
+def _with_carry(path: NDArray[np.float64], carry: NDArray[np.float64], n: int
+                ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """A delayed path's block: the share that spilled past the last block's end added at
+    its start; (its first ``n`` samples, what spills past this block's end)."""
+    path[:carry.shape[0]] += carry
+    return path[:n], path[n:].copy()
 
 
 @numba.njit(cache=True)
