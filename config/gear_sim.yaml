@@ -122,6 +122,7 @@
     bearing4b_pitch_diameter_mm: 39.0398  # bearing 4b's pitch diameter D (more than d) [mm]; a number in [1, 5000] mm (read-only)
     bearing4b_contact_angle_deg: 0.0  # bearing 4b's contact angle alpha [deg]; a number in [0, 89] deg (read-only)
     bearing_slip: 0.015  # random slip: standard deviation of each impact's interval, as a fraction of its period (1-2 % in real bearings); a number in [0, 0.1] (read-only)
+    bearing_impact_scatter: 0.0  # pass-to-pass spread of each impact's strength: the standard deviation of its logarithm (log-normal, mean kept), as the element's load, speed and entry into the defect vary from pass to pass; 0: every impact alike; a number in [0, 1.5] (read-only)
     bearing_cage_modulation: 0.0  # depth of the modulation at each bearing's cage rate (FTF) of its rolling noise and of its outer-race impacts: unequal rolling elements, the larger carrying more of the load each time the cage brings it round; the rolling noise keeps its RMS; 0: equal elements; a number in [0, 1] (read-only)
     bearing_housing_frequency_hz: 4000.0  # resonance of the bearing housing that the impacts ring, before the casing path [Hz]; a number in [100, 100000] Hz (read-only)
     bearing_housing_damping: 0.03  # damping ratio of that resonance; a number in [0.001, 1] (read-only)

@@ -185,6 +185,30 @@ def test_unequal_balls_modulate_the_rolling_noise_at_the_cage_rate() -> None:
     assert rms == pytest.approx(rms0, rel=0.03)
 
 
+def test_each_impact_strikes_with_its_own_log_normal_strength() -> None:
+    """bearing_impact_scatter s: each impact's strength is the mean one times a log-normal
+    factor of log-sd s and mean 1. An outer race at 6 o'clock, nothing else ringing: the
+    peaks of the rings, one per BPFO period, are those without it each times its factor
+    (the impacts land on the same samples either way, the paths are linear)."""
+    base = {**QUIET_RIG, "bearing1_fault": "outer", "bearing1_defect_mm": 0.3,
+            "accel2_bearing": "none", "bearing_housing_horizontal_gain": 0.0,
+            "bearing_cage_modulation": 0.0}
+    bpfo = Geometry.skf_6205().orders()["bpfo"] * 1797.0 / 60.0
+
+    def peaks(s: float) -> np.ndarray:
+        a, fs, _ = _accel({**base, "bearing_impact_scatter": s}, 8.0)
+        at, _ = signal.find_peaks(np.abs(a), distance=round(0.8 * fs / bpfo))
+        return np.asarray(np.abs(a)[at])
+
+    alike, spread = peaks(0.0), peaks(0.4)
+    assert alike.size == spread.size > 600
+    # the same impacts, each scaled: ring for ring, the factors drawn
+    factor = spread / alike
+    assert np.std(np.log(factor)) == pytest.approx(0.4, rel=0.1)
+    assert np.mean(factor) == pytest.approx(1.0, abs=0.05)
+    assert np.array_equal(peaks(0.0), alike)
+
+
 def test_the_rig_preset_follows_its_slip_line_and_its_faults_are_diagnosed(tmp_path) -> None:
     p = resolve({"preset": "cwru_rig", "input_speed_rpm": 1730.0})
     assert float(p["input_torque_nm"]) == pytest.approx(3 * 745.7 / (2 * math.pi * 1730 / 60),

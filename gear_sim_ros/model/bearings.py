@@ -316,6 +316,7 @@ class BearingPath:
         self.zone_factor = float(params["bearing_load_zone_factor"])
         self.track_mm = float(params["bearing_ball_track_mm"])
         self.cage_modulation = float(params["bearing_cage_modulation"])
+        self.scatter = float(params["bearing_impact_scatter"])
         self.seed = int(params["noise_seed"])
         self.sos = _resonance_sos(float(params["bearing_housing_frequency_hz"]),
                                   float(params["bearing_housing_damping"]), fine_rate_hz)
@@ -443,6 +444,8 @@ class BearingPath:
                 strength = strength * self._cage(b, u)
             if self.kind[b] == "ball" and self.track_mm > 0.0 and idx.shape[0]:
                 strength = strength * self._on_track(b, idx, slip_seed)
+            if self.scatter > 0.0 and idx.shape[0]:
+                strength = strength * self._scatter(idx, slip_seed)
             add(b, None, where, strength, angle)
         out = []
         for i, (path, sos, zi) in enumerate(zip(paths, (self.sos, self.sos2),
@@ -484,6 +487,16 @@ class BearingPath:
         share = min(1.0, (width + self.track_mm) / (math.pi * d))
         z = noise(seed + 2 ** 40, int(idx[0]), int(idx.shape[0]))
         return np.asarray(0.5 * (1.0 + _erf(z / math.sqrt(2.0))) < share, dtype=np.float64)
+
+    def _scatter(self, idx: NDArray[np.int64], seed: int) -> NDArray[np.float64]:
+        """Each impact's strength relative to the mean, log-normal with
+        ``bearing_impact_scatter`` the standard deviation of its log and mean 1: no two
+        passes strike alike (the element's load and speed, its entry angle into the defect
+        vary; Randall & Antoni 2011's model of a localized fault, section 3.1, has random
+        amplitudes). The defect-size law gives the mean impact. Drawn for each pass from
+        its index (sensor.noise, so cut-independent)."""
+        z = noise(seed + 2 ** 41, int(idx[0]), int(idx.shape[0]))
+        return np.asarray(np.exp(self.scatter * z - 0.5 * self.scatter ** 2))
 
     def _impulse(self, b: str, rpm: NDArray[np.float64]) -> NDArray[np.float64] | float:
         """Each impact's impulse at the centre of the load zone (N s): the one set, or a

@@ -285,6 +285,10 @@ SCHEMA: tuple[ParamSpec, ...] = (
     _f("bearing_slip", 0.015, 0.0, 0.1, "", "random slip: standard deviation of each "
        "impact's interval, as a fraction of its period (1-2 % in real bearings)", "sensor",
        read_only=True),
+    _f("bearing_impact_scatter", 0.0, 0.0, 1.5, "", "pass-to-pass spread of each "
+       "impact's strength: the standard deviation of its logarithm (log-normal, mean kept), "
+       "as the element's load, speed and entry into the defect vary from pass to pass; "
+       "0: every impact alike", "sensor", read_only=True),
     _f("bearing_cage_modulation", 0.0, 0.0, 1.0, "", "depth of the modulation at each "
        "bearing's cage rate (FTF) of its rolling noise and of its outer-race impacts: unequal "
        "rolling elements, the larger carrying more of the load each time the cage brings it "
