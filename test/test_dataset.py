@@ -165,6 +165,41 @@ def test_killed_run_resumes_and_leaves_nothing_that_looks_finished(fleet: Path,
                 pq.read_table(fleet / "out" / "features.parquet"))
 
 
+def test_a_data_set_resumes_only_with_the_spec_that_began_it(fleet: Path,
+                                                              tmp_path: Path) -> None:
+    """Another seed or distribution into a finished DIR is refused, naming the spec, and
+    nothing there changes (its units would be skipped and mixed in as this spec's); the
+    same spec with more units extends it; a data set from before the stamp is checked
+    against its manifest's spec."""
+    import shutil
+
+    out = tmp_path / "out"
+    shutil.copytree(fleet / "out", out)
+    before = {p: p.stat().st_mtime_ns for p in out.rglob("*") if p.is_file()}
+    for changed in (SPEC.replace("seed: 7", "seed: 8"),
+                    SPEC.replace("{normal: [0.8, 0.1]}", "{normal: [0.9, 0.1]}")):
+        res = run_cli("dataset", str(make(tmp_path, changed, "other.yaml")), "-o", str(out),
+                      "--quiet")
+        assert res.returncode != 0
+        assert "another spec" in res.stderr and "spec.yaml" in res.stderr, res.stderr
+        assert {p: p.stat().st_mtime_ns for p in out.rglob("*") if p.is_file()} == before
+    (out / "spec_stamp.json").unlink()            # as a data set written before the stamp
+    res = run_cli("dataset", str(make(tmp_path, SPEC.replace("seed: 7", "seed: 8"),
+                                      "other.yaml")), "-o", str(out), "--quiet")
+    assert res.returncode != 0 and "another spec" in res.stderr, res.stderr
+    res = run_cli("dataset", str(make(tmp_path, SPEC.replace("units: 6", "units: 7"),
+                                      "more.yaml")), "-o", str(out), "--quiet")
+    assert res.returncode == 0, res.stderr
+    index = DataSet(out).index()
+    assert list(index.unit) == list(range(7))
+    unit0 = out / "units" / "unit_00000.json"
+    assert unit0.stat().st_mtime_ns == before[unit0]       # the finished units were kept
+    extended = pq.read_table(out / "features.parquet").to_pandas()
+    first = extended[extended.unit < 6].reset_index(drop=True)
+    assert first.equals(pq.read_table(fleet / "out" / "features.parquet").to_pandas())
+    assert (extended.unit == 6).any()
+
+
 def test_a_unit_that_fails_is_reported_and_the_run_goes_on(tmp_path: Path) -> None:
     spec = make(tmp_path, """units: 3
 seed: 1

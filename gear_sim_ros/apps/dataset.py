@@ -21,6 +21,7 @@ results are the same wherever it ran.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
@@ -88,6 +89,49 @@ def check_output(out: Path) -> None:
         probe.unlink()
     except OSError as exc:
         raise GearSimError(f"{out}: cannot write the data set there: {exc.strerror}") from None
+
+
+STAMP = "spec_stamp.json"
+
+
+def spec_stamp(pop: Population) -> str:
+    """What a unit's samples depend on besides its number: the seed, the duration, the
+    channels and every distribution, fault and operating point (not the unit count, so a
+    data set can be extended, nor the spec's file name or layout)."""
+    what = repr((pop.seed, pop.duration_s, pop.channels, sorted(pop.parameters.items()),
+                 pop.faults, pop.operating))
+    return hashlib.sha256(what.encode()).hexdigest()
+
+
+def check_resume(pop: Population, out: Path) -> None:
+    """A data set resumes only with the spec that began it: finished units of another
+    spec would be skipped and mixed into the tables as if this one had drawn them.
+    GearSimError naming both specs otherwise; DIR gets this spec's stamp."""
+    stamp_file = out / STAMP
+    stamp = spec_stamp(pop)
+    if stamp_file.is_file():
+        began = json.loads(stamp_file.read_text())
+        theirs, their_path = str(began.get("stamp", "")), str(began.get("spec_path", "?"))
+    elif (out / "manifest.json").is_file():   # a data set from before the stamp
+        old = json.loads((out / "manifest.json").read_text())
+        their_path = str(old.get("spec_path", "?"))
+        try:
+            theirs = spec_stamp(Population.from_text(their_path, str(old.get("spec", ""))))
+        except GearSimError:                  # a spec this version no longer reads
+            theirs = ""
+    elif any((out / "units").glob("*.json")):
+        raise GearSimError(f"{out}: holds finished units but no record of the spec that "
+                           "drew them: give a new -o DIR, or delete this one")
+    else:
+        theirs = stamp
+    if theirs != stamp:
+        raise GearSimError(f"{out}: holds a data set of another spec ({their_path}): its "
+                           f"seed, duration, channels or distributions differ from "
+                           f"{pop.path}'s, and its finished units would be mixed with this "
+                           "one's; give a new -o DIR, or delete this one")
+    tmp = out / ".partial" / STAMP
+    tmp.write_text(json.dumps({"stamp": stamp, "spec_path": pop.path}))
+    tmp.replace(stamp_file)
 
 
 def finished(out: Path, unit: int) -> bool:
@@ -212,6 +256,7 @@ def generate(pop: Population, out: Path, jobs: int = 1, scheduler: str | None = 
     check_output(out)
     if only is not None and not 0 <= only < pop.units:
         raise GearSimError(f"--unit {only}: the spec has units 0 .. {pop.units - 1}")
+    check_resume(pop, out)
     wanted = [only] if only is not None else list(range(pop.units))
     todo = [k for k in wanted if not finished(out, k)]
     if progress:

@@ -187,6 +187,16 @@ class Population:
         return pop
 
     @classmethod
+    def from_text(cls, path: str, text: str) -> Population:
+        """A spec from its text (a data set's manifest keeps it), named ``path``; its
+        units' scenarios are not checked (load does that)."""
+        try:
+            data = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            raise PopulationError(f"{path}: not valid YAML: {exc}") from None
+        return cls._parse(Path(path), data, text)
+
+    @classmethod
     def _parse(cls, path: Path, data: Any, text: str) -> Population:
         def fail(where: str, what: str) -> PopulationError:
             return PopulationError(f"{path}: {where}: {what}")
