@@ -5,6 +5,7 @@ the same code (gear_sim_ros/analysis/signal_figures.py) and diagnosed by the sam
 simulation write).
 
     bash tools/bench.sh realism [--cwru DIR] [--jobs 2] [--duration 4] [--records 97,105]
+                                [--set NAME=VALUE ...]
 
 Per record: RMS (g), kurtosis, crest factor, the band centre of the energy above 1 kHz,
 the SES line over its background at the defect frequency, and the diagnosis, real | sim.
@@ -31,6 +32,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
 from scipy import signal
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,6 +41,7 @@ sys.path.insert(0, str(ROOT))
 from gear_sim_ros.analysis.signal_figures import figures  # noqa: E402
 from gear_sim_ros.apps.diagnose import diagnose_recording  # noqa: E402
 from gear_sim_ros.apps.importer import ImportOptions, import_file  # noqa: E402
+from gear_sim_ros.errors import GearSimError  # noqa: E402
 from gear_sim_ros.io.measurement import read_channel  # noqa: E402
 from gear_sim_ros.io.offline import write_blocks  # noqa: E402
 from gear_sim_ros.model.bearings import G0, Geometry  # noqa: E402
@@ -57,8 +60,10 @@ def default_cwru() -> Path:
     return Path(os.environ.get("GEAR_SIM_CWRU", ROOT.parent / "shared" / "cwru"))
 
 
-def sim_params(row: dict[str, str]) -> dict[str, Any]:
-    """The cwru_rig preset at the record's operating point, with its fault."""
+def sim_params(row: dict[str, str], overrides: dict[str, Any] | None = None
+               ) -> dict[str, Any]:
+    """The cwru_rig preset at the record's operating point, with its fault (and
+    ``overrides``, --set's values over the preset's)."""
     kind = KIND[row["fault"]]
     p: dict[str, Any] = {"preset": "cwru_rig", "input_speed_rpm": float(row["rpm"]),
                          "noise_seed": int(row["record"])}
@@ -66,11 +71,12 @@ def sim_params(row: dict[str, str]) -> dict[str, Any]:
         p.update({"bearing1_fault": kind,
                   "bearing1_defect_mm": float(row["size_mil"]) * MM_PER_MIL,
                   "bearing1_defect_angle_deg": ANGLE[row["position"]]})
+    p.update(overrides or {})
     return p
 
 
-def one(args: tuple[dict[str, str], str, float]) -> dict[str, Any]:
-    row, cwru, duration = args
+def one(args: tuple[dict[str, str], str, float, dict[str, Any]]) -> dict[str, Any]:
+    row, cwru, duration, overrides = args
     kind = KIND[row["fault"]]
     rpm = float(row["rpm"])
     defect_hz = DEFECT_ORDER[kind] * rpm / 60.0 if kind != "none" else None
@@ -88,7 +94,7 @@ def one(args: tuple[dict[str, str], str, float]) -> dict[str, Any]:
                                   bearing=["6205-2RS"]))
         real_call = diagnose_recording(str(rec)).summary()
         # the simulation of the same record
-        box = GearboxRun(sim_params(row))
+        box = GearboxRun(sim_params(row, overrides))
         settle = box.step(round(SETTLE_S * box.fs))
         box.pop_conditions()
         n = round(duration * box.fs)
@@ -126,7 +132,25 @@ def main() -> int:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--duration", type=float, default=4.0, help="simulated seconds per record")
     ap.add_argument("--records", default="", help="only these records (comma separated)")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="a parameter over the cwru_rig preset's (repeatable), to try one")
     args = ap.parse_args()
+    overrides: dict[str, Any] = {}
+    for item in args.set:
+        name, eq, value = item.partition("=")
+        if not eq:
+            print(f"--set {item!r}: expected NAME=VALUE", file=sys.stderr)
+            return 2
+        overrides[name.strip()] = yaml.safe_load(value)
+    if overrides:
+        from gear_sim_ros.model.schema import resolve
+
+        try:
+            resolve({"preset": "cwru_rig", **overrides})
+        except GearSimError as exc:
+            print(f"--set: {exc}", file=sys.stderr)
+            return 2
+        print("over the preset: " + ", ".join(f"{k} = {v}" for k, v in overrides.items()))
     if not (args.cwru / "records.csv").exists():
         print(f"no CWRU data set at {args.cwru} (records.csv): give --cwru DIR", file=sys.stderr)
         return 2
@@ -135,7 +159,8 @@ def main() -> int:
         wanted = set(args.records.split(","))
         rows = [r for r in rows if r["record"] in wanted]
     with ProcessPoolExecutor(max(1, args.jobs)) as pool:
-        results = list(pool.map(one, [(r, str(args.cwru), args.duration) for r in rows]))
+        results = list(pool.map(one, [(r, str(args.cwru), args.duration, overrides)
+                                      for r in rows]))
     header = ("| record | class | mil | @ | hp | RMS g real / sim | kurtosis | crest | "
               "band centre Hz | SES line / bg | diagnose real / sim |")
     print(header)

@@ -2,7 +2,7 @@
 record diagnoses the 61 CWRU records (4 classes: normal, inner, ball, outer).
 
     bash tools/bench.sh sim2real [--units 2000] [--jobs 2] [--out DIR] [--cwru DIR]
-                                 [--features indicators|margins] [--reuse]
+                                 [--features both|indicators|margins] [--reuse]
 
 1. ``gear_sim dataset docs/scenarios/cwru_sim2real.yaml`` (the virtual rig over loads,
    defect sizes and positions, resonances, damping, path gains, noise, mounting, preload)
@@ -27,14 +27,18 @@ record diagnoses the 61 CWRU records (4 classes: normal, inner, ball, outer).
    leave one load out.
 
 ``--reuse`` takes the data set already in DIR (complete, from an earlier run) instead of
-generating it, and then measures no rate.
+generating it, and then measures no rate; the simulated records' margins of an earlier
+run are kept there too (margins.json) and read back.
+``--features both``: the margins and the indicators side by side, 18 numbers a record.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
+import shutil
 import sys
 import tempfile
 import time
@@ -129,7 +133,8 @@ def main() -> int:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", type=Path, default=ROOT / "build" / "sim2real")
     ap.add_argument("--cwru", type=Path, default=default_cwru())
-    ap.add_argument("--features", choices=("indicators", "margins"), default="indicators")
+    ap.add_argument("--features", choices=("indicators", "margins", "both"),
+                    default="both")
     ap.add_argument("--real-window-s", type=float, default=0.0,
                     help="margins: read the real records' last S seconds (0: whole)")
     ap.add_argument("--reuse", action="store_true",
@@ -154,6 +159,15 @@ def main() -> int:
             return 2
         print(f"data set: reused from {args.out} (no rate measured)")
     else:
+        if args.out.exists():
+            # a data set from an earlier run is generated afresh (timed, and of this spec);
+            # anything else there is the user's, and left alone
+            if not (args.out / "units").is_dir():
+                print(f"{args.out} exists and is no data set: give another --out",
+                      file=sys.stderr)
+                return 2
+            shutil.rmtree(args.out)
+            print(f"{args.out}: the earlier data set removed, to generate it afresh")
         ceiling = kernel_ceiling(2.0, args.jobs)    # first: the source may change meanwhile
         t0 = time.perf_counter()
         done = gear_sim("dataset", str(spec), "-o", str(args.out), "--jobs", str(args.jobs),
@@ -169,28 +183,39 @@ def main() -> int:
     index = pq.read_table(args.out / "index.parquet").to_pylist()
     ok_units = [u for u in index if u["status"] == "ok"]
     x_sim, y_sim = [], []
-    if args.features == "margins":
+    margins = args.features in ("margins", "both")
+    indicators = args.features in ("indicators", "both")
+    sim_margins: dict[int, list[float]] = {}
+    if margins:
         from multiprocessing import Pool
 
-        paths = [args.out / "units" / f"unit_{int(u['unit']):05d}.mcap" for u in ok_units]
-        with Pool(args.jobs) as pool:
-            rows_sim = pool.map(_unit_margins, paths, chunksize=20)
-        for u, f in zip(ok_units, rows_sim, strict=True):
-            if all(math.isfinite(v) for v in f):
-                x_sim.append(f)
-                y_sim.append(str(u["bearing1_fault"]))
-    else:
-        feats = pq.read_table(args.out / "features.parquet").to_pylist()
-        by_unit: dict[int, list[dict[str, float]]] = {}
-        for r in feats:
+        # kept beside the data set: with --reuse, the margins of an earlier run of the
+        # same diagnosis are read back (delete margins.json after changing it)
+        cache = args.out / "margins.json"
+        if args.reuse and cache.exists():
+            sim_margins = {int(k): v for k, v in json.loads(cache.read_text()).items()}
+            print(f"simulated margins: reused from {cache}")
+        else:
+            paths = [args.out / "units" / f"unit_{int(u['unit']):05d}.mcap"
+                     for u in ok_units]
+            with Pool(args.jobs) as pool:
+                rows_sim = pool.map(_unit_margins, paths, chunksize=20)
+            sim_margins = {int(u["unit"]): f for u, f in zip(ok_units, rows_sim, strict=True)}
+            cache.write_text(json.dumps(sim_margins))
+    by_unit: dict[int, list[dict[str, float]]] = {}
+    if indicators:
+        for r in pq.read_table(args.out / "features.parquet").to_pylist():
             by_unit.setdefault(int(r["unit"]), []).append(r)
-        for u in ok_units:
-            if int(u["unit"]) not in by_unit:
-                continue
-            f = unit_features(by_unit[int(u["unit"])])
-            if all(math.isfinite(v) for v in f):
-                x_sim.append(f)
-                y_sim.append(str(u["bearing1_fault"]))
+    for u in ok_units:
+        unit = int(u["unit"])
+        if indicators and unit not in by_unit:
+            continue
+        # the margins first (the detection below reads them), then the indicators
+        f = (sim_margins[unit] if margins else []) + (
+            unit_features(by_unit[unit]) if indicators else [])
+        if all(math.isfinite(v) for v in f):
+            x_sim.append(f)
+            y_sim.append(str(u["bearing1_fault"]))
     # 2. the real records, through the import and the same indicators
     with tempfile.TemporaryDirectory() as tmp:
         rows = manifest(args.cwru, Path(tmp) / "manifest.csv")
@@ -202,11 +227,11 @@ def main() -> int:
         x_real, y_real, loads = [], [], []
         for r in rows:
             path = Path(tmp) / f"rec{r['record']}"
-            if args.features == "margins":
-                x_real.append(margin_features(path, args.real_window_s))
-            else:
+            f = margin_features(path, args.real_window_s) if margins else []
+            if indicators:
                 ex = extract(path)
-                x_real.append(unit_features([w for w in ex.rows if int(w["shaft"]) == 1]))
+                f = f + unit_features([w for w in ex.rows if int(w["shaft"]) == 1])
+            x_real.append(f)
             y_real.append(TRUTH[r["fault"]])
             loads.append(r["load_hp"])
     x_real_a = np.nan_to_num(np.array(x_real), nan=0.0)
@@ -214,10 +239,10 @@ def main() -> int:
     print(f"features: {args.features}"
           + (f", the real records' last {args.real_window_s:g} s" if args.real_window_s else ""))
     print(f"training: {len(y_sim)} simulated records {counts}; test: {len(y_real)} real records")
-    if args.features == "margins":
+    if margins:
         # where the two domains part: each class's median of each fault type's best margin
-        xs, xr = np.array(x_sim), x_real_a
         k = len(MARGIN_FAULTS)
+        xs, xr = np.array(x_sim)[:, :3 * k], x_real_a[:, :3 * k]
         print("  median margin, best of the methods:  "
               + "".join(f"{f:>13s}" for f in MARGIN_FAULTS))
         for c in CLASSES:
@@ -233,7 +258,7 @@ def main() -> int:
     called = [str(c) for c in model.predict(x_real_a)]
     show("trained on simulation, tested on the 61 real records", y_real, called)
     missed(rows, called)
-    if args.features == "margins":
+    if margins:
         # the two questions apart: is there a fault (the record's own statistics, as
         # `gear_sim diagnose` asks it: some hypothesis above its threshold), and which
         # (a forest trained on the simulated faults only)
@@ -241,7 +266,7 @@ def main() -> int:
         typer = RandomForestClassifier(n_estimators=300, min_samples_leaf=2, random_state=0,
                                        n_jobs=args.jobs)
         typer.fit(np.array(x_sim)[faulty], [y_sim[i] for i in faulty])
-        present = x_real_a.max(axis=1) > 1.0
+        present = x_real_a[:, :3 * len(MARGIN_FAULTS)].max(axis=1) > 1.0
         typed = [str(t) if p else "none" for p, t in zip(present, typer.predict(x_real_a),
                                                          strict=True)]
         show("detected by each record's own statistics (a margin over 1), typed by the "

@@ -4,7 +4,9 @@
 # of 0.15-0.75 mm, at any load of the slip line, with the resonances, damping, path gain,
 # noise floor and mounting drawn around the preset's (the housing's two modes each), and
 # the two ball behaviours the model is least sure of: how unequal the balls are and how
-# wide the band a ball's defect must lie on to strike.
+# wide the band a ball's defect must lie on to strike; and how alike the impacts are
+# (bearing_impact_scatter, log-sd 0-0.6: the real 21-mil outer races' kurtosis of 21-35
+# reads as 0.5-0.7 on the realism table, the 7-mil ones' 7.6 as about 0.25).
 units: 2000
 seed: 33
 duration_s: 2.0
@@ -22,6 +24,7 @@ parameters:
   bearing_load_zone_factor: {uniform: [0.6, 3.0]}
   bearing_cage_modulation: {uniform: [0.0, 0.14]}
   bearing_ball_track_mm: {uniform: [0.3, 3.0]}
+  bearing_impact_scatter: {uniform: [0.0, 0.6]}
   bearing_slip: {uniform: [0.005, 0.02]}
   casing_gain_m_s2_per_n: {lognormal: [-0.69, 0.5], clip: [0.05, 5.0]}
   accel_mount_frequency_hz: {uniform: [3500, 7000]}
