@@ -32,7 +32,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 from scipy import signal
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -46,6 +45,7 @@ from gear_sim_ros.io.measurement import read_channel  # noqa: E402
 from gear_sim_ros.io.offline import write_blocks  # noqa: E402
 from gear_sim_ros.model.bearings import G0, Geometry  # noqa: E402
 from gear_sim_ros.model.runner import GearboxRun  # noqa: E402
+from gear_sim_ros.model.schema import parse_assignment, resolve  # noqa: E402
 
 KIND = {"IR": "inner", "OR": "outer", "B": "ball", "normal": "none"}
 ANGLE = {"6": 0.0, "3": 90.0, "12": 180.0, "": 0.0}
@@ -136,20 +136,13 @@ def main() -> int:
                     help="a parameter over the cwru_rig preset's (repeatable), to try one")
     args = ap.parse_args()
     overrides: dict[str, Any] = {}
-    for item in args.set:
-        name, eq, value = item.partition("=")
-        if not eq:
-            print(f"--set {item!r}: expected NAME=VALUE", file=sys.stderr)
-            return 2
-        overrides[name.strip()] = yaml.safe_load(value)
+    try:    # as gear_sim's own --set: each NAME=VALUE by the schema, then the whole
+        overrides.update(parse_assignment(item) for item in args.set)
+        resolve({"preset": "cwru_rig", **overrides})
+    except GearSimError as exc:
+        print(f"--set: {exc}", file=sys.stderr)
+        return 2
     if overrides:
-        from gear_sim_ros.model.schema import resolve
-
-        try:
-            resolve({"preset": "cwru_rig", **overrides})
-        except GearSimError as exc:
-            print(f"--set: {exc}", file=sys.stderr)
-            return 2
         print("over the preset: " + ", ".join(f"{k} = {v}" for k, v in overrides.items()))
     if not (args.cwru / "records.csv").exists():
         print(f"no CWRU data set at {args.cwru} (records.csv): give --cwru DIR", file=sys.stderr)
