@@ -290,16 +290,51 @@ def anchor_level(bins: int, false_alarm: float = 0.01) -> float:
     return float(-np.log(1.0 - (1.0 - false_alarm) ** (1.0 / max(bins, 1))))
 
 
+def shaft_line_bins(ratio: Array, df: float, shaft_hz: float, search: float,
+                    orders: int = SHAFT_ORDERS) -> Array:
+    """Which bins of an SES hold one of the shaft's first ``orders`` harmonics. The shaft's
+    own speed is its 1x line: the largest bin within +-``search`` of the nominal speed, if it
+    stands at the 1 % false-alarm level of that window (``anchor_level``; with no 1x
+    standing, nothing is marked). Its k-th harmonic is then marked at k times that line,
+    within one bin and k quarter-bins (how far the interpolated 1x's error grows), where the
+    largest of them stands. A bearing line whose speed window holds a shaft harmonic (the
+    6203's BPFI at 4.947x holds the 5x, its BPFO at 3.053x the 3x) must not take that
+    harmonic for itself: its 1x sidebands then land on the 4x and 6x too, and a shaft's
+    harmonics read as an inner race (the CWRU fan end's normal baseline did)."""
+    top = ratio.shape[0] - 2
+    out = np.zeros(ratio.shape[0], dtype=bool)
+    lo = max(1, int(np.floor((1.0 - search) * shaft_hz / df)))
+    hi = min(top, int(np.ceil((1.0 + search) * shaft_hz / df)))
+    if hi <= lo:
+        return out
+    j1 = lo + int(np.argmax(ratio[lo:hi + 1]))
+    if ratio[j1] < anchor_level(hi - lo + 1):
+        return out
+    # the 1x's frequency to a fraction of a bin (the parabola through its three bins)
+    y0, y1, y2 = np.log1p(ratio[j1 - 1:j1 + 2])
+    den = y0 - 2.0 * y1 + y2
+    f1 = (j1 + (0.5 * (y0 - y2) / den if den < 0 else 0.0)) * df
+    for k in range(1, orders + 1):
+        c = round(k * f1 / df)
+        w = 1 + int(np.ceil(0.25 * k))     # the interpolated 1x is good to about 1/4 bin
+        if c + w > top:
+            break
+        if np.max(ratio[c - w:c + w + 1]) >= anchor_level(2 * w + 1):
+            out[c - w:c + w + 1] = True
+    return out
+
+
 def _series_score(ratio: Array, df: float, shaft_hz: float, series: Sequence[tuple[str, float]],
-                  anchors: Sequence[float], search: float
-                  ) -> tuple[float, float, list[int]]:
+                  anchors: Sequence[float], search: float,
+                  blocked: Array | None = None) -> tuple[float, float, list[int]]:
     """(score, speed factor, the bin of each line) of a line series read as a person reads
     an SES: first its characteristic line (an ``anchors`` order: the fault frequency) must
     stand in the speed search's window, at the 1 % false-alarm level of that window's
     largest bin; each such peak fixes the speed, and every line of the series then counts
     log(1 + ratio) at its multiple of that speed (within one bin per harmonic of the
     anchor, how far the anchor's own bin leaves it). With no anchor standing, the score is
-    the anchor's own largest bin's alone: its harmonics are not searched for."""
+    the anchor's own largest bin's alone: its harmonics are not searched for. ``blocked``
+    bins (the shaft's harmonics, shaft_line_bins) are no anchor's."""
     top = ratio.shape[0] - 2
     best: tuple[float, float, list[int]] | None = None
     fallback: tuple[float, float, list[int]] | None = None
@@ -309,13 +344,16 @@ def _series_score(ratio: Array, df: float, shaft_hz: float, series: Sequence[tup
         if hi <= lo:
             continue
         window = ratio[lo:hi + 1]
+        if blocked is not None:
+            window = np.where(blocked[lo:hi + 1], 0.0, window)
         j = lo + int(np.argmax(window))
         if fallback is None or np.log1p(ratio[j]) > fallback[0]:
             fallback = (float(np.log1p(ratio[j])), j * df / (a * shaft_hz),
                         [j] * len(series))
         level = anchor_level(hi - lo + 1)
         peaks = [k for k in range(lo, hi + 1) if ratio[k] >= level
-                 and ratio[k] >= ratio[k - 1] and ratio[k] >= ratio[k + 1]]
+                 and ratio[k] >= ratio[k - 1] and ratio[k] >= ratio[k + 1]
+                 and (blocked is None or not blocked[k])]
         for k in peaks:
             factor = k * df / (a * shaft_hz)
             total, at = 0.0, []
@@ -381,15 +419,16 @@ def read_hypotheses(ses: Ses, shaft_hz: float, bearing: str, orders: Mapping[str
     cage_decoys = decoy_orders(orders, settings.decoys, 3, settings.speed_search, 0.15, 0.95,
                                sidebands=False)
     ratio = ses.power / ses.background
+    df = float(ses.frequency_hz[1])
+    shaft = shaft_line_bins(ratio, df, shaft_hz, settings.speed_search)
     out = []
     for fault in FAULTS:
         full = series_orders(line_series(fault, h), orders, fault)
         mask = distinct(full, orders, fault, h, settings.speed_search)
         series = [line for line, k in zip(full, mask, strict=True) if k]
-        df = float(ses.frequency_hz[1])
         search = settings.speed_search
         score, factor, at = _series_score(ratio, df, shaft_hz, series,
-                                          anchor_orders(fault, orders), search)
+                                          anchor_orders(fault, orders), search, shaft)
         null = []
         for d in cage_decoys if fault == "cage" else decoys:
             ds = [line for line, k in zip(series_orders(line_series(fault, h), orders, fault,
@@ -397,7 +436,7 @@ def read_hypotheses(ses: Ses, shaft_hz: float, bearing: str, orders: Mapping[str
             scale = d / orders[MAIN[fault]]
             null.append(_series_score(ratio, df, shaft_hz, ds,
                                       [o * scale for o in anchor_orders(fault, orders)],
-                                      search)[0])
+                                      search, shaft)[0])
         med = float(np.median(null))
         mad = 1.4826 * float(np.median(np.abs(np.asarray(null) - med)))
         # never narrower than white noise would make it: a record whose decoys all read

@@ -1,0 +1,64 @@
+"""The bearing diagnosis's reading of lines near the shaft's harmonics: a bearing whose
+defect line lies within the speed search of a shaft order (the CWRU fan end's 6203: BPFI
+4.947x, BPFO 3.053x, BSF 1.994x) must not read the shaft's harmonics as its fault, and must
+still read its own line beside them."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gear_sim_ros.analysis.bearing_diagnosis import diagnose_bearings, shaft_line_bins
+from gear_sim_ros.model.bearing_catalogue import CATALOGUE
+
+FS = 12_000.0
+SHAFT_HZ = 1796.0 / 60.0
+
+
+def _rings(times: np.ndarray, amplitudes: np.ndarray, n: int) -> np.ndarray:
+    """Impacts at ``times`` (s) each ringing a 3 kHz resonance (damping 5 %)."""
+    t = np.arange(int(0.01 * FS)) / FS
+    ring = np.exp(-0.05 * 2 * np.pi * 3000.0 * t) * np.sin(2 * np.pi * 3000.0 * t)
+    x = np.zeros(n + ring.shape[0])
+    for at, a in zip(times, amplitudes, strict=True):
+        i = int(at * FS)
+        if i < n:
+            x[i:i + ring.shape[0]] += a * ring
+    return x[:n]
+
+
+def _shaft_knocks(rng: np.random.Generator, n: int) -> np.ndarray:
+    """Once a revolution, a knock (looseness): every shaft harmonic in the envelope."""
+    times = np.arange(0.0, n / FS, 1.0 / SHAFT_HZ)
+    return _rings(times, np.ones(times.shape[0]), n)
+
+
+def test_shaft_harmonics_beside_a_bearing_line_are_not_the_bearing_fault() -> None:
+    rng = np.random.default_rng(3)
+    n = int(10 * FS)
+    x = _shaft_knocks(rng, n) + 0.3 * rng.standard_normal(n)
+    orders = CATALOGUE["6203-2RS"][0].orders()
+    assert abs(orders["bpfi"] * 1.02 - 5.0) < 0.06     # the 5x is inside BPFI's search
+    d = diagnose_bearings(x, FS, SHAFT_HZ, {"1": orders})
+    assert d.fault == "none", (d.fault, d.method, d.score, d.threshold)
+    # the shaft's lines are there, and marked
+    ses = d.spectra["raw"]
+    marked = shaft_line_bins(ses.power / ses.background, float(ses.frequency_hz[1]),
+                             SHAFT_HZ, 0.02)
+    for k in (1, 3, 4, 5, 6):
+        j = round(k * SHAFT_HZ / ses.frequency_hz[1])
+        assert marked[j - 1:j + 2].any(), k
+
+
+def test_a_real_inner_race_line_next_to_the_5x_is_still_named() -> None:
+    rng = np.random.default_rng(4)
+    n = int(10 * FS)
+    orders = CATALOGUE["6203-2RS"][0].orders()
+    f_bpfi = orders["bpfi"] * SHAFT_HZ
+    # impacts at BPFI with 1 % random spacing, modulated by the shaft's turn through the
+    # load zone, over the same shaft knocks
+    gaps = (1.0 + 0.01 * rng.standard_normal(int(n / FS * f_bpfi) + 10)) / f_bpfi
+    times = np.cumsum(gaps)
+    amp = 0.6 * (1.0 + 0.8 * np.cos(2 * np.pi * SHAFT_HZ * times))
+    x = _shaft_knocks(rng, n) + _rings(times, amp, n) + 0.3 * rng.standard_normal(n)
+    d = diagnose_bearings(x, FS, SHAFT_HZ, {"1": orders})
+    assert d.fault == "inner", (d.fault, d.method, d.score, d.threshold)
