@@ -132,7 +132,11 @@ def main() -> int:
     ap.add_argument("--units", type=int, default=2000)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", type=Path, default=ROOT / "build" / "sim2real")
-    ap.add_argument("--cwru", type=Path, default=default_cwru())
+    ap.add_argument("--cwru", type=Path, default=default_cwru(),
+                    help="the directory holding the real records' files")
+    ap.add_argument("--records", type=Path, help="the real records' table (default: "
+                    "CWRU/records.csv; bench/cwru_heldout.csv: the fan-end and 48 kHz "
+                    "records no choice of this bench saw, as bench_cwru reads them)")
     ap.add_argument("--features", choices=("indicators", "margins", "both"),
                     default="both")
     ap.add_argument("--real-window-s", type=float, default=0.0,
@@ -140,8 +144,10 @@ def main() -> int:
     ap.add_argument("--reuse", action="store_true",
                     help="take the data set already in --out instead of generating it")
     args = ap.parse_args()
-    if not (args.cwru / "records.csv").exists():
-        print(f"no CWRU data set at {args.cwru} (records.csv): give --cwru DIR", file=sys.stderr)
+    records = args.records or args.cwru / "records.csv"
+    if not records.exists():
+        print(f"no records table {records}: give --cwru DIR (or --records CSV)",
+              file=sys.stderr)
         return 2
     import pyarrow.parquet as pq
     from sklearn.ensemble import RandomForestClassifier
@@ -218,7 +224,7 @@ def main() -> int:
             y_sim.append(str(u["bearing1_fault"]))
     # 2. the real records, through the import and the same indicators
     with tempfile.TemporaryDirectory() as tmp:
-        rows = manifest(args.cwru, Path(tmp) / "manifest.csv")
+        rows = manifest(records, args.cwru, Path(tmp) / "manifest.csv")
         imported = gear_sim("import", "--manifest", str(Path(tmp) / "manifest.csv"),
                             "-o", f"{tmp}/", "--quiet")
         if imported.returncode != 0:
@@ -256,7 +262,7 @@ def main() -> int:
                                    n_jobs=args.jobs)
     model.fit(np.array(x_sim), y_sim)
     called = [str(c) for c in model.predict(x_real_a)]
-    show("trained on simulation, tested on the 61 real records", y_real, called)
+    show(f"trained on simulation, tested on the {len(y_real)} real records", y_real, called)
     missed(rows, called)
     if margins:
         # the two questions apart: is there a fault (the record's own statistics, as
