@@ -62,3 +62,23 @@ def test_a_real_inner_race_line_next_to_the_5x_is_still_named() -> None:
     x = _shaft_knocks(rng, n) + _rings(times, amp, n) + 0.3 * rng.standard_normal(n)
     d = diagnose_bearings(x, FS, SHAFT_HZ, {"1": orders})
     assert d.fault == "inner", (d.fault, d.method, d.score, d.threshold)
+
+
+def test_the_other_faults_standing_are_listed_beside_the_call() -> None:
+    from gear_sim_ros.analysis.bearing_diagnosis import BearingDiagnosis, Hypothesis
+    from gear_sim_ros.apps.diagnose import RecordingDiagnosis
+
+    sigmas = {("inner", "raw"): 24.9, ("ball", "cpw"): 7.4, ("ball", "raw"): 4.0,
+              ("outer", "raw"): 3.0, ("cage", "raw"): 9.0}
+    hyps = [Hypothesis("1", f, m, 0.0, sigmas.get((f, m), 0.0), 1.0, [], 5.0)
+            for f in ("outer", "inner", "ball", "cage") for m in ("raw", "cpw")]
+    d = BearingDiagnosis("inner", "1", 24.9, 5.0, "raw", 29.9, hyps, {})
+    also = RecordingDiagnosis("rec", d, {"1": 29.9}).also_standing()
+    # the ball by its strongest method; not the called inner race, not the cage's FTF
+    # lines (they come with the other faults), not the outer race under its threshold
+    assert also == [{"fault": "ball", "bearing": "1", "method": "cpw", "score": 7.4,
+                     "threshold": 5.0}]
+    healthy = BearingDiagnosis("none", "", 4.0, 5.0, "raw", 29.9,
+                               [Hypothesis("1", f, "raw", 0.0, 4.0, 1.0, [], 5.0)
+                                for f in ("outer", "inner", "ball", "cage")], {})
+    assert RecordingDiagnosis("rec", healthy, {"1": 29.9}).also_standing() == []

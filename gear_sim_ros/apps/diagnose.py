@@ -64,9 +64,30 @@ class RecordingDiagnosis:
         key = d.fault if d.fault != "none" else max(pool, key=lambda h: h.sigma).fault
         return max((h for h in pool if h.fault == key), key=lambda h: h.sigma)
 
+    def also_standing(self) -> list[dict[str, Any]]:
+        """The other race and rolling-element faults (any bearing) that stand above their
+        thresholds too, each by its strongest method: a record can hold two faults (a
+        ball's defect marking a race), and the call names only the strongest. The cage is
+        not listed: its FTF lines come with the other faults (diagnose_bearings)."""
+        d = self.diagnosis
+        out = []
+        for bearing in sorted({x.bearing for x in d.hypotheses}):
+            for fault in ("outer", "inner", "ball"):
+                if bearing == d.bearing and fault == d.fault:
+                    continue
+                best = max((x for x in d.hypotheses
+                            if x.fault == fault and x.bearing == bearing),
+                           key=lambda x: x.margin)
+                if best.margin > 1.0:
+                    out.append({"fault": fault, "bearing": bearing, "method": best.method,
+                                "score": round(best.sigma, 2),
+                                "threshold": round(best.threshold, 2)})
+        return sorted(out, key=lambda a: -a["score"] / a["threshold"])
+
     def summary(self) -> dict[str, Any]:
         d = self.diagnosis
         h = self.deciding()
+        also = self.also_standing()
         gear = self.gear_call() if d.fault == "none" else None
         evidence = sorted((ln for ln in h.lines if ln["counted"]),
                           key=lambda ln: -ln["over_background"])[:6]
@@ -81,8 +102,8 @@ class RecordingDiagnosis:
                     "threshold": self.severity["iso_zone_ab_mm_s"],
                     "evidence": shaft["evidence"], "method": "velocity_spectrum",
                     "speed_hz": shaft["speed_hz"], "nominal_speed_hz": round(d.speed_hz, 4),
-                    "scores": per_fault, "gears": self.gears, "shaft_faults": shaft,
-                    **self.severity, "notes": self.notes,
+                    "scores": per_fault, "also_standing": also, "gears": self.gears,
+                    "shaft_faults": shaft, **self.severity, "notes": self.notes,
                     "units": "score: the velocity RMS (mm/s, ISO 20816-3's band); threshold: "
                              "the zone A/B boundary, above which a shaft fault is called"}
         if gear is not None:
@@ -91,8 +112,8 @@ class RecordingDiagnosis:
                     "evidence": [{k: gear[k] for k in ("shaft", *GEAR_INDICATORS, "windows")}],
                     "method": "tsa_kurtosis", "speed_hz": round(d.speed_hz, 4),
                     "nominal_speed_hz": round(d.speed_hz, 4), "scores": per_fault,
-                    "gears": self.gears, "shaft_faults": shaft, **self.severity,
-                    "notes": self.notes,
+                    "also_standing": also, "gears": self.gears, "shaft_faults": shaft,
+                    **self.severity, "notes": self.notes,
                     "units": "score and threshold in sampling standard deviations of a "
                              "Gaussian difference signal's kurtosis"}
         return {"fault": d.fault, "bearing": d.bearing if d.fault != "none" else "",
@@ -102,8 +123,8 @@ class RecordingDiagnosis:
                 "method": d.method,
                 "speed_hz": round(self.shafts_hz.get(h.bearing, 0.0) * h.speed_factor, 4),
                 "nominal_speed_hz": round(self.shafts_hz.get(h.bearing, 0.0), 4),
-                "scores": per_fault, "gears": self.gears, "shaft_faults": shaft,
-                **self.severity, "notes": self.notes,
+                "scores": per_fault, "also_standing": also, "gears": self.gears,
+                "shaft_faults": shaft, **self.severity, "notes": self.notes,
                 "units": "score and threshold in robust standard deviations of the record's "
                          "own background (decoy orders)"}
 
@@ -143,6 +164,10 @@ class RecordingDiagnosis:
             lines.append(f"  ISO 20816-3: zone {self.severity['iso_zone']}: "
                          f"{self.severity['velocity_rms_mm_s']:.2f} mm/s RMS, {lo:g}-{hi:g} Hz "
                          "(group 2, rigid foundation)")
+        for a in s["also_standing"]:
+            lines.append(f"  also above its threshold: {a['fault']} on bearing {a['bearing']} "
+                         f"(score {a['score']:.1f} against {a['threshold']:g}, by "
+                         f"{a['method']})")
         lines.append("  each fault type's score / threshold by method:")
         for fault, by in s["scores"].items():
             lines.append(f"    {fault:6} " + "  ".join(
