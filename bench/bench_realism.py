@@ -6,6 +6,7 @@ simulation write).
 
     bash tools/bench.sh realism [--cwru DIR] [--jobs 2] [--duration 4] [--records 97,105]
                                 [--set NAME=VALUE ...]
+    bash tools/bench.sh realism --table bench/cwru_heldout.csv --cwru DIR     (held out)
 
 Per record: RMS (g), kurtosis, crest factor, the band centre of the energy above 1 kHz,
 the SES line over its background at the defect frequency, and the diagnosis, real | sim.
@@ -17,6 +18,12 @@ its shaft, motor and cage-rate content, the mounted resonance), the 7-mil record
 resonance), as the cwru_rig preset says; the 14 and 28 mil records were in no
 calibration. The baseline beside the project's: the real records' figures themselves
 (what a simulation has to reach), measured in the same run.
+
+``--table`` reads another records table (bench_cwru's layout: ``channel``, ``bearing`` and
+the file's own speed field): bench/cwru_heldout.csv's fan-end faults are simulated on the
+preset's fan-end bearing (1b, the 6203) and read on its fan-end accelerometer
+(gear/acceleration2), whose path the preset assumes and nothing calibrated; their
+simulated diagnosis reads that sensor as an import of it, as the real channel's does.
 """
 
 from __future__ import annotations
@@ -43,6 +50,7 @@ from gear_sim_ros.apps.importer import ImportOptions, import_file  # noqa: E402
 from gear_sim_ros.errors import GearSimError  # noqa: E402
 from gear_sim_ros.io.measurement import read_channel  # noqa: E402
 from gear_sim_ros.io.offline import write_blocks  # noqa: E402
+from gear_sim_ros.model.bearing_catalogue import CATALOGUE  # noqa: E402
 from gear_sim_ros.model.bearings import G0, Geometry  # noqa: E402
 from gear_sim_ros.model.runner import GearboxRun  # noqa: E402
 from gear_sim_ros.model.schema import parse_assignment, resolve  # noqa: E402
@@ -51,8 +59,22 @@ KIND = {"IR": "inner", "OR": "outer", "B": "ball", "normal": "none"}
 ANGLE = {"6": 0.0, "3": 90.0, "12": 180.0, "": 0.0}
 MM_PER_MIL = 0.0254
 FS = 12000.0
-ORDERS = Geometry.skf_6205().orders()
-DEFECT_ORDER = {"inner": ORDERS["bpfi"], "outer": ORDERS["bpfo"], "ball": 2 * ORDERS["bsf"]}
+FAN_END = "6203-2RS"     # a table row of this bearing is a fan-end fault: bearing 1b
+
+
+def defect_orders(bearing: str) -> dict[str, float]:
+    g = CATALOGUE[bearing][0] if bearing in CATALOGUE else Geometry.skf_6205()
+    o = g.orders()
+    return {"inner": o["bpfi"], "outer": o["bpfo"], "ball": 2 * o["bsf"]}
+
+
+def speed_rpm(row: dict[str, str], cwru: str) -> float:
+    """The row's speed: a number, or the name of the file's field holding it."""
+    try:
+        return float(row["rpm"])
+    except ValueError:
+        field = read_channel(Path(cwru) / row["file"], row["rpm"])
+        return float(np.asarray(field.samples).ravel()[0])
 SETTLE_S = 0.25
 
 
@@ -60,17 +82,20 @@ def default_cwru() -> Path:
     return Path(os.environ.get("GEAR_SIM_CWRU", ROOT.parent / "shared" / "cwru"))
 
 
-def sim_params(row: dict[str, str], overrides: dict[str, Any] | None = None
-               ) -> dict[str, Any]:
-    """The cwru_rig preset at the record's operating point, with its fault (and
-    ``overrides``, --set's values over the preset's)."""
+def sim_params(row: dict[str, str], overrides: dict[str, Any] | None = None,
+               rpm: float | None = None) -> dict[str, Any]:
+    """The cwru_rig preset at the record's operating point, with its fault (on the fan-end
+    bearing 1b for a 6203 row; and ``overrides``, --set's values over the preset's)."""
     kind = KIND[row["fault"]]
-    p: dict[str, Any] = {"preset": "cwru_rig", "input_speed_rpm": float(row["rpm"]),
-                         "noise_seed": int(row["record"])}
+    seed = int("".join(c for c in row["record"] if c.isdigit()))
+    p: dict[str, Any] = {"preset": "cwru_rig",
+                         "input_speed_rpm": float(row["rpm"]) if rpm is None else rpm,
+                         "noise_seed": seed}
+    b = "1b" if row.get("bearing") == FAN_END else "1"
     if kind != "none":
-        p.update({"bearing1_fault": kind,
-                  "bearing1_defect_mm": float(row["size_mil"]) * MM_PER_MIL,
-                  "bearing1_defect_angle_deg": ANGLE[row["position"]]})
+        p.update({f"bearing{b}_fault": kind,
+                  f"bearing{b}_defect_mm": float(row["size_mil"]) * MM_PER_MIL,
+                  f"bearing{b}_defect_angle_deg": ANGLE[row["position"]]})
     p.update(overrides or {})
     return p
 
@@ -78,33 +103,46 @@ def sim_params(row: dict[str, str], overrides: dict[str, Any] | None = None
 def one(args: tuple[dict[str, str], str, float, dict[str, Any]]) -> dict[str, Any]:
     row, cwru, duration, overrides = args
     kind = KIND[row["fault"]]
-    rpm = float(row["rpm"])
-    defect_hz = DEFECT_ORDER[kind] * rpm / 60.0 if kind != "none" else None
+    rpm = speed_rpm(row, cwru)
+    bearing = row.get("bearing") or "6205-2RS"
+    fan_end = bearing == FAN_END
+    channel = row.get("channel") or f"X{int(row['record']):03d}_DE_time"
+    defect_hz = defect_orders(bearing)[kind] * rpm / 60.0 if kind != "none" else None
     with tempfile.TemporaryDirectory() as tmp:
         # the real record: its figures at 12 kHz, its diagnosis through the import
-        ch = read_channel(Path(cwru) / row["file"], f"X{int(row['record']):03d}_DE_time")
+        ch = read_channel(Path(cwru) / row["file"], channel)
         x = np.asarray(ch.samples, dtype=np.float64)
         fs_real = float(row["fs_hz"])
         x12 = signal.resample_poly(x, 1, round(fs_real / FS)) if fs_real > FS else x
         real = figures(x12, FS, defect_hz)
         rec = Path(tmp) / "real.mcap"
         import_file(ImportOptions(file=str(Path(cwru) / row["file"]), output=str(rec),
-                                  channel=f"X{int(row['record']):03d}_DE_time",
-                                  fs=row["fs_hz"], units="g", rpm=row["rpm"],
-                                  bearing=["6205-2RS"]))
+                                  channel=channel, fs=row["fs_hz"], units="g", rpm=str(rpm),
+                                  bearing=[bearing]))
         real_call = diagnose_recording(str(rec)).summary()
         # the simulation of the same record
-        box = GearboxRun(sim_params(row, overrides))
+        box = GearboxRun(sim_params(row, overrides, rpm))
         settle = box.step(round(SETTLE_S * box.fs))
         box.pop_conditions()
         n = round(duration * box.fs)
         blocks = [box.step(min(8192, n - k)) for k in range(0, n, 8192)]
-        a = np.concatenate([b.acceleration for b in blocks])
-        sim = figures(a / G0, float(box.params["accel_rate_hz"]), defect_hz)
-        path = Path(tmp) / "sim.mcap"
-        write_blocks(path, iter(blocks), box.params, start_ns=0,
-                     conditions=box.pop_conditions)
+        fs_sim = float(box.params["accel_rate_hz"])
         del settle
+        if fan_end:
+            # the fan-end sensor, read as the real channel is: an import of its samples
+            a = np.concatenate([b.acceleration2 for b in blocks])
+            sim = figures(a / G0, fs_sim, defect_hz)
+            npy = Path(tmp) / "sim2.npy"
+            np.save(npy, a / G0)
+            path = Path(tmp) / "sim2.mcap"
+            import_file(ImportOptions(file=str(npy), output=str(path), fs=str(fs_sim),
+                                      units="g", rpm=str(rpm), bearing=[bearing]))
+        else:
+            a = np.concatenate([b.acceleration for b in blocks])
+            sim = figures(a / G0, fs_sim, defect_hz)
+            path = Path(tmp) / "sim.mcap"
+            write_blocks(path, iter(blocks), box.params, start_ns=0,
+                         conditions=box.pop_conditions)
         sim_call = diagnose_recording(str(path)).summary()
     return {"row": row, "real": real, "sim": sim, "real_call": real_call["fault"],
             "sim_call": sim_call["fault"]}
@@ -132,6 +170,8 @@ def main() -> int:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--duration", type=float, default=4.0, help="simulated seconds per record")
     ap.add_argument("--records", default="", help="only these records (comma separated)")
+    ap.add_argument("--table", type=Path, help="the records table (default: CWRU/records.csv; "
+                    "bench/cwru_heldout.csv: held out, fan-end faults on bearing 1b)")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="a parameter over the cwru_rig preset's (repeatable), to try one")
     args = ap.parse_args()
@@ -144,10 +184,11 @@ def main() -> int:
         return 2
     if overrides:
         print("over the preset: " + ", ".join(f"{k} = {v}" for k, v in overrides.items()))
-    if not (args.cwru / "records.csv").exists():
-        print(f"no CWRU data set at {args.cwru} (records.csv): give --cwru DIR", file=sys.stderr)
+    table = args.table or args.cwru / "records.csv"
+    if not table.exists():
+        print(f"no records table {table}: give --cwru DIR (or --table CSV)", file=sys.stderr)
         return 2
-    rows = list(csv.DictReader(open(args.cwru / "records.csv", newline="")))
+    rows = list(csv.DictReader(open(table, newline="")))
     if args.records:
         wanted = set(args.records.split(","))
         rows = [r for r in rows if r["record"] in wanted]
