@@ -43,9 +43,11 @@ def default_cwru() -> Path:
     return Path(os.environ.get("GEAR_SIM_CWRU", ROOT.parent / "shared" / "cwru"))
 
 
-def manifest(records: Path, cwru: Path, out: Path) -> list[dict[str, str]]:
+def manifest(records: Path, cwru: Path, out: Path, resample_hz: float | None = None
+             ) -> list[dict[str, str]]:
     """The import manifest of a records table; each file checked against its SHA-256 where
-    the table gives one (the figures are of those bytes)."""
+    the table gives one (the figures are of those bytes). ``resample_hz``: every record
+    imported at that rate (`gear_sim import --resample-hz`)."""
     rows = list(csv.DictReader(open(records, newline="")))
     for r in rows:
         path = cwru / r["file"]
@@ -60,14 +62,15 @@ def manifest(records: Path, cwru: Path, out: Path) -> list[dict[str, str]]:
                                  f"(the bytes {records} was measured on)")
     with open(out, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=["file", "output", "channel", "fs", "units", "rpm",
-                                           "bearing", "label"])
+                                           "bearing", "label", "resample_hz"])
         w.writeheader()
         for r in rows:
             w.writerow({"file": str(cwru / r["file"]), "output": f"rec{r['record']}",
                         "channel": r.get("channel") or f"X{int(r['record']):03d}_DE_time",
                         "fs": r["fs_hz"], "units": "g", "rpm": r["rpm"],
                         "bearing": r.get("bearing") or "6205-2RS",
-                        "label": TRUTH[r["fault"]]})
+                        "label": TRUTH[r["fault"]],
+                        "resample_hz": "" if resample_hz is None else f"{resample_hz:g}"})
     return rows
 
 

@@ -224,7 +224,8 @@ def main() -> int:
             y_sim.append(str(u["bearing1_fault"]))
     # 2. the real records, through the import and the same indicators
     with tempfile.TemporaryDirectory() as tmp:
-        rows = manifest(records, args.cwru, Path(tmp) / "manifest.csv")
+        # at the simulated records' rate: every feature is read in the band it was learnt in
+        rows = manifest(records, args.cwru, Path(tmp) / "manifest.csv", resample_hz=12000.0)
         imported = gear_sim("import", "--manifest", str(Path(tmp) / "manifest.csv"),
                             "-o", f"{tmp}/", "--quiet")
         if imported.returncode != 0:

@@ -217,6 +217,45 @@ def test_tacho_gives_the_speed_and_metadata_names_the_source(tmp_path: Path) -> 
     assert yaml.safe_load(custom["import_options"])["ppr"] == 2
 
 
+
+def test_resampling_keeps_the_band_drops_what_would_alias_and_keeps_the_speed(
+        tmp_path: Path) -> None:
+    fs, n = 48000.0, 48000 * 3
+    t = np.arange(n) / fs
+    # a 1 kHz line to keep and a 20 kHz one that 12 kHz would fold onto 4 kHz; a tacho of
+    # one pulse a turn at 1500 rpm; a clipped run in the middle
+    x = (np.sin(2 * np.pi * 1000.0 * t) + 0.5 * np.sin(2 * np.pi * 20000.0 * t)
+         + 0.001 * np.random.default_rng(5).standard_normal(n))
+    x[60000:60040] = 1.6
+    tach = np.where((t * 25.0) % 1.0 < 0.5, 5.0, 0.0)
+    src = tmp_path / "fast.npz"
+    np.savez(src, accel=x, tacho=tach)
+    opts = ImportOptions(file=str(src), output=str(tmp_path / "slow.mcap"), channel="accel",
+                         fs=str(fs), tacho="tacho", units="m/s2", resample_hz=12000.0)
+    got = import_file(opts)
+    assert got.fs_hz == 12000.0 and got.samples == n // 4
+    rec = Recording(tmp_path / "slow.mcap")
+    _, a = rec.series("/gear/acceleration")
+    assert a.shape[0] == n // 4
+    spec = np.abs(np.fft.rfft(a[3000:-3000] * np.hanning(a.shape[0] - 6000)))
+    f = np.fft.rfftfreq(a.shape[0] - 6000, 1 / 12000.0)
+    kept = spec[np.argmin(np.abs(f - 1000.0))]
+    folded = spec[np.argmin(np.abs(f - 4000.0))]
+    assert folded < 1e-3 * kept                          # the 20 kHz line filtered out
+    _, speed = rec.series("/gear/shaft1_speed")
+    assert np.median(speed) == pytest.approx(1500.0, rel=0.005)
+    assert float(rec.parameters()["accel_rate_hz"]) == 12000.0
+    (cond,) = rec.conditions()
+    start, end = cond["clipped_s"][0]                    # where it was, on the new grid
+    assert start == pytest.approx(60000 / fs, abs=2 / 12000.0)
+    assert end == pytest.approx(60040 / fs, abs=2 / 12000.0)
+    # a rate with no small ratio to the file's is refused, naming both; nothing written
+    bad = ImportOptions(file=str(src), output=str(tmp_path / "bad.mcap"), channel="accel",
+                        fs=str(fs), rpm="1500", resample_hz=12345.6)
+    with pytest.raises(ImportFileError, match="12345.6 / 48000"):
+        import_file(bad)
+    assert not (tmp_path / "bad.mcap").exists()
+
 def test_a_directory_recording_reads_in_rosbags(tmp_path: Path) -> None:
     from rosbags.highlevel import AnyReader
 

@@ -20,6 +20,7 @@ import shutil
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
@@ -52,7 +53,7 @@ PUBLISH_RATE_HZ = 50.0       # blocks per second, as gear_node's default
 # the options a manifest's columns may set (named as the options, - as _)
 OPTIONS = ("file", "output", "format", "channel", "fs", "units", "sensitivity_mv_per_g",
            "rpm", "shaft_hz", "tacho", "ppr", "preset", "params", "bearing",
-           "bearing_geometry", "label")
+           "bearing_geometry", "label", "resample_hz")
 
 
 class ImportFileError(GearSimError):
@@ -79,6 +80,7 @@ class ImportOptions:
     bearing: list[str] = field(default_factory=list)
     bearing_geometry: str | None = None
     label: str | None = None
+    resample_hz: float | None = None
 
     def record(self) -> dict[str, Any]:
         """The options as given, for the recording's metadata."""
@@ -201,6 +203,7 @@ def import_file(opts: ImportOptions) -> Imported:
         raise ImportFileError(f"{src}: {x.shape[0]} samples are less than one second at "
                            f"{fs:g} Hz; the analyses need several shaft revolutions")
     accel = _acceleration(x, opts.units, opts.sensitivity_mv_per_g)
+    ratio = _resampling(opts.resample_hz, fs)
     geometries, designations = _bearings(opts)
     # the speed
     tacho_kind = "synthesized"
@@ -228,19 +231,70 @@ def import_file(opts: ImportOptions) -> Imported:
                                "tachometer channel (--tacho NAME --ppr N)")
         rpm_series = np.full(x.shape[0], float(rpm))
         tacho = synthesized_tacho(rpm_series, fs, opts.ppr)
+    clipped = clipped_runs(x)          # on the file's own samples, where the rail is
+    source_fs = fs
+    if ratio is not None:
+        accel, rpm_series, tacho, clipped, fs = _resampled(
+            accel, rpm_series, tacho, clipped, fs, ratio, tacho_kind == "measured", opts.ppr)
     mean_rpm = float(np.mean(rpm_series))
     _check_speed(mean_rpm, fs, geometries or {"1": Geometry.skf_6205()})
-    clipped = clipped_runs(x)
     values = _machine(opts, fs, mean_rpm, geometries)
     truth = _condition(opts, clipped, fs, designations, tacho_kind)
     meta = {"source_file": str(src.resolve()), "source_sha256": sha256(src),
             "source_channel": ch.name, "source_units": ch.units or opts.units,
             "tacho": tacho_kind, "import_options": yaml.safe_dump(opts.record(), sort_keys=False),
-            "clipped_sections": str(len(clipped)), "imported_by": "gear_sim import"}
+            "clipped_sections": str(len(clipped)), "source_fs_hz": f"{source_fs:g}",
+            "imported_by": "gear_sim import"}
     out = Path(opts.output)
     _write(out, values, fs, accel, rpm_series, tacho, truth, meta)
-    return Imported(out, int(x.shape[0]), float(fs), mean_rpm, tacho_kind,
+    return Imported(out, int(accel.shape[0]), float(fs), mean_rpm, tacho_kind,
                     [(s / fs, e / fs) for s, e in clipped], designations)
+
+
+def _resampling(rate: float | str | None, fs: float) -> Fraction | None:
+    """The rational factor --resample-hz asks of a file sampled at ``fs`` (None: none, or
+    the file's own rate); ImportFileError for a rate out of range or no small ratio."""
+    if rate is None or rate == "":
+        return None
+    try:
+        new = float(rate)
+    except ValueError:
+        raise ImportFileError(f"--resample-hz {rate!r}: expected a rate in Hz") from None
+    if not (math.isfinite(new) and 1000.0 <= new <= 1.0e6):
+        raise ImportFileError(f"--resample-hz {new:g}: expected a sample rate in [1000, 1e6] Hz")
+    ratio = Fraction(repr(new)) / Fraction(repr(float(fs)))
+    if ratio == 1:
+        return None
+    if ratio.numerator > 1000 or ratio.denominator > 1000:
+        raise ImportFileError(f"--resample-hz {new:g}: {new:g} / {fs:g} Hz is no ratio of "
+                              "integers up to 1000; choose a rate such as "
+                              f"{fs / round(fs / new):g} Hz")
+    return ratio
+
+
+def _resampled(accel: NDArray[np.float64], rpm: NDArray[np.float64],
+               tacho: NDArray[np.float64], clipped: list[tuple[int, int]], fs: float,
+               ratio: Fraction, measured: bool, ppr: int
+               ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
+                          list[tuple[int, int]], float]:
+    """Everything of an import on the grid of ``fs`` x ``ratio``: the acceleration by
+    polyphase filtering (scipy's resample_poly, its Kaiser anti-alias filter below the new
+    Nyquist), the speed and a measured tacho's level interpolated at the new instants (a
+    pulse train filtered would ring about its edges), a synthesized tacho made anew, the
+    clipped sections' ends carried over."""
+    from scipy.signal import resample_poly
+
+    new_fs = fs * ratio.numerator / ratio.denominator
+    a = np.asarray(resample_poly(accel, ratio.numerator, ratio.denominator), dtype=np.float64)
+    t_old = np.arange(accel.shape[0]) / fs
+    t_new = np.arange(a.shape[0]) / new_fs
+    speed = np.interp(t_new, t_old, rpm)
+    tch = (np.interp(t_new, t_old, tacho) if measured
+           else synthesized_tacho(speed, new_fs, ppr))
+    scale = new_fs / fs
+    runs = [(int(s * scale), max(int(s * scale) + 1, math.ceil(e * scale)))
+            for s, e in clipped]
+    return a, speed, tch, runs, float(new_fs)
 
 
 def _check_speed(rpm: float, fs: float, geometries: Mapping[str, Geometry]) -> None:

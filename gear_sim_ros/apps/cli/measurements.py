@@ -50,6 +50,10 @@ def add_import(sub: Any) -> None:
                      help="bearing 1's geometry when it is not in the catalogue")
     imp.add_argument("--label", help="the truth, if known: none, outer, inner, ball, cage "
                      "(default: unknown)")
+    imp.add_argument("--resample-hz", type=float, metavar="N", help="write the recording "
+                     "at N Hz (polyphase, anti-aliased below N/2; N over the file's rate a "
+                     "ratio of integers up to 1000): to read a file as a model trained at "
+                     "another rate does, or to shrink a fast one")
     imp.add_argument("--quiet", action="store_true", help="no progress bar")
     imp.set_defaults(func=cmd_import)
 
@@ -88,7 +92,7 @@ def _options(args: argparse.Namespace, file: str, output: str, row: dict[str, st
             continue
         if key == "bearing":
             given[key] = [v for v in value.split(";") if v]
-        elif key == "sensitivity_mv_per_g" or key == "shaft_hz":
+        elif key in ("sensitivity_mv_per_g", "shaft_hz", "resample_hz"):
             given[key] = float(value)
         elif key == "ppr":
             given[key] = int(value)
