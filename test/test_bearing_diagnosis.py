@@ -5,6 +5,8 @@ still read its own line beside them."""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 
 from gear_sim_ros.analysis.bearing_diagnosis import diagnose_bearings, shaft_line_bins
@@ -82,3 +84,19 @@ def test_the_other_faults_standing_are_listed_beside_the_call() -> None:
                                [Hypothesis("1", f, "raw", 0.0, 4.0, 1.0, [], 5.0)
                                 for f in ("outer", "inner", "ball", "cage")], {})
     assert RecordingDiagnosis("rec", healthy, {"1": 29.9}).also_standing() == []
+
+
+def test_a_speed_given_wrong_is_told_from_the_records_own_1x() -> None:
+    from gear_sim_ros.apps.diagnose import speed_notes
+
+    rng = np.random.default_rng(6)
+    n = int(10 * FS)
+    x = _shaft_knocks(rng, n) + 0.3 * rng.standard_normal(n)      # the shaft at SHAFT_HZ
+    orders = CATALOGUE["6205-2RS"][0].orders()
+    right = diagnose_bearings(x, FS, SHAFT_HZ, {"1": orders})
+    assert speed_notes(right, SHAFT_HZ, 0.02) == []
+    given = SHAFT_HZ / 1.03                 # a speed field 3 % low, as CWRU 279's is 2.4 %
+    wrong = diagnose_bearings(x, FS, given, {"1": orders})
+    (note,) = speed_notes(wrong, given, 0.02)
+    rpm, pct = re.search(r"at (\d+) rpm, ([+-][\d.]+) %", note).groups()
+    assert abs(int(rpm) - 60 * SHAFT_HZ) <= 3 and abs(float(pct) - 3.0) <= 0.15, note

@@ -252,7 +252,7 @@ def test_resampling_keeps_the_band_drops_what_would_alias_and_keeps_the_speed(
     # a rate with no small ratio to the file's is refused, naming both; nothing written
     bad = ImportOptions(file=str(src), output=str(tmp_path / "bad.mcap"), channel="accel",
                         fs=str(fs), rpm="1500", resample_hz=12345.6)
-    with pytest.raises(ImportFileError, match="12345.6 / 48000"):
+    with pytest.raises(ImportFileError, match=r"12345\.6 / 48000"):
         import_file(bad)
     assert not (tmp_path / "bad.mcap").exists()
 

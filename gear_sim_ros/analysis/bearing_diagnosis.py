@@ -324,6 +324,40 @@ def shaft_line_bins(ratio: Array, df: float, shaft_hz: float, search: float,
     return out
 
 
+
+def comb_speed(ses: Ses, shaft_hz: float, wide: float = 0.05, harmonics: int = 3
+               ) -> float | None:
+    """The shaft speed an SES's own 1x comb says, searched over +-``wide`` of ``shaft_hz``:
+    the speed whose first ``harmonics`` multiples hold the most log(1 + ratio) (each the
+    largest of its three bins), if its 1x stands at the 1 % false-alarm level of the window;
+    None otherwise. Three harmonics, not ten: a bearing line near a multiple of a speed in
+    the window poses as that multiple (the 6203's BPFO at 3.053x is 3 x 1.018x, and a comb
+    of ten read the CWRU fan end's outer races as 2 % fast), while the 1x, 2x and 3x are
+    the shaft's own. A check on the nominal speed, not a replacement for it: the bearing
+    lines are searched about the nominal (tried as their centre on the CWRU records, it
+    gained one record and lost another: docs/validation.md)."""
+    ratio = ses.power / ses.background
+    df = float(ses.frequency_hz[1])
+    if df > 0.01 * shaft_hz:
+        return None          # too short a record to place the 1x within 1 % of it
+    top = ratio.shape[0] - 2
+    lo = max(2, int(np.ceil((1.0 - wide) * shaft_hz / df)))
+    hi = int(np.floor((1.0 + wide) * shaft_hz / df))
+    if hi * harmonics + 1 >= top or hi <= lo:
+        return None
+    j = np.arange(lo, hi + 1)
+    peak = np.maximum(np.maximum(ratio[:-2], ratio[1:-1]), ratio[2:])   # bins c-1 .. c+1
+    total = np.zeros(j.shape[0])
+    for k in range(1, harmonics + 1):
+        total += np.log1p(peak[np.rint(k * j).astype(int) - 1])
+    best = int(j[int(np.argmax(total))])
+    if peak[best - 1] < anchor_level(hi - lo + 1):
+        return None
+    c = best - 1 + int(np.argmax(ratio[best - 1:best + 2]))    # the 1x's own bin
+    y0, y1, y2 = np.log1p(ratio[c - 1:c + 2])
+    den = y0 - 2.0 * y1 + y2
+    return float((c + (0.5 * (y0 - y2) / den if den < 0 else 0.0)) * df)
+
 def _series_score(ratio: Array, df: float, shaft_hz: float, series: Sequence[tuple[str, float]],
                   anchors: Sequence[float], search: float,
                   blocked: Array | None = None) -> tuple[float, float, list[int]]:

@@ -18,6 +18,7 @@ from gear_sim_ros.analysis.bearing_diagnosis import (
     BearingDiagnosis,
     Hypothesis,
     Settings,
+    comb_speed,
     diagnose_bearings,
 )
 from gear_sim_ros.analysis.severity import iso_band_hz, iso_zone, velocity_rms_mm_s
@@ -175,6 +176,20 @@ class RecordingDiagnosis:
         return lines
 
 
+
+def speed_notes(result: BearingDiagnosis, shaft_hz: float, search: float) -> list[str]:
+    """A note when the record's own 1x comb puts the shaft more than three quarters of the
+    speed search from the speed given (a nominal rpm, or a file's speed field, that is
+    off): the bearing lines are sought within +-search of the speed given."""
+    ses = result.spectra.get("raw") or next(iter(result.spectra.values()), None)
+    seen = comb_speed(ses, shaft_hz) if ses is not None else None
+    if seen is None or abs(seen / shaft_hz - 1.0) <= 0.75 * search:
+        return []
+    return [f"the record's 1x line and its harmonics put the shaft at {60.0 * seen:.0f} rpm, "
+            f"{100.0 * (seen / shaft_hz - 1.0):+.1f} % from the {60.0 * shaft_hz:.0f} rpm "
+            f"given; the bearing lines are sought within +-{100.0 * search:g} % of the speed "
+            "given: if that speed is wrong, import again with the measured one (--rpm)"]
+
 def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0,
                        line_hz: float | None = None) -> RecordingDiagnosis:
     with Recording(path) as rec:
@@ -254,6 +269,7 @@ def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0,
         not measured or bool(conditions[0].get("gears_known")))
     settings = Settings(methods=GEARBOX_METHODS) if has_gears else Settings()
     result = diagnose_bearings(a - np.mean(a), fs, reference, bearings, settings)
+    notes += speed_notes(result, reference, settings.speed_search)
     gears: list[dict[str, Any]] = []
     if measured and not conditions[0].get("gears_known"):
         notes.append("the machine's gears are not known (no --preset or --params at "
