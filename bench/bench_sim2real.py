@@ -130,6 +130,8 @@ def missed(rows: list[dict[str, str]], called: list[str]) -> None:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--units", type=int, default=2000)
+    ap.add_argument("--spec", type=Path, default=SPEC, help="the data set's spec (default: "
+                    "docs/scenarios/cwru_sim2real.yaml)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", type=Path, default=ROOT / "build" / "sim2real")
     ap.add_argument("--cwru", type=Path, default=default_cwru(),
@@ -157,7 +159,7 @@ def main() -> int:
     # 1. the simulated training set
     spec = args.out.with_suffix(".yaml")
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    text = SPEC.read_text()
+    text = args.spec.read_text()
     spec.write_text(text.replace("units: 2000", f"units: {args.units}"))
     if args.reuse:
         if not (args.out / "index.parquet").exists():
