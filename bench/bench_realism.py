@@ -50,8 +50,8 @@ from gear_sim_ros.apps.importer import ImportOptions, import_file  # noqa: E402
 from gear_sim_ros.errors import GearSimError  # noqa: E402
 from gear_sim_ros.io.measurement import read_channel  # noqa: E402
 from gear_sim_ros.io.offline import write_blocks  # noqa: E402
-from gear_sim_ros.model.bearing_catalogue import CATALOGUE  # noqa: E402
-from gear_sim_ros.model.bearings import G0, Geometry  # noqa: E402
+from gear_sim_ros.model.bearing_catalogue import bearing  # noqa: E402
+from gear_sim_ros.model.bearings import G0  # noqa: E402
 from gear_sim_ros.model.runner import GearboxRun  # noqa: E402
 from gear_sim_ros.model.schema import parse_assignment, resolve  # noqa: E402
 
@@ -59,12 +59,17 @@ KIND = {"IR": "inner", "OR": "outer", "B": "ball", "normal": "none"}
 ANGLE = {"6": 0.0, "3": 90.0, "12": 180.0, "": 0.0}
 MM_PER_MIL = 0.0254
 FS = 12000.0
+SETTLE_S = 0.25
 FAN_END = "6203-2RS"     # a table row of this bearing is a fan-end fault: bearing 1b
 
 
-def defect_orders(bearing: str) -> dict[str, float]:
-    g = CATALOGUE[bearing][0] if bearing in CATALOGUE else Geometry.skf_6205()
-    o = g.orders()
+def designation(row: dict[str, str]) -> str:
+    """The row's bearing as the catalogue names it (the drive end's 6205 by default)."""
+    return bearing(row.get("bearing") or "6205-2RS")[0]
+
+
+def defect_orders(name: str) -> dict[str, float]:
+    o = bearing(name)[1].orders()
     return {"inner": o["bpfi"], "outer": o["bpfo"], "ball": 2 * o["bsf"]}
 
 
@@ -75,7 +80,6 @@ def speed_rpm(row: dict[str, str], cwru: str) -> float:
     except ValueError:
         field = read_channel(Path(cwru) / row["file"], row["rpm"])
         return float(np.asarray(field.samples).ravel()[0])
-SETTLE_S = 0.25
 
 
 def default_cwru() -> Path:
@@ -91,7 +95,7 @@ def sim_params(row: dict[str, str], overrides: dict[str, Any] | None = None,
     p: dict[str, Any] = {"preset": "cwru_rig",
                          "input_speed_rpm": float(row["rpm"]) if rpm is None else rpm,
                          "noise_seed": seed}
-    b = "1b" if row.get("bearing") == FAN_END else "1"
+    b = "1b" if designation(row) == FAN_END else "1"
     if kind != "none":
         p.update({f"bearing{b}_fault": kind,
                   f"bearing{b}_defect_mm": float(row["size_mil"]) * MM_PER_MIL,
@@ -104,10 +108,10 @@ def one(args: tuple[dict[str, str], str, float, dict[str, Any]]) -> dict[str, An
     row, cwru, duration, overrides = args
     kind = KIND[row["fault"]]
     rpm = speed_rpm(row, cwru)
-    bearing = row.get("bearing") or "6205-2RS"
-    fan_end = bearing == FAN_END
+    name = designation(row)
+    fan_end = name == FAN_END
     channel = row.get("channel") or f"X{int(row['record']):03d}_DE_time"
-    defect_hz = defect_orders(bearing)[kind] * rpm / 60.0 if kind != "none" else None
+    defect_hz = defect_orders(name)[kind] * rpm / 60.0 if kind != "none" else None
     with tempfile.TemporaryDirectory() as tmp:
         # the real record: its figures at 12 kHz, its diagnosis through the import
         ch = read_channel(Path(cwru) / row["file"], channel)
@@ -118,7 +122,7 @@ def one(args: tuple[dict[str, str], str, float, dict[str, Any]]) -> dict[str, An
         rec = Path(tmp) / "real.mcap"
         import_file(ImportOptions(file=str(Path(cwru) / row["file"]), output=str(rec),
                                   channel=channel, fs=row["fs_hz"], units="g", rpm=str(rpm),
-                                  bearing=[bearing]))
+                                  bearing=[name]))
         real_call = diagnose_recording(str(rec)).summary()
         # the simulation of the same record
         box = GearboxRun(sim_params(row, overrides, rpm))
@@ -128,19 +132,16 @@ def one(args: tuple[dict[str, str], str, float, dict[str, Any]]) -> dict[str, An
         blocks = [box.step(min(8192, n - k)) for k in range(0, n, 8192)]
         fs_sim = float(box.params["accel_rate_hz"])
         del settle
+        a = np.concatenate([b.acceleration2 if fan_end else b.acceleration for b in blocks])
+        sim = figures(a / G0, fs_sim, defect_hz)
+        path = Path(tmp) / "sim.mcap"
         if fan_end:
             # the fan-end sensor, read as the real channel is: an import of its samples
-            a = np.concatenate([b.acceleration2 for b in blocks])
-            sim = figures(a / G0, fs_sim, defect_hz)
             npy = Path(tmp) / "sim2.npy"
             np.save(npy, a / G0)
-            path = Path(tmp) / "sim2.mcap"
             import_file(ImportOptions(file=str(npy), output=str(path), fs=str(fs_sim),
-                                      units="g", rpm=str(rpm), bearing=[bearing]))
+                                      units="g", rpm=str(rpm), bearing=[name]))
         else:
-            a = np.concatenate([b.acceleration for b in blocks])
-            sim = figures(a / G0, fs_sim, defect_hz)
-            path = Path(tmp) / "sim.mcap"
             write_blocks(path, iter(blocks), box.params, start_ns=0,
                          conditions=box.pop_conditions)
         sim_call = diagnose_recording(str(path)).summary()

@@ -290,6 +290,14 @@ def anchor_level(bins: int, false_alarm: float = 0.01) -> float:
     return float(-np.log(1.0 - (1.0 - false_alarm) ** (1.0 / max(bins, 1))))
 
 
+def peak_bin(ratio: Array, j: int) -> float:
+    """Where the line of bin ``j`` peaks, to a fraction of a bin: the vertex of the parabola
+    through log(1 + ratio) at j - 1, j, j + 1 (j itself where they do not bend down)."""
+    y0, y1, y2 = np.log1p(ratio[j - 1:j + 2])
+    den = y0 - 2.0 * y1 + y2
+    return float(j + (0.5 * (y0 - y2) / den if den < 0 else 0.0))
+
+
 def shaft_line_bins(ratio: Array, df: float, shaft_hz: float, search: float,
                     orders: int = SHAFT_ORDERS) -> Array:
     """Which bins of an SES hold one of the shaft's first ``orders`` harmonics. The shaft's
@@ -310,10 +318,7 @@ def shaft_line_bins(ratio: Array, df: float, shaft_hz: float, search: float,
     j1 = lo + int(np.argmax(ratio[lo:hi + 1]))
     if ratio[j1] < anchor_level(hi - lo + 1):
         return out
-    # the 1x's frequency to a fraction of a bin (the parabola through its three bins)
-    y0, y1, y2 = np.log1p(ratio[j1 - 1:j1 + 2])
-    den = y0 - 2.0 * y1 + y2
-    f1 = (j1 + (0.5 * (y0 - y2) / den if den < 0 else 0.0)) * df
+    f1 = peak_bin(ratio, j1) * df
     for k in range(1, orders + 1):
         c = round(k * f1 / df)
         w = 1 + int(np.ceil(0.25 * k))     # the interpolated 1x is good to about 1/4 bin
@@ -322,7 +327,6 @@ def shaft_line_bins(ratio: Array, df: float, shaft_hz: float, search: float,
         if np.max(ratio[c - w:c + w + 1]) >= anchor_level(2 * w + 1):
             out[c - w:c + w + 1] = True
     return out
-
 
 
 def comb_speed(ses: Ses, shaft_hz: float, wide: float = 0.05, harmonics: int = 3
@@ -354,9 +358,8 @@ def comb_speed(ses: Ses, shaft_hz: float, wide: float = 0.05, harmonics: int = 3
     if peak[best - 1] < anchor_level(hi - lo + 1):
         return None
     c = best - 1 + int(np.argmax(ratio[best - 1:best + 2]))    # the 1x's own bin
-    y0, y1, y2 = np.log1p(ratio[c - 1:c + 2])
-    den = y0 - 2.0 * y1 + y2
-    return float((c + (0.5 * (y0 - y2) / den if den < 0 else 0.0)) * df)
+    return peak_bin(ratio, c) * df
+
 
 def _series_score(ratio: Array, df: float, shaft_hz: float, series: Sequence[tuple[str, float]],
                   anchors: Sequence[float], search: float,

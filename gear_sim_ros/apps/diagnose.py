@@ -176,7 +176,6 @@ class RecordingDiagnosis:
         return lines
 
 
-
 def speed_notes(result: BearingDiagnosis, shaft_hz: float, search: float) -> list[str]:
     """A note when the record's own 1x comb puts the shaft more than three quarters of the
     speed search from the speed given (a nominal rpm, or a file's speed field, that is
@@ -189,6 +188,7 @@ def speed_notes(result: BearingDiagnosis, shaft_hz: float, search: float) -> lis
             f"{100.0 * (seen / shaft_hz - 1.0):+.1f} % from the {60.0 * shaft_hz:.0f} rpm "
             f"given; the bearing lines are sought within +-{100.0 * search:g} % of the speed "
             "given: if that speed is wrong, import again with the measured one (--rpm)"]
+
 
 def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0,
                        line_hz: float | None = None) -> RecordingDiagnosis:

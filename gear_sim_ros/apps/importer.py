@@ -251,15 +251,11 @@ def import_file(opts: ImportOptions) -> Imported:
                     [(s / fs, e / fs) for s, e in clipped], designations)
 
 
-def _resampling(rate: float | str | None, fs: float) -> Fraction | None:
+def _resampling(new: float | None, fs: float) -> Fraction | None:
     """The rational factor --resample-hz asks of a file sampled at ``fs`` (None: none, or
     the file's own rate); ImportFileError for a rate out of range or no small ratio."""
-    if rate is None or rate == "":
+    if new is None:
         return None
-    try:
-        new = float(rate)
-    except ValueError:
-        raise ImportFileError(f"--resample-hz {rate!r}: expected a rate in Hz") from None
     if not (math.isfinite(new) and 1000.0 <= new <= 1.0e6):
         raise ImportFileError(f"--resample-hz {new:g}: expected a sample rate in [1000, 1e6] Hz")
     ratio = Fraction(repr(new)) / Fraction(repr(float(fs)))
