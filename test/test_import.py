@@ -143,6 +143,91 @@ def test_units_volts_need_a_sensitivity(tmp_path: Path) -> None:
         _import(tmp_path, src, fs=str(FS), rpm="1797", scale=0.0)
 
 
+def test_the_unit_a_file_declares_is_read_and_another_quantity_refused(tmp_path: Path
+                                                                      ) -> None:
+    from nptdms import ChannelObject, TdmsWriter
+
+    x = _signal()
+    src = tmp_path / "u.tdms"
+    with TdmsWriter(str(src)) as w:
+        w.write_segment([ChannelObject("G", name, x * k, properties={
+            "wf_increment": 1.0 / FS, "unit_string": unit}) for name, unit, k in (
+                ("Accel", "m/s^2", 1.0), ("Sensor", "mV", 100.0), ("Vel", "mm/s", 1.0),
+                ("Mic", "Pa", 1.0), ("Odd", "EU", 1.0))])
+    out = tmp_path / "rec"
+    # m/s^2 read as m/s^2, not as the default g (9.8 times too large)
+    got = import_file(ImportOptions(file=str(src), output=str(out), channel="G/Accel",
+                                    rpm="1797"))
+    assert np.allclose(_accel(Recording(out)), x) and not got.notes
+    # mV: volts times 1e-3, through the sensitivity
+    got = import_file(ImportOptions(file=str(src), output=str(tmp_path / "mv"),
+                                    channel="G/Sensor", rpm="1797",
+                                    sensitivity_mv_per_g=100.0))
+    assert np.allclose(_accel(Recording(got.output)), x * 9.80665)
+    for channel, word in (("G/Vel", "a velocity"), ("G/Mic", "a pressure"),
+                          ("G/Odd", "no unit of acceleration")):
+        with pytest.raises(ImportFileError, match=f"'{channel}' is in .*{word}.*--units"):
+            import_file(ImportOptions(file=str(src), output=str(tmp_path / "no"),
+                                      channel=channel, rpm="1797"))
+        assert not (tmp_path / "no").exists()
+    # --units given overrides the file, and the import says so
+    got = import_file(ImportOptions(file=str(src), output=str(tmp_path / "given"),
+                                    channel="G/Vel", rpm="1797", units="g"))
+    assert np.allclose(_accel(Recording(got.output)), x * 9.80665)
+    assert got.notes == ["the file gives channel 'G/Vel' the unit 'mm/s' (a velocity); "
+                         "read as --units g, as given"]
+
+
+def test_a_spreadsheets_csv_and_a_loggers_units_row_are_read(tmp_path: Path) -> None:
+    x = _signal(n=14000)
+    # the decimal comma and the semicolon of a spreadsheet's export, and a units row
+    eu = tmp_path / "eu.csv"
+    eu.write_text("Zeit;Beschleunigung\ns;m/s^2\n" + "".join(
+        f"{i / FS:.6f};{v:.9f}\n".replace(".", ",") for i, v in enumerate(x)))
+    rec = _import(tmp_path, eu, channel="Beschleunigung", fs="Zeit", rpm="1797")
+    assert np.allclose(_accel(rec), x, atol=1e-9)
+    assert rec.parameters()["accel_rate_hz"] == pytest.approx(FS)
+    rec.close()
+    tab = tmp_path / "eu.tsv"           # tab-separated, the decimal comma, no header
+    tab.write_text("".join(f"{i / FS:.6f}\t{v:.9f}\n".replace(".", ",")
+                           for i, v in enumerate(x)))
+    assert np.allclose(read_channel(tab, "1").samples, x, atol=1e-9)
+    # a unit in the column's name, a comment line above the header, a units row in g
+    br = tmp_path / "br.csv"
+    br.write_text("# exported by a logger\ntime [s],accel\ns,g\n" + "".join(
+        f"{i / FS:.6f},{v:.9f}\n" for i, v in enumerate(x)))
+    got = import_file(ImportOptions(file=str(br), output=str(tmp_path / "br"),
+                                    channel="accel", fs="time [s]", rpm="1797"))
+    assert np.allclose(_accel(Recording(got.output)), x * 9.80665, atol=1e-8)
+    bracket = tmp_path / "bracket.csv"
+    bracket.write_text("t,accel [m/s^2],speed [rpm]\n" + "".join(
+        f"{i / FS:.6f},{v:.9f},{1797 + i % 3}\n" for i, v in enumerate(x)))
+    got = import_file(ImportOptions(file=str(bracket), output=str(tmp_path / "bk"),
+                                    channel="accel [m/s^2]", fs="t", rpm="1797"))
+    assert np.allclose(_accel(Recording(got.output)), x, atol=1e-9)
+    with pytest.raises(ImportFileError, match="'speed \\[rpm\\]' is in 'rpm' \\(a speed\\)"):
+        import_file(ImportOptions(file=str(bracket), output=str(tmp_path / "sp"),
+                                  channel="speed [rpm]", fs="t", rpm="1797"))
+
+
+def test_a_uff_spectrum_is_no_time_record(tmp_path: Path) -> None:
+    import pyuff
+
+    src = tmp_path / "frf.uff"
+    f = np.arange(4096) * 2.0
+    dset = pyuff.prepare_58(func_type=4, rsp_node=1, rsp_dir=3, ref_node=1, ref_dir=3,
+                            id1="frf", data=np.exp(1j * f / 500.0), x=f, abscissa_spacing=1)
+    for axis in ("abscissa", "ordinate", "orddenom", "z_axis"):
+        dset.setdefault(f"{axis}_spec_data_type", 18 if axis == "abscissa" else 12)
+        for key in ("len_unit_exp", "force_unit_exp", "temp_unit_exp"):
+            dset.setdefault(f"{axis}_{key}", 0)
+        dset.setdefault(f"{axis}_axis_lab", "")
+        dset.setdefault(f"{axis}_axis_units_lab", "")
+    pyuff.UFF(str(src)).write_sets(dset, mode="add")
+    with pytest.raises(ImportFileError, match=r"a frequency response function .*not a time"):
+        _import(tmp_path, src, rpm="1797", fs=str(FS))
+
+
 @pytest.mark.parametrize(("make", "message"), [
     (lambda p: p.with_suffix(".xyz").write_bytes(b"1 2 3"), "unknown format"),
     (lambda p: p.with_suffix(".csv").write_text(""), "empty"),

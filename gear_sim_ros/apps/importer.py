@@ -41,6 +41,7 @@ from gear_sim_ros.io.measurement import (
     sha256,
 )
 from gear_sim_ros.io.offline import CLOCK, FLOAT64_MULTI_ARRAY, STRING, block_cdr, clock_cdr
+from gear_sim_ros.io.units import declared
 from gear_sim_ros.model.bearing_catalogue import bearing, parse_geometry
 from gear_sim_ros.model.bearings import FAULT_KINDS, Geometry
 from gear_sim_ros.model.schema import ParameterError, ParamValue, resolve, with_preset
@@ -70,7 +71,7 @@ class ImportOptions:
     format: str | None = None
     channel: str | None = None
     fs: str | None = None
-    units: str = "g"
+    units: str | None = None           # None: the file's declared unit, else g
     sensitivity_mv_per_g: float | None = None
     scale: float = 1.0                 # the file's samples times this are in --units
     start_s: float | None = None       # the stretch of the file kept (default: all of it)
@@ -103,6 +104,7 @@ class Imported:
     clipped: list[tuple[float, float]]
     bearings: dict[str, str]
     flat: list[tuple[float, float]] = field(default_factory=list)   # stuck sections, s
+    notes: list[str] = field(default_factory=list)   # what the user should know of it
 
 
 def _is_float(text: str) -> bool:
@@ -125,6 +127,30 @@ def _rate(opts: ImportOptions) -> float | None:
     except MeasurementError as exc:
         raise ImportFileError(f"--fs {opts.fs!r}: not a number, nor as a field of the file: "
                            f"{exc}") from None
+
+
+def _units(opts: ImportOptions, channel: str, stated: str) -> tuple[str, float, list[str]]:
+    """(--units, the factor the file's declared unit adds, notes): --units as given, or
+    the unit the file declares for the channel, or g where it declares none. A channel
+    the file declares some other quantity (a velocity, a microphone's pressure, a speed)
+    is refused unless --units overrides the file: it is not the accelerometer's."""
+    d = declared(stated)
+    if opts.units is not None:
+        if d.stated and (d.units, d.factor) != (opts.units, 1.0):
+            what = f" ({d.quantity})" if d.quantity else ""
+            return opts.units, 1.0, [f"the file gives channel {channel!r} the unit "
+                                     f"{stated!r}{what}; read as --units {opts.units}, as given"]
+        return opts.units, 1.0, []
+    if not d.stated:
+        return "g", 1.0, []
+    if d.units is None:
+        what = d.quantity or "no unit of acceleration or voltage gear_sim knows"
+        raise ImportFileError(
+            f"{opts.file}: channel {channel!r} is in {stated!r} ({what}), not an "
+            f"acceleration: choose the accelerometer's channel with --channel, or, if the "
+            f"file's unit is wrong, say what the samples are with --units "
+            f"({', '.join(UNITS)})")
+    return d.units, d.factor, []
 
 
 def _acceleration(x: NDArray[np.float64], units: str, sensitivity: float | None
@@ -294,7 +320,8 @@ def import_file(opts: ImportOptions) -> Imported:
     if not (math.isfinite(opts.scale) and opts.scale != 0.0):
         raise ImportFileError(f"--scale {opts.scale:g}: expected a finite factor other than 0 "
                               "(the samples times it are in --units)")
-    accel = _acceleration(x * opts.scale, opts.units, opts.sensitivity_mv_per_g)
+    units, factor, notes = _units(opts, ch.name, ch.units)
+    accel = _acceleration(x * (opts.scale * factor), units, opts.sensitivity_mv_per_g)
     ratio = _resampling(opts.resample_hz, fs)
     geometries, designations = _bearings(opts)
     rpm_series, tacho, tacho_kind = _speed(opts, src, fs, n_file, span)
@@ -310,7 +337,7 @@ def import_file(opts: ImportOptions) -> Imported:
     values = _machine(opts, fs, mean_rpm, geometries)
     truth = measurement_condition(opts, clipped, fs, designations, tacho_kind, flat)
     meta = {"source_file": str(src.resolve()), "source_sha256": sha256(src),
-            "source_channel": ch.name, "source_units": ch.units or opts.units,
+            "source_channel": ch.name, "source_units": ch.units or units, "units": units,
             "tacho": tacho_kind, "import_options": yaml.safe_dump(opts.record(), sort_keys=False),
             "clipped_sections": str(len(clipped)), "flat_sections": str(len(flat)),
             "source_fs_hz": f"{source_fs:g}",
@@ -319,7 +346,7 @@ def import_file(opts: ImportOptions) -> Imported:
     _write(out, values, fs, accel, rpm_series, tacho, truth, meta)
     return Imported(out, int(accel.shape[0]), float(fs), mean_rpm, tacho_kind,
                     [(s / fs, e / fs) for s, e in clipped], designations,
-                    [(s / fs, e / fs) for s, e in flat])
+                    [(s / fs, e / fs) for s, e in flat], notes)
 
 
 def _resampling(new: float | None, fs: float) -> Fraction | None:

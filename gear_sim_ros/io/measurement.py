@@ -172,26 +172,76 @@ def _text(sep: str | None) -> Callable[[Path, str | None], Channel]:
     def read(path: Path, channel: str | None) -> Channel:
         import pandas as pd
 
-        opts: dict[str, Any] = {"sep": r"\s+"} if sep is None else {"sep": sep}
-        head = pd.read_csv(path, nrows=5, header=None, comment="#", **opts)
-        first = head.iloc[0].tolist() if len(head) else []
-        has_header = any(not _is_number(v) for v in first)
-        frame = pd.read_csv(path, header=0 if has_header else None, comment="#", **opts)
+        delimiter, decimal = _dialect(path, sep)
+        opts: dict[str, Any] = {"sep": r"\s+" if delimiter is None else delimiter,
+                                "comment": "#"}
+        head = pd.read_csv(path, nrows=5, header=None, dtype=str, **opts)
+        rows = [[v for v in head.iloc[i].tolist() if isinstance(v, str)]
+                for i in range(len(head))]
+        has_header = bool(rows) and any(not _is_number(v, decimal) for v in rows[0])
+        # a logger's units row under the header (time,accel / s,g): no number in it
+        units_row = has_header and len(rows) > 1 and bool(rows[1]) and not any(
+            _is_number(v, decimal) for v in rows[1])
+        skip = [_content_line(path, 1)] if units_row else None
+        frame = pd.read_csv(path, header=0 if has_header else None, decimal=decimal,
+                            skiprows=skip, **opts)
         names = [str(c) for c in frame.columns]
         name = _choose(path, names, channel, "column")
-        col = frame[frame.columns[names.index(name)]]
+        j = names.index(name)
+        units = _bracketed(name)
+        if units_row and isinstance(head.iloc[1, j], str):
+            units = head.iloc[1, j].strip()
+        col = frame.iloc[:, j]
         values = pd.to_numeric(col, errors="coerce").to_numpy(dtype=np.float64)
         bad = np.flatnonzero(np.isnan(values) & ~col.isna().to_numpy())
         if bad.size:
             raise MeasurementError(f"{path}: column {name!r} row {int(bad[0]) + 1}: "
                                    f"{col.iloc[int(bad[0])]!r} is not a number")
-        return Channel(values, None, name)
+        return Channel(values, None, name, units)
     return read
 
 
-def _is_number(v: Any) -> bool:
+def _dialect(path: Path, sep: str | None) -> tuple[str | None, str]:
+    """(delimiter, decimal mark) of a text file of format separator ``sep`` (None:
+    whitespace): ``sep`` and '.', or, as spreadsheets and loggers export where the decimal
+    mark is a comma, ',' for the mark (and ';' for a CSV's delimiter)."""
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        lines = [ln for ln in (fh.readline() for _ in range(20)) if ln.strip()
+                 and not ln.lstrip().startswith("#")]
+    if sep == ",":
+        semi = [ln.count(";") for ln in lines]
+        if not semi or min(semi) == 0 or len(set(semi)) > 1:
+            return ",", "."
+        sep = ";"
+    fields = [f.strip() for ln in lines for f in (ln.split(sep) if sep else ln.split())]
+    comma = any("," in f and _is_number(f, ",") for f in fields)
+    point = any("." in f and _is_number(f) for f in fields)
+    return sep, "," if comma and not point else "."
+
+
+def _content_line(path: Path, k: int) -> int:
+    """The file line number (0-based) of the k-th line that is neither blank nor a comment."""
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        seen = -1
+        for i, ln in enumerate(fh):
+            if ln.strip() and not ln.lstrip().startswith("#"):
+                seen += 1
+                if seen == k:
+                    return i
+    return k
+
+
+def _bracketed(name: str) -> str:
+    """The unit a column name carries in square brackets (``accel [g]``), or ''."""
+    name = name.strip()
+    if name.endswith("]") and "[" in name:
+        return name[name.rindex("[") + 1:-1].strip()
+    return ""
+
+
+def _is_number(v: Any, decimal: str = ".") -> bool:
     try:
-        float(v)
+        float(v.replace(decimal, ".") if isinstance(v, str) and decimal != "." else v)
         return True
     except (TypeError, ValueError):
         return False
@@ -361,6 +411,13 @@ def _tdms(path: Path, channel: str | None) -> Channel:
 
 # -- UFF type 58 ------------------------------------------------------------------------
 
+# UFF 58's function types that are not a time record (its field 'func_type')
+_UFF_FUNCTIONS = {2: "an auto spectrum", 3: "a cross spectrum", 4: "a frequency response "
+                  "function", 5: "a transmissibility", 6: "a coherence", 7: "an auto "
+                  "correlation", 8: "a cross correlation", 9: "a power spectral density",
+                  12: "a spectrum", 24: "a shock response spectrum", 27: "an order function"}
+
+
 def _uff(path: Path, channel: str | None) -> Channel:
     import pyuff
 
@@ -377,8 +434,18 @@ def _uff(path: Path, channel: str | None) -> Channel:
         names = [f"{i}:{n}" for i, n in enumerate(names)]
     name = _choose(path, names, channel)
     s = sets[names.index(name)]
+    function = int(s.get("func_type", 0))
+    if function not in (0, 1):
+        what = _UFF_FUNCTIONS.get(function, f"function of type {function}")
+        raise MeasurementError(f"{path}: UFF set {name!r} is {what} (function type "
+                               f"{function}), not a time response (type 1): import the "
+                               "time record it was computed from")
     inc = float(s.get("abscissa_inc", 0.0))
-    data = np.real(np.asarray(s["data"]))
+    values = np.asarray(s["data"])
+    if np.iscomplexobj(values) and np.any(values.imag != 0.0):
+        raise MeasurementError(f"{path}: UFF set {name!r} holds complex values: not a "
+                               "time record")
+    data = np.real(values)
     return Channel(data.astype(np.float64), 1.0 / inc if inc > 0 else None, name,
                    str(s.get("ordinate_axis_units_lab", "")).strip())
 

@@ -31,8 +31,9 @@ def add_import(sub: Any) -> None:
     imp.add_argument("--fs", help="sample rate in Hz, or the field holding it (rec.fs), or "
                      "a column of times (time_s: the rate of its uniform grid); "
                      "read from WAV, FLAC, TDMS and UFF files")
-    imp.add_argument("--units", default="g", help="the samples' units: g (default), m/s2, "
-                     "mm/s2 or V")
+    imp.add_argument("--units", help="the samples' units: g, m/s2, "
+                     "mm/s2 or V (default: the unit the file declares for the channel, "
+                     "where it does, else g)")
     imp.add_argument("--sensitivity-mv-per-g", type=float, help="with --units V: the "
                      "accelerometer's sensitivity")
     imp.add_argument("--scale", type=float, default=1.0, help="multiply the file's samples "
@@ -184,6 +185,8 @@ def cmd_import(args: argparse.Namespace) -> int:
                 tqdm.write(f"gear_sim: imported {job.file} -> {got.output}: {got.samples} "
                            f"samples at {got.fs_hz:g} Hz, {got.speed_rpm:.1f} rpm "
                            f"({got.tacho} tacho){clip}", file=sys.stderr)
+                for note in got.notes:
+                    tqdm.write(f"gear_sim: import: {job.file}: note: {note}", file=sys.stderr)
             bar.update()
     if failed:
         print(f"gear_sim: import: {failed} of {len(jobs)} files not imported (nothing "

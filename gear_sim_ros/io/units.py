@@ -1,0 +1,60 @@
+"""What a measurement file says its channel's samples are: the unit it declares, read.
+
+A TDMS channel's ``unit_string``, a UFF 58 set's ordinate label, a CSV's units row or a
+``[unit]`` in its column name say what the samples are. An import that trusted ``--units``'
+default instead would read m/s^2 as g (9.8 times too large) or a velocity channel as an
+acceleration without a word, so the declared unit is read: an acceleration or a voltage is
+taken (``mV`` as V times 1e-3), and anything else is named for what it is (a velocity, a
+pressure, ...) so that the import can refuse the wrong channel.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+# the declared unit, lower case and without blanks -> (the import's --units, factor)
+_ACCELERATION = {
+    "g": ("g", 1.0), "gn": ("g", 1.0), "g0": ("g", 1.0), "g's": ("g", 1.0),
+    "m/s^2": ("m/s2", 1.0), "m/s2": ("m/s2", 1.0), "m/s²": ("m/s2", 1.0),
+    "m/s**2": ("m/s2", 1.0), "ms^-2": ("m/s2", 1.0), "m/sec^2": ("m/s2", 1.0),
+    "m/s/s": ("m/s2", 1.0), "ms-2": ("m/s2", 1.0),
+    "mm/s^2": ("mm/s2", 1.0), "mm/s2": ("mm/s2", 1.0), "mm/s²": ("mm/s2", 1.0),
+    "v": ("V", 1.0), "volt": ("V", 1.0), "volts": ("V", 1.0), "mv": ("V", 1e-3),
+}
+# units that are some other quantity: a channel in them is not the accelerometer's
+_OTHER = {
+    "a velocity": ("m/s", "mm/s", "in/s", "ips", "um/s", "µm/s", "μm/s"),
+    "a displacement": ("m", "mm", "um", "µm", "μm", "mil", "mils", "in"),
+    "a pressure": ("pa", "kpa", "mpa", "bar", "mbar", "psi", "dbspl"),
+    "a speed": ("rpm", "1/min", "r/min", "hz", "rad/s"),
+    "a temperature": ("°c", "degc", "c", "k", "°f", "degf"),
+    "a force": ("n", "kn", "lbf"),
+    "a current": ("a", "ma"),
+}
+UNDECLARED = ("", "full scale")
+
+
+@dataclass(frozen=True)
+class Declared:
+    """A file's declared unit, read."""
+
+    text: str                    # as the file states it
+    units: str | None            # the import's --units it means, None if none
+    factor: float = 1.0          # the samples times this are in ``units``
+    quantity: str = ""           # what it is when not an acceleration: "a velocity", ...
+
+    @property
+    def stated(self) -> bool:
+        return self.text.strip().lower() not in UNDECLARED
+
+
+def declared(text: str) -> Declared:
+    """What the unit ``text`` a file declares for a channel means."""
+    key = "".join(text.split()).lower()
+    if key in _ACCELERATION:
+        units, factor = _ACCELERATION[key]
+        return Declared(text, units, factor, "an acceleration" if units != "V" else "a voltage")
+    for quantity, words in _OTHER.items():
+        if key in words:
+            return Declared(text, None, 1.0, quantity)
+    return Declared(text, None, 1.0, "")
