@@ -327,6 +327,42 @@ def test_missing_channel_lists_those_there_are(tmp_path: Path) -> None:
         read_channel(src, "?e")
 
 
+@pytest.mark.parametrize("kind", ["mat", "mat73", "npz", "npy"])
+def test_a_matrix_of_channels_gives_the_column_named(tmp_path: Path, kind: str) -> None:
+    # a logger's matrix: accelerometers and a tacho side by side (MATLAB's N x k, which
+    # HDF5 stores k x N); read whole it would interleave them
+    n = 24000
+    t = np.arange(n) / FS
+    tacho = np.where((t * 29.95) % 1.0 < 0.25, 5.0, 0.0)
+    data = np.column_stack([_signal(n, 1), _signal(n, 2), tacho])
+    src = tmp_path / ("m73.mat" if kind == "mat73" else f"m.{kind}")
+    name = {"mat": "data", "mat73": "rec.data", "npz": "data", "npy": ""}[kind]
+    if kind == "mat":
+        import scipy.io as sio
+
+        sio.savemat(src, {"data": data, "fs": FS})
+    elif kind == "mat73":
+        import h5py
+
+        with h5py.File(src, "w", userblock_size=512) as f:
+            f.create_dataset("rec/data", data=data.T)
+    elif kind == "npz":
+        np.savez(src, data=data.T)
+    else:
+        np.save(src, data)
+    col = (lambda k: f"{name}:{k}") if name else str
+    assert np.array_equal(read_channel(src, col(1)).samples, data[:, 1])
+    with pytest.raises(MeasurementError, match=r"3 channels side by side; name one with "
+                                               r"--channel, .*0 \.\. .*2 \(0-based\)"):
+        read_channel(src, name or None)
+    with pytest.raises(MeasurementError, match="no column 3"):
+        read_channel(src, col(3))
+    got = import_file(ImportOptions(file=str(src), output=str(tmp_path / "rec"),
+                                    channel=col(0), tacho=col(2), fs=str(FS), ppr=1))
+    assert got.tacho == "measured" and got.speed_rpm == pytest.approx(60 * 29.95, rel=1e-3)
+    assert np.allclose(_accel(Recording(got.output)), data[:, 0] * 9.80665)
+
+
 @pytest.mark.parametrize("kind", ["mat", "mat73", "npz"])
 def test_a_number_beside_the_samples_is_no_channel(tmp_path: Path, kind: str) -> None:
     """As CWRU's files keep X105RPM beside X105_DE_time: the one signal is taken without

@@ -266,6 +266,47 @@ def _audio(path: Path, channel: str | None) -> Channel:
     return Channel(data[:, int(name)], float(rate), name, "full scale")
 
 
+# -- arrays of several channels --------------------------------------------------------
+
+def _split_column(channel: str | None, names: list[str]) -> tuple[str | None, str | None]:
+    """``NAME:K`` (column K of the matrix NAME, 0-based) as (NAME, K); a name the file has
+    as it is."""
+    if channel is None or channel in names or ":" not in channel:
+        return channel, None
+    base, _, k = channel.rpartition(":")
+    return (base, k) if k.isdigit() else (channel, None)
+
+
+def _column(path: Path, name: str, arr: Any, column: str | None) -> NDArray[np.float64]:
+    """A vector as it is; of a matrix, the channel ``column`` names, along its shorter
+    axis (channels side by side, whichever way round the file stores them: MATLAB's N x k
+    is k x N in HDF5). A matrix read whole would interleave its channels."""
+    arr = np.asarray(arr)
+    if arr.ndim > 2:
+        raise MeasurementError(f"{path}: {name!r} is an array of shape {arr.shape}: a vector "
+                               "or a matrix of channels is read")
+    if arr.ndim < 2 or min(arr.shape) == 1:
+        if column is not None and column != "0":
+            what = f"{name!r}" if name else "the array"
+            raise MeasurementError(f"{path}: {what} is one channel; it has no column {column}")
+        return np.asarray(arr, dtype=np.float64).ravel()
+    axis = int(np.argmin(arr.shape))
+    count = int(arr.shape[axis])
+    shape = " x ".join(str(n) for n in arr.shape)
+    if column is None or int(column) >= count:
+        given = "" if column is None else f"no column {column}: "
+        what, first, last = ((f"{name!r}", f"{name}:0", f"{name}:{count - 1}") if name
+                             else ("the array", "0", str(count - 1)))
+        raise MeasurementError(f"{path}: {given}{what} is a {shape} matrix, {count} "
+                               f"channels side by side; name one with --channel, {first} .. "
+                               f"{last} (0-based)")
+    return np.asarray(np.take(arr, int(column), axis=axis), dtype=np.float64)
+
+
+def _named(name: str, column: str | None) -> str:
+    return name if column is None else f"{name}:{column}"
+
+
 # -- MATLAB -----------------------------------------------------------------------------
 
 def _is_hdf5(path: Path) -> bool:
@@ -295,6 +336,7 @@ def _mat(path: Path, channel: str | None) -> Channel:
     sizes = _mat_leaves(top)
     leaves = list(sizes)
     signals = [k for k, n in sizes.items() if n > 1]
+    channel, column = _split_column(channel, leaves)
     target = _choose(path, leaves, channel, signals=signals) if (
         channel is None or channel in leaves or any(c in channel for c in "*?[")) else channel
     value: Any = top
@@ -313,7 +355,7 @@ def _mat(path: Path, channel: str | None) -> Channel:
     arr = np.asarray(value)
     if arr.dtype.kind not in "biuf":
         raise MeasurementError(f"{path}: {target!r} holds {arr.dtype} values, not numbers")
-    return Channel(arr.astype(np.float64).ravel(), None, target)
+    return Channel(_column(path, target, arr, column), None, _named(target, column))
 
 
 def _mat_leaves(node: Any, prefix: str = "") -> dict[str, int]:
@@ -343,6 +385,7 @@ def _mat73(path: Path, channel: str | None) -> Channel:
         f.visititems(visit)
         leaves = list(sizes)
         signals = [k for k, n in sizes.items() if n > 1]
+        channel, column = _split_column(channel, leaves)
         name = _choose(path, leaves, channel, signals=signals) if (
             channel is None or channel in leaves or any(c in channel for c in "*?[")
         ) else channel
@@ -357,7 +400,7 @@ def _mat73(path: Path, channel: str | None) -> Channel:
             raise MeasurementError(f"{path}: {name!r} is a MATLAB {cls or ds.dtype}; only "
                                    "numeric arrays are read")
         check_size(path, int(ds.size))
-        return Channel(np.asarray(ds[()], dtype=np.float64).ravel(), None, name)
+        return Channel(_column(path, name, ds[()], column), None, _named(name, column))
 
 
 # -- NumPy ------------------------------------------------------------------------------
@@ -370,17 +413,18 @@ def _npy(path: Path, channel: str | None) -> Channel:
                                "unpickled)") from None
     if arr.dtype.kind not in "biuf":
         raise MeasurementError(f"{path}: holds {arr.dtype} values, not numbers")
-    if arr.ndim == 2 and min(arr.shape) > 1:
-        cols = [str(i) for i in range(arr.shape[1])]
-        name = _choose(path, cols, channel, "column")
-        return Channel(np.array(arr[:, int(name)], dtype=np.float64), None, name)
-    return Channel(np.array(arr, dtype=np.float64).ravel(), None, channel or "0")
+    column = channel[1:] if channel is not None and channel.startswith(":") else channel
+    if column is not None and not column.isdigit():
+        raise MeasurementError(f"{path}: --channel {channel!r}: a .npy holds one array; "
+                               "name its column by a 0-based index")
+    return Channel(_column(path, "", arr, column), None, column or "0")
 
 
 def _npz(path: Path, channel: str | None) -> Channel:
     try:
         with np.load(path, allow_pickle=False) as z:
             names = list(z.files)
+            channel, column = _split_column(channel, names)
             signals = None if channel is not None else [n for n in names if z[n].size > 1]
             name = _choose(path, names, channel, "array", signals)
             arr = z[name]
@@ -389,7 +433,7 @@ def _npz(path: Path, channel: str | None) -> Channel:
                                "unpickled)") from None
     if arr.dtype.kind not in "biuf":
         raise MeasurementError(f"{path}: array {name!r} holds {arr.dtype} values, not numbers")
-    return Channel(np.asarray(arr, dtype=np.float64).ravel(), None, name)
+    return Channel(_column(path, name, arr, column), None, _named(name, column))
 
 
 # -- LabVIEW TDMS -----------------------------------------------------------------------
