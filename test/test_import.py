@@ -561,6 +561,38 @@ def test_a_directory_recording_reads_in_rosbags(tmp_path: Path) -> None:
     assert meta["rosbag2_bagfile_information"]["custom_data"]["source_file"].endswith("m.npy")
 
 
+def test_a_batch_imports_each_file_by_its_manifest_row(tmp_path: Path) -> None:
+    """Several files at once: each row's options, a bad file reported and the rest
+    imported, and two files that would write one recording refused before any is."""
+    for d, seed in (("a", 1), ("b", 2)):
+        (tmp_path / d).mkdir()
+        np.save(tmp_path / d / "run.npy", _signal(seed=seed))
+    np.save(tmp_path / "nan.npy", np.array([0.0, np.nan] * 12000))
+    sources = [str(tmp_path / "a" / "run.npy"), str(tmp_path / "b" / "run.npy")]
+    out = tmp_path / "out"
+    p = run_cli("import", *sources, "-o", f"{out}/", "--fs", str(FS), "--rpm", "1797")
+    assert p.returncode != 0 and "would both be written to" in p.stderr, p.stderr
+    assert not out.exists()
+    manifest = tmp_path / "m.csv"
+    with open(manifest, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["file", "output", "rpm", "units", "label", "comment"])
+        w.writerow([sources[0], "a_run", "1797", "g", "outer", "x"])
+        w.writerow([sources[1], "b_run", "1500", "m/s2", "", "y"])
+        w.writerow([str(tmp_path / "nan.npy"), "", "1797", "", "", ""])
+    p = run_cli("import", "--manifest", str(manifest), "-o", str(out), "--fs", str(FS),
+                "--bearing", "6205")
+    assert p.returncode == 2, p.stderr
+    assert "columns that are no option, not used: comment" in p.stderr, p.stderr
+    assert "nan.npy" in p.stderr and "NaN" in p.stderr and "1 of 3 files" in p.stderr
+    assert sorted(q.name for q in out.iterdir()) == ["a_run", "b_run"]
+    a, b = Recording(out / "a_run"), Recording(out / "b_run")
+    assert np.allclose(_accel(a), _signal(seed=1) * 9.80665)
+    assert np.allclose(_accel(b), _signal(seed=2))          # the row's m/s2
+    assert np.allclose(b.series("/gear/shaft1_speed")[1], 1500.0)
+    assert a.conditions()[0]["truth"] == "outer" and b.conditions()[0]["truth"] != "outer"
+
+
 def test_every_tool_reads_an_imported_recording(tmp_path: Path) -> None:
     """info, envelope, indicators, report, gears and diagnose on a measurement."""
     src = tmp_path / "m.npy"

@@ -145,15 +145,21 @@ def _jobs(args: argparse.Namespace) -> list[Any]:
         raise GearSimError("import: -o OUTPUT is required (a recording, or a directory)")
     into_dir = len(rows) > 1 or args.output.endswith("/") or Path(args.output).is_dir()
     out_dir = Path(args.output)
-    if into_dir and not out_dir.is_dir():
-        if out_dir.exists():
-            raise GearSimError(f"-o {out_dir}: not a directory")
-        out_dir.mkdir(parents=True)
+    if into_dir and out_dir.exists() and not out_dir.is_dir():
+        raise GearSimError(f"-o {out_dir}: not a directory")
     jobs = []
+    by_target: dict[Path, str] = {}
     for name, given in rows:
         output = (given or {}).get("output", "").strip()
         target = (out_dir / (output or Path(name).stem)) if into_dir else Path(args.output)
+        if target in by_target:
+            raise GearSimError(f"import: {by_target[target]} and {name} would both be written "
+                               f"to {target}; give each its own output (a manifest's "
+                               "'output' column), nothing was imported")
+        by_target[target] = name
         jobs.append(_options(args, name, str(target), given))
+    if into_dir:
+        out_dir.mkdir(parents=True, exist_ok=True)
     return jobs
 
 
