@@ -100,3 +100,22 @@ def test_a_speed_given_wrong_is_told_from_the_records_own_1x() -> None:
     (note,) = speed_notes(wrong, given, 0.02)
     rpm, pct = re.search(r"at (\d+) rpm, ([+-][\d.]+) %", note).groups()
     assert abs(int(rpm) - 60 * SHAFT_HZ) <= 3 and abs(float(pct) - 3.0) <= 0.15, note
+
+
+def test_with_no_characteristic_line_standing_only_its_bin_is_evidence() -> None:
+    """Where no anchor stands, the score is the anchor's largest bin alone: the evidence
+    must say so, not list the harmonics at the anchor's frequency as if read there."""
+    rng = np.random.default_rng(11)
+    x = rng.standard_normal(int(4 * FS))
+    orders = CATALOGUE["6205-2RS"][0].orders()
+    d = diagnose_bearings(x, FS, SHAFT_HZ, {"1": orders})
+    assert d.fault == "none"
+    outer = next(h for h in d.hypotheses if h.fault == "outer" and h.method == "raw")
+    counted = [ln for ln in outer.lines if ln["counted"]]
+    unread = [ln for ln in outer.lines if ln.get("not_read")]
+    assert [ln["line"] for ln in counted] == ["1xBPFO"]
+    assert unread and all(not ln["counted"] for ln in unread)
+    f1 = counted[0]["frequency_hz"]
+    for ln in unread:                       # each where its multiple of the speed lies
+        k = int(ln["line"].split("x")[0])
+        assert abs(ln["frequency_hz"] - k * f1) <= 1.0, (ln, f1)

@@ -363,18 +363,21 @@ def comb_speed(ses: Ses, shaft_hz: float, wide: float = 0.05, harmonics: int = 3
 
 def _series_score(ratio: Array, df: float, shaft_hz: float, series: Sequence[tuple[str, float]],
                   anchors: Sequence[float], search: float,
-                  blocked: Array | None = None) -> tuple[float, float, list[int]]:
-    """(score, speed factor, the bin of each line) of a line series read as a person reads
+                  blocked: Array | None = None
+                  ) -> tuple[float, float, list[int], list[bool]]:
+    """(score, speed factor, the bin of each line, whether it counted) of a line series
+    read as a person reads
     an SES: first its characteristic line (an ``anchors`` order: the fault frequency) must
     stand in the speed search's window, at the 1 % false-alarm level of that window's
     largest bin; each such peak fixes the speed, and every line of the series then counts
     log(1 + ratio) at its multiple of that speed (within one bin per harmonic of the
     anchor, how far the anchor's own bin leaves it). With no anchor standing, the score is
-    the anchor's own largest bin's alone: its harmonics are not searched for. ``blocked``
-    bins (the shaft's harmonics, shaft_line_bins) are no anchor's."""
+    the anchor's own largest bin's alone: its harmonics are not searched for, and the
+    lines other than the anchor's do not count. ``blocked`` bins (the shaft's harmonics,
+    shaft_line_bins) are no anchor's."""
     top = ratio.shape[0] - 2
-    best: tuple[float, float, list[int]] | None = None
-    fallback: tuple[float, float, list[int]] | None = None
+    best: tuple[float, float, list[int], list[bool]] | None = None
+    fallback: tuple[float, float, list[int], list[bool]] | None = None
     for a in anchors:
         lo = max(1, int(np.floor((1.0 - search) * a * shaft_hz / df)))
         hi = min(top, int(np.ceil((1.0 + search) * a * shaft_hz / df)))
@@ -385,31 +388,36 @@ def _series_score(ratio: Array, df: float, shaft_hz: float, series: Sequence[tup
             window = np.where(blocked[lo:hi + 1], 0.0, window)
         j = lo + int(np.argmax(window))
         if fallback is None or np.log1p(ratio[j]) > fallback[0]:
-            fallback = (float(np.log1p(ratio[j])), j * df / (a * shaft_hz),
-                        [j] * len(series))
+            factor = j * df / (a * shaft_hz)
+            own = [abs(o - a) <= 1e-9 * a for _, o in series]
+            fallback = (float(np.log1p(ratio[j])), factor,
+                        [j if mine else min(max(round(o * shaft_hz * factor / df), 1), top)
+                         for (_, o), mine in zip(series, own, strict=True)], own)
         level = anchor_level(hi - lo + 1)
         peaks = [k for k in range(lo, hi + 1) if ratio[k] >= level
                  and ratio[k] >= ratio[k - 1] and ratio[k] >= ratio[k + 1]
                  and (blocked is None or not blocked[k])]
         for k in peaks:
             factor = k * df / (a * shaft_hz)
-            total, at = 0.0, []
+            total, at, counted = 0.0, [], []
             for _, o in series:
                 c = round(o * shaft_hz * factor / df)
                 w = max(1, int(np.ceil(o / a)))
                 if c - w < 1 or c + w > top:
                     at.append(min(max(c, 1), top))
+                    counted.append(False)
                     continue
                 seg = ratio[c - w:c + w + 1]
                 i = int(np.argmax(seg))
                 total += float(np.log1p(seg[i]))
                 at.append(c - w + i)
+                counted.append(True)
             if best is None or total > best[0]:
-                best = (total, factor, at)
+                best = (total, factor, at, counted)
     if best is not None:
         return best
     if fallback is None:
-        return 0.0, 1.0, [1] * len(series)
+        return 0.0, 1.0, [1] * len(series), [False] * len(series)
     return fallback
 
 
@@ -464,7 +472,7 @@ def read_hypotheses(ses: Ses, shaft_hz: float, bearing: str, orders: Mapping[str
         mask = distinct(full, orders, fault, h, settings.speed_search)
         series = [line for line, k in zip(full, mask, strict=True) if k]
         search = settings.speed_search
-        score, factor, at = _series_score(ratio, df, shaft_hz, series,
+        score, factor, at, counted = _series_score(ratio, df, shaft_hz, series,
                                           anchor_orders(fault, orders), search, shaft)
         null = []
         for d in cage_decoys if fault == "cage" else decoys:
@@ -483,9 +491,12 @@ def read_hypotheses(ses: Ses, shaft_hz: float, bearing: str, orders: Mapping[str
         # the record's own tail: the fault must also stand above every one of its decoys
         # (an empirical false-alarm rate under 1 in len(null) for this hypothesis)
         threshold = max(settings.threshold_sigma, (max(null) - med) / spread)
+        # "counted": in the score; a line not counted was not read (no anchor stood, so
+        # only the anchor's bin was, or it lies past the spectrum's end) or is "shared"
         lines = [{"line": label, "order": float(o), "frequency_hz": float(ses.frequency_hz[j]),
-                  "over_background": float(ratio[j]), "counted": True}
-                 for (label, o), j in zip(series, at, strict=True)]
+                  "over_background": float(ratio[j]), "counted": c,
+                  **({} if c else {"not_read": True})}
+                 for (label, o), j, c in zip(series, at, counted, strict=True)]
         # the lines left out as shared with another source, where they fall (for the figure)
         top = ratio.shape[0] - 1
         lines += [{"line": label, "order": float(o), "frequency_hz": float(ses.frequency_hz[j]),

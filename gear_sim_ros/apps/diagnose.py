@@ -367,7 +367,8 @@ def plot_diagnosis(result: RecordingDiagnosis, output: str) -> None:
         colour = COLOURS.get(h.fault, "k") if ln["counted"] else "0.55"
         ax.axvline(ln["frequency_hz"], color=colour, ls="--" if ln["counted"] else ":",
                    lw=0.8, alpha=0.7)
-        ax.text(ln["frequency_hz"], 0.99, ln["line"] + ("" if ln["counted"] else " (shared)"),
+        aside = "" if ln["counted"] else " (not read)" if ln.get("not_read") else " (shared)"
+        ax.text(ln["frequency_hz"], 0.99, ln["line"] + aside,
                 rotation=90, fontsize=7, va="top", ha="right", color=colour,
                 transform=ax.get_xaxis_transform())
     ax.set_yscale("log")
