@@ -176,6 +176,16 @@ def test_the_unit_a_file_declares_is_read_and_another_quantity_refused(tmp_path:
     assert np.allclose(_accel(Recording(got.output)), x * 9.80665)
     assert got.notes == ["the file gives channel 'G/Vel' the unit 'mm/s' (a velocity); "
                          "read as --units g, as given"]
+    # a WAV's full scale read as g unless --scale says what it stands for: noted
+    import soundfile as sf
+
+    wav = tmp_path / "w.wav"
+    sf.write(wav, x / 2.0, int(FS))
+    got = import_file(ImportOptions(file=str(wav), output=str(tmp_path / "w"), rpm="1797"))
+    assert len(got.notes) == 1 and "full scale" in got.notes[0] and "--scale" in got.notes[0]
+    got = import_file(ImportOptions(file=str(wav), output=str(tmp_path / "w50"), rpm="1797",
+                                    scale=50.0))
+    assert not got.notes
 
 
 def test_a_spreadsheets_csv_and_a_loggers_units_row_are_read(tmp_path: Path) -> None:

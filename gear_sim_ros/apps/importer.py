@@ -142,6 +142,9 @@ def _units(opts: ImportOptions, channel: str, stated: str) -> tuple[str, float, 
                                      f"{stated!r}{what}; read as --units {opts.units}, as given"]
         return opts.units, 1.0, []
     if not d.stated:
+        if stated == "full scale" and opts.scale == 1.0:
+            return "g", 1.0, ["the file's samples are full scale (-1 .. 1), read as g: give "
+                              "what full scale stands for with --scale F (and --units)"]
         return "g", 1.0, []
     if d.units is None:
         what = d.quantity or "no unit of acceleration or voltage gear_sim knows"
