@@ -337,6 +337,30 @@ def test_missing_channel_lists_those_there_are(tmp_path: Path) -> None:
         read_channel(src, "?e")
 
 
+def test_a_matlab_struct_array_and_cell_array_are_read_element_by_element(tmp_path: Path
+                                                                         ) -> None:
+    import scipy.io as sio
+
+    x = _signal()
+    runs = np.empty((1, 2), dtype=[("accel", "O"), ("fs", "O")])
+    runs[0, 0] = (x[:, None], FS)
+    runs[0, 1] = (2 * x[:, None], FS)
+    cells = np.empty((1, 2), dtype=object)
+    cells[0, 0], cells[0, 1] = x, 3 * x
+    src = tmp_path / "runs.mat"
+    sio.savemat(src, {"rec": runs, "data": cells})
+    with pytest.raises(MeasurementError, match=r"4 channels \('rec\(1\).accel', "
+                                               r"'rec\(2\).accel', 'data\{1\}', 'data\{2\}'\)"):
+        read_channel(src, None)
+    assert np.array_equal(read_channel(src, "rec(2).accel").samples, 2 * x)
+    assert np.array_equal(read_channel(src, "data{2}").samples, 3 * x)
+    with pytest.raises(MeasurementError, match=r"no variable or field 'rec\(3\)'"):
+        read_channel(src, "rec(3).accel")
+    got = import_file(ImportOptions(file=str(src), output=str(tmp_path / "rec"),
+                                    channel="rec(2).accel", fs="rec(2).fs", rpm="1797"))
+    assert np.allclose(_accel(Recording(got.output)), 2 * x * 9.80665)
+
+
 @pytest.mark.parametrize("kind", ["mat", "mat73", "npz", "npy"])
 def test_a_matrix_of_channels_gives_the_column_named(tmp_path: Path, kind: str) -> None:
     # a logger's matrix: accelerometers and a tacho side by side (MATLAB's N x k, which

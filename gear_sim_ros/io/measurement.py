@@ -340,14 +340,19 @@ def _mat(path: Path, channel: str | None) -> Channel:
     target = _choose(path, leaves, channel, signals=signals) if (
         channel is None or channel in leaves or any(c in channel for c in "*?[")) else channel
     value: Any = top
-    parts = target.split(".")
-    for i, part in enumerate(parts):
-        if isinstance(value, dict) and part in value:
-            value = value[part]
-        elif hasattr(value, "_fieldnames") and part in value._fieldnames:
-            value = getattr(value, part)
+    steps = _mat_steps(target)
+    for i, (kind, key) in enumerate(steps):
+        if kind == "." and isinstance(value, dict) and key in value:
+            value = value[key]
+        elif kind == "." and hasattr(value, "_fieldnames") and key in value._fieldnames:
+            value = getattr(value, key)
+        elif kind in "({" and isinstance(value, np.ndarray) and value.dtype == object and (
+                1 <= int(key) <= value.size):
+            value = value.flat[int(key) - 1]
         else:
-            raise MeasurementError(f"{path}: no variable or field {'.'.join(parts[:i + 1])!r}; "
+            so_far = "".join(f"{k}{v}" + {"(": ")", "{": "}"}.get(k, "")
+                             for k, v in steps[:i + 1]).lstrip(".")
+            raise MeasurementError(f"{path}: no variable or field {so_far!r}; "
                                    f"there are: {_listing(leaves)}")
     if hasattr(value, "_fieldnames"):
         raise MeasurementError(f"{path}: {target!r} is a struct; name one of its fields: "
@@ -359,18 +364,42 @@ def _mat(path: Path, channel: str | None) -> Channel:
 
 
 def _mat_leaves(node: Any, prefix: str = "") -> dict[str, int]:
-    """Every variable and struct field of a loaded MATLAB file, by dotted path, with the
-    number of values it holds."""
+    """Every variable and struct field of a loaded MATLAB file, by its MATLAB path
+    (``rec.accel``; an element of a struct array ``rec(2).accel`` and of a cell array
+    ``data{2}``, 1-based as MATLAB writes them), with the number of values it holds."""
     out: dict[str, int] = {}
     items = node.items() if isinstance(node, dict) else (
         (f, getattr(node, f)) for f in node._fieldnames)
     for key, value in items:
-        name = f"{prefix}{key}"
-        if hasattr(value, "_fieldnames"):
-            out.update(_mat_leaves(value, name + "."))
-        else:
-            out[name] = int(np.size(value))
+        out.update(_mat_leaf(f"{prefix}{key}", value))
     return out
+
+
+def _mat_leaf(name: str, value: Any) -> dict[str, int]:
+    if hasattr(value, "_fieldnames"):
+        return _mat_leaves(value, name + ".")
+    if isinstance(value, np.ndarray) and value.dtype == object and value.size:
+        if all(hasattr(v, "_fieldnames") for v in value.flat):      # a struct array
+            return {k: n for i, v in enumerate(value.flat)
+                    for k, n in _mat_leaves(v, f"{name}({i + 1}).").items()}
+        if all(isinstance(v, np.ndarray) or hasattr(v, "_fieldnames")
+               for v in value.flat):                                 # a cell array
+            out: dict[str, int] = {}
+            for i, v in enumerate(value.flat):
+                out.update(_mat_leaf(f"{name}{{{i + 1}}}", v))
+            return out
+    return {name: int(np.size(value))}
+
+
+def _mat_steps(target: str) -> list[tuple[str, str]]:
+    """A MATLAB path as steps: ('.', field), ('(', struct array index), ('{', cell index)."""
+    import re
+
+    steps = []
+    for m in re.finditer(r"([^.(){}]+)|\((\d+)\)|\{(\d+)\}", target):
+        field_, paren, brace = m.groups()
+        steps.append((".", field_) if field_ else ("(", paren) if paren else ("{", brace))
+    return steps
 
 
 def _mat73(path: Path, channel: str | None) -> Channel:
