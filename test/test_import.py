@@ -210,14 +210,22 @@ def test_a_spreadsheets_csv_and_a_loggers_units_row_are_read(tmp_path: Path) -> 
                                     channel="accel", fs="time [s]", rpm="1797"))
     assert np.allclose(_accel(Recording(got.output)), x * 9.80665, atol=1e-8)
     bracket = tmp_path / "bracket.csv"
-    bracket.write_text("t,accel [m/s^2],speed [rpm]\n" + "".join(
-        f"{i / FS:.6f},{v:.9f},{1797 + i % 3}\n" for i, v in enumerate(x)))
+    bracket.write_text("t,accel [m/s^2],speed [rpm],f [Hz]\n" + "".join(
+        f"{i / FS:.6f},{v:.9f},{1797 + i % 3},29.95\n" for i, v in enumerate(x)))
     got = import_file(ImportOptions(file=str(bracket), output=str(tmp_path / "bk"),
                                     channel="accel [m/s^2]", fs="t", rpm="1797"))
     assert np.allclose(_accel(Recording(got.output)), x, atol=1e-9)
     with pytest.raises(ImportFileError, match="'speed \\[rpm\\]' is in 'rpm' \\(a speed\\)"):
         import_file(ImportOptions(file=str(bracket), output=str(tmp_path / "sp"),
                                   channel="speed [rpm]", fs="t", rpm="1797"))
+    # a speed column in Hz is 60 times its rpm; an acceleration is no speed
+    got = import_file(ImportOptions(file=str(bracket), output=str(tmp_path / "hz"),
+                                    channel="accel*", fs="t", rpm="f [Hz]"))
+    assert got.speed_rpm == pytest.approx(1797.0)
+    with pytest.raises(ImportFileError, match=r"--rpm 'accel \[m/s\^2\]': .*'m/s\^2' "
+                                              r"\(an acceleration\), not a speed"):
+        import_file(ImportOptions(file=str(bracket), output=str(tmp_path / "no"),
+                                  channel="accel*", fs="t", rpm="accel [m/s^2]"))
 
 
 def test_a_uff_spectrum_is_no_time_record(tmp_path: Path) -> None:

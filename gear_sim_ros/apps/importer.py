@@ -41,7 +41,7 @@ from gear_sim_ros.io.measurement import (
     sha256,
 )
 from gear_sim_ros.io.offline import CLOCK, FLOAT64_MULTI_ARRAY, STRING, block_cdr, clock_cdr
-from gear_sim_ros.io.units import declared
+from gear_sim_ros.io.units import declared, rpm_per_unit
 from gear_sim_ros.model.bearing_catalogue import bearing, parse_geometry
 from gear_sim_ros.model.bearings import FAULT_KINDS, Geometry
 from gear_sim_ros.model.schema import ParameterError, ParamValue, resolve, with_preset
@@ -238,10 +238,17 @@ def _given_speed(opts: ImportOptions, src: Path, n_file: int, span: slice
     if _is_float(opts.rpm):
         return np.full(n, float(opts.rpm))
     try:
-        v = read_channel(src, opts.rpm, opts.format).samples
+        ch = read_channel(src, opts.rpm, opts.format)
     except MeasurementError as exc:
         raise ImportFileError(f"--rpm {opts.rpm!r}: not a number, nor as a field of the file: "
                               f"{exc}") from None
+    per = rpm_per_unit(ch.units)
+    if per is None:
+        d = declared(ch.units)
+        what = f" ({d.quantity})" if d.quantity else ""
+        raise ImportFileError(f"--rpm {opts.rpm!r}: the file gives it the unit "
+                              f"{ch.units!r}{what}, not a speed (rpm, 1/min, Hz, rad/s)")
+    v = ch.samples * per
     if v.size == 1:
         return np.full(n, float(v[0]))
     if v.size != n_file:

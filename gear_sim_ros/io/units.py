@@ -32,6 +32,9 @@ _OTHER = {
     "a current": ("a", "ma"),
 }
 UNDECLARED = ("", "full scale")
+# a speed's declared unit -> rpm per unit: a logger's speed column in Hz is 60 times its rpm
+_TO_RPM = {"rpm": 1.0, "1/min": 1.0, "r/min": 1.0, "min^-1": 1.0, "u/min": 1.0,
+           "hz": 60.0, "rev/s": 60.0, "1/s": 60.0, "rad/s": 30.0 / 3.141592653589793}
 
 
 @dataclass(frozen=True)
@@ -58,3 +61,12 @@ def declared(text: str) -> Declared:
         if key in words:
             return Declared(text, None, 1.0, quantity)
     return Declared(text, None, 1.0, "")
+
+
+def rpm_per_unit(text: str) -> float | None:
+    """rpm per unit of a speed channel the file declares in ``text`` (1 where it declares
+    none); None when ``text`` is no unit of speed."""
+    key = "".join(text.split()).lower()
+    if key in UNDECLARED:
+        return 1.0
+    return _TO_RPM.get(key)
