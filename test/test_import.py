@@ -198,6 +198,11 @@ def test_a_spreadsheets_csv_and_a_loggers_units_row_are_read(tmp_path: Path) -> 
     assert np.allclose(_accel(rec), x, atol=1e-9)
     assert rec.parameters()["accel_rate_hz"] == pytest.approx(FS)
     rec.close()
+    latin = tmp_path / "latin.csv"      # a Windows code page's column name
+    latin.write_bytes(("Zeit;Beschleunigung_ä\n" + "".join(
+        f"{i / FS:.6f};{v:.9f}\n".replace(".", ",") for i, v in enumerate(x))
+                       ).encode("latin-1"))
+    assert np.allclose(read_channel(latin, "Beschleunigung_ä").samples, x, atol=1e-9)
     tab = tmp_path / "eu.tsv"           # tab-separated, the decimal comma, no header
     tab.write_text("".join(f"{i / FS:.6f}\t{v:.9f}\n".replace(".", ",")
                            for i, v in enumerate(x)))

@@ -174,7 +174,7 @@ def _text(sep: str | None) -> Callable[[Path, str | None], Channel]:
 
         delimiter, decimal = _dialect(path, sep)
         opts: dict[str, Any] = {"sep": r"\s+" if delimiter is None else delimiter,
-                                "comment": "#"}
+                                "comment": "#", "encoding": _encoding(path)}
         head = pd.read_csv(path, nrows=5, header=None, dtype=str, **opts)
         rows = [[v for v in head.iloc[i].tolist() if isinstance(v, str)]
                 for i in range(len(head))]
@@ -217,6 +217,19 @@ def _dialect(path: Path, sep: str | None) -> tuple[str | None, str]:
     comma = any("," in f and _is_number(f, ",") for f in fields)
     point = any("." in f and _is_number(f) for f in fields)
     return sep, "," if comma and not point else "."
+
+
+def _encoding(path: Path) -> str:
+    """UTF-8, or, for a file that is not (a Windows program's export with a column named
+    'Beschleunigung_ä' in its code page), Latin-1, which decodes any byte."""
+    with open(path, "rb") as fh:
+        head = fh.read(1 << 16)
+    try:
+        head.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        if exc.start < len(head) - 3:       # not merely a character cut by the read
+            return "latin-1"
+    return "utf-8"
 
 
 def _content_line(path: Path, k: int) -> int:
