@@ -325,6 +325,7 @@ def gear_readings(path: str, namespace: str, sigma: float, notes: list[str]
     except GearSimError as exc:
         notes.append(f"the gears are not diagnosed: {exc}")
         return []
+    notes.extend(ex.notes)
     points = int(defaults(["diagnostics"])["tsa_points"])
     sd = float(np.sqrt(24.0 / points))
     limit = 3.0 + sigma * sd

@@ -14,6 +14,7 @@ import sys
 from typing import Any
 
 from gear_sim_ros.analysis.gear_train import gear_indicators
+from gear_sim_ros.apps.measured_speed import tacho_time_scale
 from gear_sim_ros.errors import GearSimError, RecordingError
 from gear_sim_ros.io.reader import Recording, topic_prefix
 from gear_sim_ros.model import stages
@@ -23,8 +24,10 @@ COLUMNS = ("stage", "gear", "shaft", "teeth", "revolutions", "rms", "kurtosis", 
            "peak_to_peak", "fm0", "fm4", "m6a", "m8a", "na4", "nb4", "er", "ser")
 
 
-def gear_rows(path: str, namespace: str = "", window_s: float = 5.0) -> list[dict[str, Any]]:
-    """One row per gear of the recording's gearbox; RecordingError if it cannot give any."""
+def gear_rows(path: str, namespace: str = "", window_s: float = 5.0, notes: list[str] | None = None
+              ) -> list[dict[str, Any]]:
+    """One row per gear of the recording's gearbox; RecordingError if it cannot give any.
+    What a user should know of them is added to ``notes``."""
     with Recording(path) as rec:
         prefix = topic_prefix(rec, namespace, "gear/tacho")
         params = rec.parameters(prefix)
@@ -34,6 +37,11 @@ def gear_rows(path: str, namespace: str = "", window_s: float = 5.0) -> list[dic
                                  "gear at; import it again with its gearbox")
         t_tacho, tacho = rec.series(prefix + "gear/tacho")
         t_acc, acc = rec.series(prefix + "gear/acceleration")
+        # a measurement's synthesized tacho, set right by its mesh line's speed
+        scale, note = tacho_time_scale(rec, prefix, namespace)
+        t_tacho = t_tacho * scale
+    if note and notes is not None:
+        notes.append(note)
     start = max(float(t_acc[-1]) - window_s, float(t_acc[0]))
     a = t_acc >= start
     k = t_tacho >= start
@@ -59,7 +67,10 @@ def gear_rows(path: str, namespace: str = "", window_s: float = 5.0) -> list[dic
 def cmd_gears(args: Any) -> int:
     if not args.window > 0:
         raise GearSimError(f"--window {args.window!r}: expected seconds > 0")
-    rows = gear_rows(args.recording, args.namespace or "", args.window)
+    notes: list[str] = []
+    rows = gear_rows(args.recording, args.namespace or "", args.window, notes)
+    for note in notes:
+        print(f"gear_sim: gears: note: {note}", file=sys.stderr)
     try:
         out = open(args.output, "w", newline="") if args.output else sys.stdout
     except OSError as exc:

@@ -27,6 +27,7 @@ from gear_sim_ros.analysis.condition import (
     IndicatorStream,
     WindowResult,
 )
+from gear_sim_ros.apps.measured_speed import tacho_time_scale
 from gear_sim_ros.errors import GearSimError, RecordingError
 from gear_sim_ros.io.reader import Recording, gears_known, named_bearings, topic_prefix
 from gear_sim_ros.model.bearings import FAULT_KINDS
@@ -64,6 +65,7 @@ class Extraction:
     conditions: list[dict[str, Any]] = field(default_factory=list)
     params: dict[str, Any] = field(default_factory=dict)
     problems: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)     # what a user should know of them
 
     def column(self, name: str, shaft: int) -> np.ndarray:
         return np.array([r[name] for r in self.rows if r["shaft"] == shaft], dtype=float)
@@ -151,6 +153,9 @@ def extract(path: str | Path, signal: str = "acceleration", namespace: str = "",
     gear: dict[str, Any] = dict(defaults())
     first = rec.conditions(namespace)       # the bearings and gears a measurement names
     named, geared = named_bearings(first), gears_known(first)
+    # a measurement's synthesized tacho, set right by its mesh line's speed
+    tacho_scale, note = tacho_time_scale(rec, prefix, namespace)
+    out.notes.extend([note] if note else [])
 
     def start() -> IndicatorStream:
         s = IndicatorStream(settings, GearboxView.from_params(gear, named, geared))
@@ -161,7 +166,10 @@ def extract(path: str | Path, signal: str = "acceleration", namespace: str = "",
 
     def feed(s: IndicatorStream, kind: str, msg: Any) -> None:
         first, second = rec._columns(kind, msg)
-        (s.add_tacho if kind == "tacho" else s.add_signal)(first, second)
+        if kind == "tacho":
+            s.add_tacho(first * tacho_scale if tacho_scale != 1.0 else first, second)
+        else:
+            s.add_signal(first, second)
 
     for raw, msg in rec.decoded(topics):
         kind = topics[raw.topic]

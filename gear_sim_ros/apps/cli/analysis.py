@@ -20,6 +20,8 @@ def cmd_indicators(args: argparse.Namespace) -> int:
     ex = extract(args.recording, args.signal, args.namespace or "", _analysis_overrides(args))
     for problem in ex.problems:
         print(f"gear_sim: indicators: {problem}", file=sys.stderr)
+    for note in ex.notes:
+        print(f"gear_sim: indicators: note: {note}", file=sys.stderr)
     if args.output:
         write_csv(ex, args.output)
         print(f"gear_sim: wrote {len(ex.rows)} windows to {args.output}", file=sys.stderr)
@@ -70,6 +72,8 @@ def cmd_report(args: argparse.Namespace) -> int:
         plot_trend(ex, args.output, sigma)
         for problem in ex.problems:
             print(f"gear_sim: report: {problem}", file=sys.stderr)
+        for note in ex.notes:
+            print(f"gear_sim: report: note: {note}", file=sys.stderr)
         print(f"gear_sim: wrote {args.output} ({len(ex.rows)} windows)", file=sys.stderr)
         return 0
     if not args.recordings:
