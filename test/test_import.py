@@ -48,6 +48,23 @@ def _accel(rec: Recording) -> np.ndarray:
     return rec.series("/gear/acceleration")[1]
 
 
+def _write_uff(path: Path, function: int, abscissa_type: int, **fields: object) -> None:
+    """One UFF 58 set of function type ``function`` (1 a time response, 4 an FRF), the
+    abscissa of spec data type ``abscissa_type`` (17 time, 18 frequency), the ordinate an
+    acceleration (12)."""
+    import pyuff
+
+    dset = pyuff.prepare_58(func_type=function, rsp_node=1, rsp_dir=3, ref_node=1, ref_dir=3,
+                            abscissa_spacing=1, **fields)
+    for axis in ("abscissa", "ordinate", "orddenom", "z_axis"):
+        dset.setdefault(f"{axis}_spec_data_type", abscissa_type if axis == "abscissa" else 12)
+        for key in ("len_unit_exp", "force_unit_exp", "temp_unit_exp"):
+            dset.setdefault(f"{axis}_{key}", 0)
+        dset.setdefault(f"{axis}_axis_lab", "")
+        dset.setdefault(f"{axis}_axis_units_lab", "")
+    pyuff.UFF(str(path)).write_sets(dset, mode="add")
+
+
 @pytest.mark.parametrize("kind", ["csv", "tsv", "txt", "npy", "npz", "mat", "mat73", "wav",
                                   "flac", "tdms", "uff"])
 def test_every_format_reads_the_same_samples(tmp_path: Path, kind: str) -> None:
@@ -101,20 +118,9 @@ def test_every_format_reads_the_same_samples(tmp_path: Path, kind: str) -> None:
                              ChannelObject("Group", "Other", x)])
         channel, rate = "Group/Accel", {}
     else:
-        import pyuff
-
         src = tmp_path / "m.uff"
-        u = pyuff.UFF(str(src))
-        dset = pyuff.prepare_58(func_type=1, rsp_node=1, rsp_dir=3, ref_node=1, ref_dir=3,
-                                id1="accel", data=x, x=np.arange(x.size) / FS,
-                                abscissa_spacing=1, ordinate_axis_units_lab="g")
-        for axis in ("abscissa", "ordinate", "orddenom", "z_axis"):
-            dset.setdefault(f"{axis}_spec_data_type", 17 if axis == "abscissa" else 12)
-            for key in ("len_unit_exp", "force_unit_exp", "temp_unit_exp"):
-                dset.setdefault(f"{axis}_{key}", 0)
-            dset.setdefault(f"{axis}_axis_lab", "")
-            dset.setdefault(f"{axis}_axis_units_lab", "")
-        u.write_sets(dset, mode="add")
+        _write_uff(src, 1, 17, id1="accel", data=x, x=np.arange(x.size) / FS,
+                   ordinate_axis_units_lab="g")
         channel, rate = "accel", {}
     rec = _import(tmp_path, src, channel=channel, rpm="1797", units="g", **rate)
     a = _accel(rec)
@@ -234,19 +240,9 @@ def test_a_spreadsheets_csv_and_a_loggers_units_row_are_read(tmp_path: Path) -> 
 
 
 def test_a_uff_spectrum_is_no_time_record(tmp_path: Path) -> None:
-    import pyuff
-
     src = tmp_path / "frf.uff"
     f = np.arange(4096) * 2.0
-    dset = pyuff.prepare_58(func_type=4, rsp_node=1, rsp_dir=3, ref_node=1, ref_dir=3,
-                            id1="frf", data=np.exp(1j * f / 500.0), x=f, abscissa_spacing=1)
-    for axis in ("abscissa", "ordinate", "orddenom", "z_axis"):
-        dset.setdefault(f"{axis}_spec_data_type", 18 if axis == "abscissa" else 12)
-        for key in ("len_unit_exp", "force_unit_exp", "temp_unit_exp"):
-            dset.setdefault(f"{axis}_{key}", 0)
-        dset.setdefault(f"{axis}_axis_lab", "")
-        dset.setdefault(f"{axis}_axis_units_lab", "")
-    pyuff.UFF(str(src)).write_sets(dset, mode="add")
+    _write_uff(src, 4, 18, id1="frf", data=np.exp(1j * f / 500.0), x=f)
     with pytest.raises(ImportFileError, match=r"a frequency response function .*not a time"):
         _import(tmp_path, src, rpm="1797", fs=str(FS))
 
