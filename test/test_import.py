@@ -550,6 +550,36 @@ def test_tacho_gives_the_speed_and_metadata_names_the_source(tmp_path: Path) -> 
 
 
 
+def test_a_tacho_at_its_own_rate_is_read_on_the_channels_grid(tmp_path: Path) -> None:
+    """A DAQ's tacho task at another rate than the accelerometer's (TDMS holds each
+    channel's own wf_increment): its edges carried onto the channel's grid."""
+    from nptdms import ChannelObject, TdmsWriter
+
+    n, fs_t = int(4 * FS), 5000.0
+    t_t = np.arange(int(4 * fs_t)) / fs_t
+    tach = np.where((t_t * 29.95) % 1.0 < 0.3, 5.0, 0.0)
+    src = tmp_path / "two.tdms"
+    with TdmsWriter(str(src)) as w:
+        w.write_segment([
+            ChannelObject("G", "Accel", _signal(n), properties={"wf_increment": 1.0 / FS}),
+            ChannelObject("G", "Tacho", tach, properties={"wf_increment": 1.0 / fs_t}),
+            ChannelObject("G", "Short", tach[: tach.size // 2],
+                          properties={"wf_increment": 1.0 / fs_t})])
+    got = import_file(ImportOptions(file=str(src), output=str(tmp_path / "rec"),
+                                    channel="G/Accel", tacho="G/Tacho", ppr=1, units="g"))
+    assert got.tacho == "measured" and got.speed_rpm == pytest.approx(60 * 29.95, rel=2e-3)
+    _, level = Recording(got.output).series("/gear/tacho")
+    assert level.shape == (n,)
+    with pytest.raises(ImportFileError, match=r"'G/Short': 2.0000 s at 5000 Hz, the channel "
+                                              r"4.0000 s at 12000 Hz"):
+        import_file(ImportOptions(file=str(src), output=str(tmp_path / "no"),
+                                  channel="G/Accel", tacho="G/Short", units="g"))
+    np.savez(tmp_path / "two.npz", accel=_signal(n), tacho=tach)    # no rate of its own
+    with pytest.raises(ImportFileError, match="no rate of its own"):
+        import_file(ImportOptions(file=str(tmp_path / "two.npz"), output=str(tmp_path / "no"),
+                                  channel="accel", tacho="tacho", fs=str(FS)))
+
+
 def test_resampling_keeps_the_band_drops_what_would_alias_and_keeps_the_speed(
         tmp_path: Path) -> None:
     fs, n = 48000.0, 48000 * 3

@@ -278,10 +278,8 @@ def _speed(opts: ImportOptions, src: Path, fs: float, n_file: int, span: slice
             tch = read_channel(src, opts.tacho, opts.format)
         except MeasurementError as exc:
             raise ImportFileError(f"--tacho: {exc}") from None
-        if tch.samples.shape[0] != n_file:
-            raise ImportFileError(f"--tacho {opts.tacho!r}: {tch.samples.shape[0]} samples, the "
-                               f"channel {n_file}: a tachometer must share its grid")
-        tacho = np.asarray(tch.samples[span], dtype=np.float64)
+        tacho = np.asarray(_on_grid(tch.samples, tch.fs_hz, fs, n_file, opts.tacho)[span],
+                           dtype=np.float64)
         if not np.all(np.isfinite(tacho)):
             raise ImportFileError(f"--tacho {opts.tacho!r}: NaN or infinite samples")
         if opts.ppr < 1:
@@ -293,6 +291,28 @@ def _speed(opts: ImportOptions, src: Path, fs: float, n_file: int, span: slice
         raise ImportFileError(f"{src}: no speed: give --rpm N, --shaft-hz N or a "
                            "tachometer channel (--tacho NAME --ppr N)")
     return speed, synthesized_tacho(speed, fs, opts.ppr), "synthesized"
+
+
+def _on_grid(level: NDArray[np.float64], level_fs: float | None, fs: float, n: int,
+             name: str) -> NDArray[np.float64]:
+    """A tachometer's level on the vibration channel's grid of ``n`` samples at ``fs``: as
+    it is where it shares that grid; linearly interpolated from its own rate where the file
+    gives it one (a DAQ's counter or tacho task at another rate than the accelerometer's,
+    as TDMS files hold them), so that each edge keeps its crossing time."""
+    if level.shape[0] == n and (level_fs is None or abs(level_fs - fs) <= 1e-9 * fs):
+        return level
+    if level_fs is None:
+        raise ImportFileError(f"--tacho {name!r}: {level.shape[0]} samples, the channel {n}, "
+                              "and the file gives the tacho no rate of its own: a tachometer "
+                              "must share the channel's grid")
+    span_t, span = level.shape[0] / level_fs, n / fs
+    if abs(span_t - span) > 2.0 / min(level_fs, fs):
+        raise ImportFileError(f"--tacho {name!r}: {span_t:.4f} s at {level_fs:g} Hz, the "
+                              f"channel {span:.4f} s at {fs:g} Hz: they must cover the same "
+                              "time")
+    t = np.arange(n) / fs
+    return np.asarray(np.interp(t, np.arange(level.shape[0]) / level_fs, level),
+                      dtype=np.float64)
 
 
 def import_file(opts: ImportOptions) -> Imported:
