@@ -464,7 +464,8 @@ def test_a_speed_column_gives_the_speed_sample_by_sample(tmp_path: Path) -> None
     rec.close()
     notes = diagnose_recording(str(tmp_path / "rec")).notes
     assert any("1200-1800 rpm" in note for note in notes), notes
-    for column, message in (("short", "100 values"), ("stop", "above 0 rpm")):
+    for column, message in (("short", "100 samples, the channel 72000, and the file gives it "
+                                      "no rate"), ("stop", "above 0 rpm")):
         with pytest.raises(ImportFileError, match=message):
             import_file(ImportOptions(file=str(src), output=str(tmp_path / column),
                                       fs=str(FS), channel="accel", rpm=column))
@@ -564,7 +565,9 @@ def test_a_tacho_at_its_own_rate_is_read_on_the_channels_grid(tmp_path: Path) ->
             ChannelObject("G", "Accel", _signal(n), properties={"wf_increment": 1.0 / FS}),
             ChannelObject("G", "Tacho", tach, properties={"wf_increment": 1.0 / fs_t}),
             ChannelObject("G", "Short", tach[: tach.size // 2],
-                          properties={"wf_increment": 1.0 / fs_t})])
+                          properties={"wf_increment": 1.0 / fs_t}),
+            ChannelObject("G", "Speed", np.linspace(1790.0, 1800.0, 400),    # 100 Hz
+                          properties={"wf_increment": 0.01, "unit_string": "rpm"})])
     got = import_file(ImportOptions(file=str(src), output=str(tmp_path / "rec"),
                                     channel="G/Accel", tacho="G/Tacho", ppr=1, units="g"))
     assert got.tacho == "measured" and got.speed_rpm == pytest.approx(60 * 29.95, rel=2e-3)
@@ -574,6 +577,11 @@ def test_a_tacho_at_its_own_rate_is_read_on_the_channels_grid(tmp_path: Path) ->
                                               r"4.0000 s at 12000 Hz"):
         import_file(ImportOptions(file=str(src), output=str(tmp_path / "no"),
                                   channel="G/Accel", tacho="G/Short", units="g"))
+    got = import_file(ImportOptions(file=str(src), output=str(tmp_path / "speed"),
+                                    channel="G/Accel", rpm="G/Speed", units="g"))
+    _, rpm = Recording(got.output).series("/gear/shaft1_speed")
+    assert rpm.shape == (n,) and rpm[0] == pytest.approx(1790.0)
+    assert rpm[n // 2] == pytest.approx(1795.0, abs=0.05)
     np.savez(tmp_path / "two.npz", accel=_signal(n), tacho=tach)    # no rate of its own
     with pytest.raises(ImportFileError, match="no rate of its own"):
         import_file(ImportOptions(file=str(tmp_path / "two.npz"), output=str(tmp_path / "no"),

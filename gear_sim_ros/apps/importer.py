@@ -226,7 +226,7 @@ def _span(opts: ImportOptions, fs: float, n: int) -> slice:
     return slice(round(start * fs), min(n, round(end * fs)))
 
 
-def _given_speed(opts: ImportOptions, src: Path, n_file: int, span: slice
+def _given_speed(opts: ImportOptions, src: Path, fs: float, n_file: int, span: slice
                  ) -> NDArray[np.float64] | None:
     """The speed --rpm or --shaft-hz gives the stretch ``span`` of a file of ``n_file``
     samples, in rpm a sample: a number, a field of the file holding one, or a channel of
@@ -251,10 +251,7 @@ def _given_speed(opts: ImportOptions, src: Path, n_file: int, span: slice
     v = ch.samples * per
     if v.size == 1:
         return np.full(n, float(v[0]))
-    if v.size != n_file:
-        raise ImportFileError(f"--rpm {opts.rpm!r}: {v.size} values, the channel {n_file}: a "
-                              "speed channel must share its grid (or hold one number)")
-    v = v[span]
+    v = _on_grid(v, ch.fs_hz, fs, n_file, f"--rpm {opts.rpm!r}")[span]
     if not np.all(np.isfinite(v)) or not float(np.min(v)) > 0.0:
         raise ImportFileError(f"--rpm {opts.rpm!r}: speeds must be finite and above 0 rpm "
                               f"(the lowest is {float(np.nanmin(v)):g}); cut the standstill")
@@ -278,7 +275,8 @@ def _speed(opts: ImportOptions, src: Path, fs: float, n_file: int, span: slice
             tch = read_channel(src, opts.tacho, opts.format)
         except MeasurementError as exc:
             raise ImportFileError(f"--tacho: {exc}") from None
-        tacho = np.asarray(_on_grid(tch.samples, tch.fs_hz, fs, n_file, opts.tacho)[span],
+        tacho = np.asarray(_on_grid(tch.samples, tch.fs_hz, fs, n_file,
+                                    f"--tacho {opts.tacho!r}")[span],
                            dtype=np.float64)
         if not np.all(np.isfinite(tacho)):
             raise ImportFileError(f"--tacho {opts.tacho!r}: NaN or infinite samples")
@@ -286,7 +284,7 @@ def _speed(opts: ImportOptions, src: Path, fs: float, n_file: int, span: slice
             raise ImportFileError(f"--ppr {opts.ppr}: expected 1 or more pulses per revolution")
         rpm_series, _ = tacho_speed(tacho, fs, opts.ppr)
         return rpm_series, tacho, "measured"
-    speed = _given_speed(opts, src, n_file, span)
+    speed = _given_speed(opts, src, fs, n_file, span)
     if speed is None:
         raise ImportFileError(f"{src}: no speed: give --rpm N, --shaft-hz N or a "
                            "tachometer channel (--tacho NAME --ppr N)")
@@ -295,19 +293,20 @@ def _speed(opts: ImportOptions, src: Path, fs: float, n_file: int, span: slice
 
 def _on_grid(level: NDArray[np.float64], level_fs: float | None, fs: float, n: int,
              name: str) -> NDArray[np.float64]:
-    """A tachometer's level on the vibration channel's grid of ``n`` samples at ``fs``: as
-    it is where it shares that grid; linearly interpolated from its own rate where the file
-    gives it one (a DAQ's counter or tacho task at another rate than the accelerometer's,
-    as TDMS files hold them), so that each edge keeps its crossing time."""
+    """A tachometer's level or a speed channel on the vibration channel's grid of ``n``
+    samples at ``fs``: as it is where it shares that grid; linearly interpolated from its
+    own rate where the file gives it one (a DAQ's counter or tacho task at another rate
+    than the accelerometer's, as TDMS files hold them), so that each edge keeps its
+    crossing time. ``name``: the option that named it, for the messages."""
     if level.shape[0] == n and (level_fs is None or abs(level_fs - fs) <= 1e-9 * fs):
         return level
     if level_fs is None:
-        raise ImportFileError(f"--tacho {name!r}: {level.shape[0]} samples, the channel {n}, "
-                              "and the file gives the tacho no rate of its own: a tachometer "
-                              "must share the channel's grid")
+        raise ImportFileError(f"{name}: {level.shape[0]} samples, the channel {n}, and the "
+                              "file gives it no rate of its own: it must share the channel's "
+                              "grid (or hold one number)")
     span_t, span = level.shape[0] / level_fs, n / fs
     if abs(span_t - span) > 2.0 / min(level_fs, fs):
-        raise ImportFileError(f"--tacho {name!r}: {span_t:.4f} s at {level_fs:g} Hz, the "
+        raise ImportFileError(f"{name}: {span_t:.4f} s at {level_fs:g} Hz, the "
                               f"channel {span:.4f} s at {fs:g} Hz: they must cover the same "
                               "time")
     t = np.arange(n) / fs
