@@ -3,13 +3,13 @@
 A synchronous average needs the shaft's angle. A measurement imported without a tacho gets
 one synthesized from the speed given, and a nameplate or nominal speed is off by 1-2 %
 (slip): over a 10-revolution window that drifts a 20-tooth gear's mesh by 2-4 teeth, and
-the average smears the mesh it should keep (a chipped pinion's FM4 read 29 at the true
-speed and 16 at +0.7 %, and the other shaft's average then read a tooth fault that is not
-there). The mesh line is the strongest discrete line of a gearbox's spectrum and turns at
-teeth x the shaft speed: located in the +-2 % window of the speed given (standing at the
-1 % false-alarm level of that window under an exponential background), and refined on its
-highest harmonic below half the sample rate (the error shrinks with the harmonic number),
-it places the speed within a small fraction of a bin. Pure, on arrays.
+the average smears the mesh it should keep (a chipped pinion's FM4 read 28.8 at the true
+speed and 12.2 at 1 % above it: docs/measurements.md). The mesh line is the strongest
+discrete line of a gearbox's spectrum and turns at teeth x the shaft speed: located in the
++-2 % window of the speed given (standing at the 1 % false-alarm level of that window
+under an exponential background), and refined on its highest harmonic below half the
+sample rate (the error shrinks with the harmonic number), it places the speed within a
+small fraction of a bin. Pure, on arrays.
 """
 
 from __future__ import annotations
