@@ -118,7 +118,7 @@ class RecordingDiagnosis:
                     "units": "score and threshold in sampling standard deviations of a "
                              "Gaussian difference signal's kurtosis"}
         return {"fault": d.fault, "bearing": d.bearing if d.fault != "none" else "",
-                "score": round(d.score, 3), "threshold": d.threshold,
+                "score": round(d.score, 3), "threshold": round(d.threshold, 3),
                 "evidence": [{k: (round(v, 3) if isinstance(v, float) else v)
                               for k, v in ln.items()} for ln in evidence],
                 "method": d.method,
