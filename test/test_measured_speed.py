@@ -64,3 +64,37 @@ def test_gears_read_at_the_mesh_lines_speed_not_a_nominal_one_off(chipped: Path)
     assert notes and "1480.0 rpm" in notes[0]
     for a, b in zip(rows_true, rows_off, strict=True):
         assert b["fm4"] == pytest.approx(a["fm4"], rel=0.05), (a, b)
+
+
+def test_diagnostics_node_fed_the_replay_places_the_speed_too(chipped: Path) -> None:
+    """Live as offline: diagnostics_node, fed `gear_sim replay` of the gearbox imported at
+    1495 rpm (true 1480), holds the synthesized tacho until the mesh line places the
+    speed, and its windows read the shafts at 1480 rpm, not at the speed given."""
+    import time
+
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    from rosutil import NodeProcess, ros_node, spin_until
+
+    rec = chipped.parent / "live1495"
+    import_file(ImportOptions(file=str(chipped), output=str(rec), fs=str(FS), units="m/s2",
+                              rpm="1495", preset="industrial", resample_hz=25600.0))
+    speeds: dict[str, list[float]] = {}
+    gen = ros_node("test_measured_speed_probe")
+    probe = next(gen)
+    try:
+        probe.create_subscription(DiagnosticArray, "/diagnostics", lambda m: [
+            speeds.setdefault(s.name.rsplit(": ", 1)[1], []).append(float(kv.value))
+            for s in m.status if " condition" in s.name
+            for kv in s.values if kv.key == "speed_rpm"], 50)
+        with NodeProcess("diagnostics_node"):
+            time.sleep(2.0)
+            replay = NodeProcess("gear_sim", "replay", str(rec), "--rate", "2", "--delay", "2")
+            spin_until(probe, lambda: replay.proc.poll() is not None, 120, "the replay to end")
+            assert replay.proc.returncode == 0, replay.proc.communicate()[1]
+            spin_until(probe, lambda: len(speeds.get("shaft 1 condition", [])) >= 3, 20,
+                       "condition reports of shaft 1")
+    finally:
+        next(gen, None)
+    shaft1 = speeds["shaft 1 condition"]
+    assert all(abs(v / 1480.0 - 1.0) < 5e-4 for v in shaft1), shaft1

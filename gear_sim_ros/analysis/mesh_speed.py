@@ -54,3 +54,54 @@ def mesh_speed(x: Array, fs: float, shaft_hz: float, teeth: int, search: float =
             break
         best = peak_bin(ratio, k) * df / h
     return float(best / teeth)
+
+
+# below this the speed given is kept: a drift of 1e-4 moves a 40-tooth mesh by 0.04 of a
+# tooth over a 10-revolution window
+KEEP = 1e-4
+
+
+def tacho_scale(found_hz: float | None, given_hz: float) -> float:
+    """What a tacho synthesized at ``given_hz`` has its times multiplied by for the speed
+    the mesh line found: for a steady speed k times the one given, its pulses fall at 1/k
+    times the times; 1 where none was found or it is within KEEP of the one given."""
+    if found_hz is None or abs(found_hz / given_hz - 1.0) <= KEEP:
+        return 1.0
+    return given_hz / found_hz
+
+
+def placed_note(found_hz: float, given_hz: float) -> str:
+    """What a user is told when the averages use the mesh line's speed."""
+    return (f"the synchronous averages use the shaft speed the mesh line gives, "
+            f"{60 * found_hz:.1f} rpm ({100 * (found_hz / given_hz - 1):+.2f} % from the "
+            f"{60 * given_hz:.1f} rpm given): the tacho was made from the speed given")
+
+
+class HeldUntilPlaced:
+    """A live stream's synthesized tacho and its signal, held until ``seconds`` of signal
+    place the speed by the mesh line, then released, the tacho's times scaled (tacho_scale),
+    as the offline tools scale a recording's: diagnostics_node fed a measurement's replay."""
+
+    def __init__(self, shaft_hz: float, teeth: int, seconds: float = 4.0) -> None:
+        self.shaft_hz, self.teeth, self.seconds = shaft_hz, teeth, seconds
+        self.scale: float | None = None          # None: still holding
+        self.found_hz: float | None = None
+        self._held: list[tuple[bool, Array, Array]] = []
+
+    def add(self, tacho: bool, t: Array, v: Array) -> list[tuple[bool, Array, Array]]:
+        """The blocks ready to analyse, in the order they came: none while holding."""
+        if self.scale is not None:
+            return [(tacho, t * self.scale if tacho else t, v)]
+        self._held.append((tacho, t, v))
+        signal = [(ts, vs) for k, ts, vs in self._held if not k and ts.size]
+        if not signal or signal[-1][0][-1] - signal[0][0][0] < self.seconds:
+            return []
+        times = np.concatenate([ts for ts, _ in signal])
+        values = np.concatenate([vs for _, vs in signal])
+        step = float(np.median(np.diff(times))) if times.size > 1 else 0.0
+        self.found_hz = mesh_speed(values, 1.0 / step, self.shaft_hz, self.teeth) if (
+            step > 0.0) else None
+        self.scale = tacho_scale(self.found_hz, self.shaft_hz)
+        out = [(k, ts * self.scale if k else ts, vs) for k, ts, vs in self._held]
+        self._held = []
+        return out

@@ -9,13 +9,9 @@ steady speed the pulses of a speed k times the one given fall at 1/k times the t
 
 from __future__ import annotations
 
-from gear_sim_ros.analysis.mesh_speed import mesh_speed
+from gear_sim_ros.analysis.mesh_speed import mesh_speed, placed_note, tacho_scale
 from gear_sim_ros.io.reader import Recording, gears_known
 from gear_sim_ros.model import stages
-
-# below this the speed given is kept: a drift of 1e-4 moves a 40-tooth mesh by 0.04 of a
-# tooth over a 10-revolution window
-KEEP = 1e-4
 
 
 def tacho_time_scale(rec: Recording, prefix: str, namespace: str = ""
@@ -38,9 +34,8 @@ def tacho_time_scale(rec: Recording, prefix: str, namespace: str = ""
         return 1.0, (f"the tacho was made from the speed given ({60 * given:.1f} rpm) and no "
                      f"mesh line ({teeth} x the shaft) stands within 2 % of it to check it: "
                      "the synchronous averages smear if it is off")
-    k = found / given
-    if abs(k - 1.0) <= KEEP:
+    scale = tacho_scale(found, given)
+    if scale == 1.0:
         return 1.0, None
-    return 1.0 / k, (f"the synchronous averages use the shaft speed the mesh line gives, "
-                     f"{60 * found:.1f} rpm ({100 * (k - 1):+.2f} % from the "
-                     f"{60 * given:.1f} rpm given): the tacho was made from the speed given")
+    return scale, placed_note(found, given)
+

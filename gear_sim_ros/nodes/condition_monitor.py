@@ -34,6 +34,7 @@ from gear_sim_ros.analysis.condition import (
     exceeded,
     warm_up,
 )
+from gear_sim_ros.analysis.mesh_speed import HeldUntilPlaced, placed_note
 from gear_sim_ros.analysis.severity import iso_band_hz
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.io.layout import (
@@ -54,6 +55,7 @@ from gear_sim_ros.io.stamped import (
     TREND_NAMES,
     joint_state_template,
 )
+from gear_sim_ros.model import stages
 from gear_sim_ros.model.indicator_names import BEARING_FAULTS, INDICATORS
 from gear_sim_ros.model.schema import ParamValue
 
@@ -79,6 +81,10 @@ class ConditionMonitor:
         # schema's default geometry for the others is not the machine's
         self.named: set[str] | None = None
         self.gears_known = True     # False: a measurement imported without its gearbox
+        # a measurement's tacho made from the speed given: its gears' averages wait for the
+        # mesh line to place the speed (analysis.mesh_speed), as the offline tools' do
+        self.synthesized_tacho = False
+        self.hold: HeldUntilPlaced | None = None
         self.stream: IndicatorStream | None = None
         self.revs_done: dict[int, float] = {}    # per shaft
         self.problem = ""
@@ -101,9 +107,13 @@ class ConditionMonitor:
     def set_gearbox(self, gear: dict[str, Any]) -> None:
         """(Re)start on the gearbox gear/parameters describes, when it changes."""
         view = GearboxView.from_params(gear, self.named, self.gears_known)
-        if view == self.gearbox:
+        placing = (self.synthesized_tacho and self.gears_known and stages.count(gear) >= 1
+                   and int(gear.get("tacho_shaft", 1)) == 1)
+        if view == self.gearbox and placing == (self.hold is not None):
             return
         self.gearbox = view
+        self.hold = HeldUntilPlaced(float(gear["input_speed_rpm"]) / 60.0,
+                                    stages.teeth(gear)[0][0]) if placing else None
         try:
             self.stream = IndicatorStream(self.settings, view)
             self.problem = ""
@@ -125,11 +135,25 @@ class ConditionMonitor:
                     listener(pairs.first, pairs.second)
             if self.stream is None:
                 return
-            if tacho:
-                self.stream.add_tacho(pairs.first, pairs.second)
-            else:
-                self.stream.add_signal(pairs.first, pairs.second)
+            ready = [(tacho, pairs.first, pairs.second)]
+            if self.hold is not None:
+                holding = self.hold.scale is None
+                ready = self.hold.add(tacho, pairs.first, pairs.second)
+                if holding and self.hold.scale is not None:
+                    self._say_placed(self.hold)
+            for is_tacho, t, v in ready:
+                (self.stream.add_tacho if is_tacho else self.stream.add_signal)(t, v)
         return cb
+
+    def _say_placed(self, hold: HeldUntilPlaced) -> None:
+        given = hold.shaft_hz
+        if hold.found_hz is None:
+            self.node.get_logger().warning(
+                f"the tacho was made from the speed given ({60 * given:.1f} rpm) and no mesh "
+                "line stands within 2 % of it to check it: the synchronous averages smear if "
+                "it is off")
+        elif hold.scale != 1.0:
+            self.node.get_logger().info(placed_note(hold.found_hz, given))
 
     def update(self, name: str, namespace: str) -> None:
         """Publish each shaft whose latest window is newer by a revolution or more."""

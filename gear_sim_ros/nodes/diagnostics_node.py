@@ -150,7 +150,9 @@ class DiagnosticsNode(Node):
     def _on_condition(self, msg: String) -> None:
         """A replayed measurement's gear/condition names its bearings, and whether its gears
         are known: only those bearings are read, and one shaft without gears where they are
-        not (io.reader's named_bearings and gears_known, as gear_sim indicators offline)."""
+        not (io.reader's named_bearings and gears_known, as gear_sim indicators offline);
+        and whether its tacho was made from a speed given, which the mesh line then places
+        (condition_monitor's hold)."""
         try:
             data = yaml.safe_load(msg.data)
         except yaml.YAMLError:
@@ -158,9 +160,11 @@ class DiagnosticsNode(Node):
         if not isinstance(data, dict):
             return
         named, geared = named_bearings([data]), gears_known([data])
-        if (named, geared) != (self.monitor.named, self.monitor.gears_known):
-            self.monitor.named, self.monitor.gears_known = named, geared
-            self.monitor.set_gearbox(self.gear)
+        synthesized = bool(data.get("measured")) and data.get("tacho") != "measured"
+        m = self.monitor
+        if (named, geared, synthesized) != (m.named, m.gears_known, m.synthesized_tacho):
+            m.named, m.gears_known, m.synthesized_tacho = named, geared, synthesized
+            m.set_gearbox(self.gear)
 
     def _on_block(self, key: str) -> Any:
         def cb(msg: Float64MultiArray) -> None:
