@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gear_sim_ros.analysis.mesh_speed import mesh_speed
+from gear_sim_ros.analysis.mesh_speed import HeldUntilPlaced, mesh_speed
 from gear_sim_ros.apps.diagnose import diagnose_recording
 from gear_sim_ros.apps.gear_table import gear_rows
 from gear_sim_ros.apps.importer import ImportOptions, import_file
@@ -30,6 +30,27 @@ def test_the_mesh_line_places_the_speed() -> None:
     assert got is not None and abs(got / shaft - 1.0) < 2e-5
     assert mesh_speed(rng.standard_normal(t.size), FS, shaft, 23) is None   # no mesh line
     assert mesh_speed(x, FS, 1440.0 / 60.0, 23) is None     # the line 2.8 % away: not searched
+
+
+def test_a_live_stream_is_held_until_the_mesh_line_places_the_speed() -> None:
+    t = np.arange(int(3 * FS)) / FS
+    x = np.cos(2 * np.pi * 23 * (1480.0 / 60.0) * t) + 0.1 * np.sin(2 * np.pi * 5.0 * t)
+    hold = HeldUntilPlaced(1495.0 / 60.0, 23, seconds=2.0)
+    out = []
+    block = int(FS / 10)
+    for i in range(0, t.size, block):
+        s = slice(i, i + block)
+        ready = hold.add(True, t[s], x[s]) + hold.add(False, t[s], x[s])
+        out += [(k, tt.copy()) for k, tt, _ in ready]
+        if t[s][-1] < 2.0 - 1.0 / FS:
+            assert not out and hold.scale is None      # held
+    # slower than given: its pulses come later, the times 1495/1480 of the synthesized ones
+    assert hold.scale == pytest.approx(1495.0 / 1480.0, rel=2e-5)
+    tacho = [tt for k, tt in out if k]
+    signal = [tt for k, tt in out if not k]
+    assert len(tacho) == len(signal) == t.size // block     # none lost, in order
+    assert np.array_equal(np.concatenate(signal), t)
+    assert np.allclose(np.concatenate(tacho), t * hold.scale)
 
 
 @pytest.fixture(scope="module")

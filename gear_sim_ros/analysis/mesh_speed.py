@@ -82,7 +82,7 @@ class HeldUntilPlaced:
     place the speed by the mesh line, then released, the tacho's times scaled (tacho_scale),
     as the offline tools scale a recording's: diagnostics_node fed a measurement's replay."""
 
-    def __init__(self, shaft_hz: float, teeth: int, seconds: float = 4.0) -> None:
+    def __init__(self, shaft_hz: float, teeth: int, seconds: float = 2.0) -> None:
         self.shaft_hz, self.teeth, self.seconds = shaft_hz, teeth, seconds
         self.scale: float | None = None          # None: still holding
         self.found_hz: float | None = None
