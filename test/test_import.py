@@ -334,6 +334,16 @@ def test_a_time_column_gives_the_rate_and_a_gap_in_it_is_refused(tmp_path: Path)
         import_file(ImportOptions(file=str(gap), output=str(out), channel="accel",
                                   fs="time_s", rpm="1797"))
     assert not out.exists()
+    # a column of times in milliseconds, as it declares them; one in g is no time
+    ms = tmp_path / "ms.csv"
+    np.savetxt(ms, np.c_[np.arange(n) / fs * 1e3, x, x], delimiter=",", comments="",
+               header="t [ms],accel,odd [g]", fmt="%.6f")
+    (tmp_path / "ms").mkdir()
+    rec = _import(tmp_path / "ms", ms, channel="accel", fs="t [ms]", rpm="1797")
+    assert float(rec.parameters()["accel_rate_hz"]) == fs
+    with pytest.raises(ImportFileError, match=r"'odd \[g\]' is in 'g', not a time"):
+        import_file(ImportOptions(file=str(ms), output=str(out), channel="accel",
+                                  fs="odd [g]", rpm="1797"))
 
 
 def test_missing_channel_lists_those_there_are(tmp_path: Path) -> None:

@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gear_sim_ros.errors import GearSimError
+from gear_sim_ros.io.units import time_per_unit
 
 FORMATS = ("csv", "tsv", "txt", "wav", "flac", "mat", "npy", "npz", "tdms", "uff")
 _EXTENSIONS = {"csv": "csv", "tsv": "tsv", "txt": "txt", "dat": "txt", "asc": "txt",
@@ -113,7 +114,11 @@ def read_rate(path: str | Path, field: str, fmt: str | None = None) -> float:
     half a sample period of that grid (a logger's rounding of the times is well within
     it); one that is not uniform is refused, not averaged."""
     ch = read_channel(path, field, fmt)
-    t = ch.samples
+    per = time_per_unit(ch.units, ch.samples.size == 1)
+    if per is None:
+        what = "a rate (Hz, kHz)" if ch.samples.size == 1 else "a time (s, ms, us)"
+        raise MeasurementError(f"{path}: {field!r} is in {ch.units!r}, not {what}")
+    t = ch.samples * per
     if t.size == 1:
         return float(t[0])
     if t.size < 3 or not np.all(np.isfinite(t)) or not t[-1] > t[0]:

@@ -70,3 +70,19 @@ def rpm_per_unit(text: str) -> float | None:
     if key in UNDECLARED:
         return 1.0
     return _TO_RPM.get(key)
+
+
+# a time column's declared unit -> seconds per unit; a rate field's -> Hz per unit
+_SECONDS = {"s": 1.0, "sec": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6, "μs": 1e-6,
+            "min": 60.0}
+_HERTZ = {"hz": 1.0, "1/s": 1.0, "khz": 1e3, "s/s": 1.0, "sa/s": 1.0}
+
+
+def time_per_unit(text: str, scalar: bool) -> float | None:
+    """For --fs FIELD: seconds per unit of a column of times the file declares in
+    ``text`` (a logger's ``time [ms]``), or, for a single number (``scalar``), Hz per unit
+    of a rate (``fs [kHz]``); 1 where it declares none, None where ``text`` is neither."""
+    key = "".join(text.split()).lower()
+    if key in UNDECLARED:
+        return 1.0
+    return (_HERTZ if scalar else _SECONDS).get(key)
