@@ -694,6 +694,7 @@ def test_every_tool_reads_an_imported_recording(tmp_path: Path) -> None:
                    "--bearing", "6205", "--label", "none").returncode == 0
     p = run_cli("info", str(rec))
     assert p.returncode == 0 and "[measurement]  truth none" in p.stdout, p.stdout
+    assert "m.npy (SHA-256 " in p.stdout and "at 12000 Hz, read as g" in p.stdout, p.stdout
     commands = (["envelope", str(rec), "-o", str(tmp_path / "e.png")],
                 ["indicators", str(rec), "-o", str(tmp_path / "i.csv")],
                 ["report", str(rec), "-o", str(tmp_path / "r.png")],

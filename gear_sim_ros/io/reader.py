@@ -107,6 +107,21 @@ class Recording:
                 self.truncated = any(d.kind == "cut short" for d in self.damage)
                 self.error = "; ".join(d.describe(scan.first_log_ns) for d in self.damage)
 
+    def custom_data(self) -> dict[str, str]:
+        """The recording's user metadata (the MCAP metadata record ``custom_data``, as
+        metadata.yaml's): an import's source file, channel and options; {} where there is
+        none or the file's summary cannot be read."""
+        from mcap.reader import make_reader
+
+        try:
+            with open(self.file, "rb") as fh:
+                for m in make_reader(fh).iter_metadata():
+                    if m.name == "custom_data":
+                        return dict(m.metadata)
+        except Exception:   # a damaged file: its messages are read by messages(), not this
+            return {}
+        return {}
+
     def problems(self) -> list[str]:
         """What the last pass skipped, one line per damaged region (empty when intact)."""
         return [d.describe(self.first_log_ns) for d in self.damage]

@@ -33,6 +33,14 @@ def cmd_info(args: argparse.Namespace) -> int:
             print(f"  {line}")
     for topic, (msgtype, n) in sorted(counts.items()):
         print(f"  {topic:32s} {msgtype:36s} {n:8d}")
+    meta = rec.custom_data()
+    if meta.get("source_file"):        # an import: what it was made from
+        units = meta.get("units", "")
+        stated = meta.get("source_units", "")
+        print(f"source:    {meta['source_file']} (SHA-256 {meta.get('source_sha256', '?')[:16]}"
+              f"...), channel {meta.get('source_channel', '?')!r} at "
+              f"{meta.get('source_fs_hz', '?')} Hz, read as {units or stated or '?'}"
+              + (f" (the file says {stated!r})" if stated and stated != units else ""))
     for topic in sorted(t for t in counts if t.endswith("/gear/condition")):
         ns = topic[: -len("/gear/condition")]
         print(f"condition changes{f' ({ns})' if ns else ''}:")
