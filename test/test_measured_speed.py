@@ -80,6 +80,10 @@ def test_gears_read_at_the_mesh_lines_speed_not_a_nominal_one_off(chipped: Path)
     assert any("the mesh line gives, 1480.0 rpm (-1.00 % from the 1495.0 rpm" in n
                for n in off["notes"]), off["notes"]
     assert not any("mesh line" in n for n in true["notes"]), true["notes"]
+    from gear_sim_ros.apps.report_measurement import measurement_report
+
+    (run,) = measurement_report([out / "1495"], out / "r.png", 1.0)
+    assert run.speed_rpm == pytest.approx(1480.0, rel=2e-4)     # the orders marked there
     notes: list[str] = []
     rows_true, rows_off = gear_rows(str(out / "1480")), gear_rows(str(out / "1495"), notes=notes)
     assert notes and "1480.0 rpm" in notes[0]

@@ -4,7 +4,8 @@ the accelerometer's last shaft revolution and its spectrum, one column per recor
 The paper's four panels need gear/p, which a measurement does not have; the casing rows
 are what it has. The spectrum marks the shaft's orders; a machine whose gears are known
 (imported with --preset or --params) also gets its meshes marked, as in the casing rows of
-a simulated report.
+a simulated report, at the speed its mesh line gives where its tacho was synthesized
+(apps.measured_speed).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from gear_sim_ros.analysis.spectrum import amplitude_spectrum
+from gear_sim_ros.apps.measured_speed import tacho_time_scale
 from gear_sim_ros.apps.report_casing import mark_orders, plot_history
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.io.reader import Recording, topic_prefix
@@ -57,14 +59,18 @@ def measurement_report(paths: Sequence[str | Path], output: str | Path, window_s
             got = rec.series_of([prefix + "gear/acceleration", prefix + "gear/tacho",
                                  prefix + "gear/shaft1_speed"],
                                 optional=[prefix + "gear/tacho", prefix + "gear/shaft1_speed"])
+            # a synthesized tacho's speed set right by the mesh line, as the averages are
+            scale, _ = tacho_time_scale(rec, prefix, namespace)
         t, a = got[prefix + "gear/acceleration"]
         keep = t >= t[-1] - window_s
         casing: dict[str, Any] = {"acceleration": (t[keep], a[keep])}
         if prefix + "gear/tacho" in got:
             tt, lv = got[prefix + "gear/tacho"]
+            tt = tt * scale
             casing["tacho"] = (tt[tt >= t[keep][0]], lv[tt >= t[keep][0]])
         rpm = float(np.mean(got[prefix + "gear/shaft1_speed"][1])) if (
             prefix + "gear/shaft1_speed" in got) else float(params["input_speed_rpm"])
+        rpm /= scale
         params = {**params, "input_speed_rpm": rpm}
         plot_history(axes[0, c], casing, params)
         spec = amplitude_spectrum(a[keep], float(params["accel_rate_hz"]))
