@@ -77,6 +77,13 @@ def placed_note(found_hz: float, given_hz: float) -> str:
             f"{60 * given_hz:.1f} rpm given): the tacho was made from the speed given")
 
 
+def unplaced_note(given_hz: float, teeth: int) -> str:
+    """What a user is told when no mesh line stands to place the speed."""
+    return (f"the tacho was made from the speed given ({60 * given_hz:.1f} rpm) and no mesh "
+            f"line ({teeth} x the shaft) stands within 2 % of it to check it: the synchronous "
+            "averages smear if it is off")
+
+
 class HeldUntilPlaced:
     """A live stream's synthesized tacho and its signal, held until ``seconds`` of signal
     place the speed by the mesh line, then released, the tacho's times scaled (tacho_scale),

@@ -26,7 +26,13 @@ from gear_sim_ros.analysis.shaft_faults import ShaftReading, one_x_phase_spread,
 from gear_sim_ros.analysis.tsa import rising_edges
 from gear_sim_ros.errors import GearSimError, RecordingError
 from gear_sim_ros.io.measurement import clipped_runs, flat_runs
-from gear_sim_ros.io.reader import Recording, gears_known, named_bearings, topic_prefix
+from gear_sim_ros.io.reader import (
+    Recording,
+    gears_known,
+    named_bearings,
+    tacho_synthesized,
+    topic_prefix,
+)
 from gear_sim_ros.model import stages
 from gear_sim_ros.model.bearings import Geometry, on_shaft
 
@@ -202,9 +208,7 @@ def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0,
         # the tacho only where it was measured (or simulated): a synthesized one says
         # nothing of the 1x's phase, and reading it costs as much as the signal
         tacho_topic = prefix + "gear/tacho"
-        own_tacho = tacho_topic in present and not (
-            conditions and conditions[0].get("measured")
-            and conditions[0].get("tacho") != "measured")
+        own_tacho = tacho_topic in present and not tacho_synthesized(conditions)
         got = rec.series_of([prefix + "gear/acceleration",
                              *[w for w in wanted.values() if w in present],
                              *([tacho_topic] if own_tacho else [])],

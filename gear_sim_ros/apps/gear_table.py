@@ -35,10 +35,13 @@ def gear_rows(path: str, namespace: str = "", window_s: float = 5.0, notes: list
             raise RecordingError(f"{path}: a measurement whose gears are not known (imported "
                                  "without --preset or --params): no tooth count to read a "
                                  "gear at; import it again with its gearbox")
-        t_tacho, tacho = rec.series(prefix + "gear/tacho")
-        t_acc, acc = rec.series(prefix + "gear/acceleration")
+        got = rec.series_of([prefix + "gear/tacho", prefix + "gear/acceleration",
+                             prefix + "gear/shaft1_speed"],
+                            optional=[prefix + "gear/shaft1_speed"])
+        t_tacho, tacho = got[prefix + "gear/tacho"]
+        t_acc, acc = got[prefix + "gear/acceleration"]
         # a measurement's synthesized tacho, set right by its mesh line's speed
-        scale, note = tacho_time_scale(rec, prefix, namespace)
+        scale, note = tacho_time_scale(rec, prefix, namespace, got)
         t_tacho = t_tacho * scale
     if note and notes is not None:
         notes.append(note)

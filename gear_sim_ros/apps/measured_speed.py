@@ -9,33 +9,37 @@ steady speed the pulses of a speed k times the one given fall at 1/k times the t
 
 from __future__ import annotations
 
-from gear_sim_ros.analysis.mesh_speed import mesh_speed, placed_note, tacho_scale
-from gear_sim_ros.io.reader import Recording, gears_known
+from collections.abc import Mapping
+
+from numpy.typing import NDArray
+
+from gear_sim_ros.analysis.mesh_speed import mesh_speed, placed_note, tacho_scale, unplaced_note
+from gear_sim_ros.io.reader import Recording, mesh_places_speed, tacho_synthesized
 from gear_sim_ros.model import stages
 
+Series = Mapping[str, tuple[NDArray, NDArray]]
 
-def tacho_time_scale(rec: Recording, prefix: str, namespace: str = ""
-                     ) -> tuple[float, str | None]:
+
+def tacho_time_scale(rec: Recording, prefix: str, namespace: str = "",
+                     got: Series | None = None) -> tuple[float, str | None]:
     """(what the recorded gear/tacho's times are multiplied by, a note saying so): 1 and
-    None unless ``rec`` is a measurement with a synthesized tacho and known gears."""
+    None unless ``rec`` is a measurement whose mesh line places the speed
+    (io.reader.mesh_places_speed). ``got``: its acceleration and shaft-1 speed where the
+    caller has read them already (Recording.series_of), else they are read."""
     conditions = rec.conditions(namespace)
-    if not (conditions and conditions[0].get("measured")
-            and conditions[0].get("tacho") != "measured" and gears_known(conditions)):
+    if not tacho_synthesized(conditions):      # a simulation, or a measured tacho: as is
         return 1.0, None
     params = rec.parameters(prefix)
-    if int(params.get("tacho_shaft", 1)) != 1 or stages.count(params) < 1:
+    if not mesh_places_speed(conditions, params):
         return 1.0, None
-    got = rec.series_of([prefix + "gear/acceleration", prefix + "gear/shaft1_speed"])
-    _, a = got[prefix + "gear/acceleration"]
-    given = float(got[prefix + "gear/shaft1_speed"][1].mean()) / 60.0
+    wanted = [prefix + "gear/acceleration", prefix + "gear/shaft1_speed"]
+    if got is None or any(w not in got for w in wanted):
+        got = rec.series_of(wanted)
+    _, a = got[wanted[0]]
+    given = float(got[wanted[1]][1].mean()) / 60.0
     teeth = stages.teeth(params)[0][0]
     found = mesh_speed(a, float(params["accel_rate_hz"]), given, teeth)
     if found is None:
-        return 1.0, (f"the tacho was made from the speed given ({60 * given:.1f} rpm) and no "
-                     f"mesh line ({teeth} x the shaft) stands within 2 % of it to check it: "
-                     "the synchronous averages smear if it is off")
+        return 1.0, unplaced_note(given, teeth)
     scale = tacho_scale(found, given)
-    if scale == 1.0:
-        return 1.0, None
-    return scale, placed_note(found, given)
-
+    return scale, (placed_note(found, given) if scale != 1.0 else None)

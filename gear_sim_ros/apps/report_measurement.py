@@ -60,7 +60,7 @@ def measurement_report(paths: Sequence[str | Path], output: str | Path, window_s
                                  prefix + "gear/shaft1_speed"],
                                 optional=[prefix + "gear/tacho", prefix + "gear/shaft1_speed"])
             # a synthesized tacho's speed set right by the mesh line, as the averages are
-            scale, _ = tacho_time_scale(rec, prefix, namespace)
+            scale, _ = tacho_time_scale(rec, prefix, namespace, got)
         t, a = got[prefix + "gear/acceleration"]
         keep = t >= t[-1] - window_s
         casing: dict[str, Any] = {"acceleration": (t[keep], a[keep])}

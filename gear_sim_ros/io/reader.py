@@ -111,8 +111,6 @@ class Recording:
         """The recording's user metadata (the MCAP metadata record ``custom_data``, as
         metadata.yaml's): an import's source file, channel and options; {} where there is
         none or the file's summary cannot be read."""
-        from mcap.reader import make_reader
-
         try:
             with open(self.file, "rb") as fh:
                 for m in make_reader(fh).iter_metadata():
@@ -282,6 +280,22 @@ def named_bearings(conditions: Sequence[Mapping[str, Any]]) -> set[str] | None:
     if not conditions or not conditions[0].get("measured"):
         return None
     return set(conditions[0].get("bearings") or {}) or {"1"}
+
+
+def tacho_synthesized(conditions: Sequence[Mapping[str, Any]]) -> bool:
+    """True for a measurement whose gear/tacho was made from the speed given (imported
+    without --tacho): it says nothing the speed given does not."""
+    return bool(conditions and conditions[0].get("measured")
+                and conditions[0].get("tacho") != "measured")
+
+
+def mesh_places_speed(conditions: Sequence[Mapping[str, Any]], params: Mapping[str, Any]
+                      ) -> bool:
+    """Whether the synchronous averages take the shaft speed from the mesh line
+    (analysis.mesh_speed) instead of the tacho: a synthesized tacho on the input shaft of a
+    gearbox whose gears are known."""
+    return (tacho_synthesized(conditions) and gears_known(conditions)
+            and int(params.get("stages", 1)) >= 1 and int(params.get("tacho_shaft", 1)) == 1)
 
 
 def gears_known(conditions: Sequence[Mapping[str, Any]]) -> bool:

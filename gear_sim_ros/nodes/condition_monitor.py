@@ -34,7 +34,7 @@ from gear_sim_ros.analysis.condition import (
     exceeded,
     warm_up,
 )
-from gear_sim_ros.analysis.mesh_speed import HeldUntilPlaced, placed_note
+from gear_sim_ros.analysis.mesh_speed import HeldUntilPlaced, placed_note, unplaced_note
 from gear_sim_ros.analysis.severity import iso_band_hz
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.io.layout import (
@@ -49,6 +49,7 @@ from gear_sim_ros.io.layout import (
     pack_table,
     unpack_pairs,
 )
+from gear_sim_ros.io.reader import mesh_places_speed
 from gear_sim_ros.io.stamped import (
     INDICATOR_TREND_TOPICS,
     ISO_BOUNDARIES,
@@ -81,9 +82,10 @@ class ConditionMonitor:
         # schema's default geometry for the others is not the machine's
         self.named: set[str] | None = None
         self.gears_known = True     # False: a measurement imported without its gearbox
-        # a measurement's tacho made from the speed given: its gears' averages wait for the
-        # mesh line to place the speed (analysis.mesh_speed), as the offline tools' do
-        self.synthesized_tacho = False
+        # a measurement's gear/condition (None for a simulation): where its tacho was made
+        # from the speed given, its gears' averages wait for the mesh line to place the
+        # speed (analysis.mesh_speed), as the offline tools' do
+        self.condition: dict[str, Any] | None = None
         self.hold: HeldUntilPlaced | None = None
         self.stream: IndicatorStream | None = None
         self.revs_done: dict[int, float] = {}    # per shaft
@@ -107,8 +109,7 @@ class ConditionMonitor:
     def set_gearbox(self, gear: dict[str, Any]) -> None:
         """(Re)start on the gearbox gear/parameters describes, when it changes."""
         view = GearboxView.from_params(gear, self.named, self.gears_known)
-        placing = (self.synthesized_tacho and self.gears_known and stages.count(gear) >= 1
-                   and int(gear.get("tacho_shaft", 1)) == 1)
+        placing = mesh_places_speed([self.condition] if self.condition else [], gear)
         if view == self.gearbox and placing == (self.hold is not None):
             return
         self.gearbox = view
@@ -146,14 +147,10 @@ class ConditionMonitor:
         return cb
 
     def _say_placed(self, hold: HeldUntilPlaced) -> None:
-        given = hold.shaft_hz
         if hold.found_hz is None:
-            self.node.get_logger().warning(
-                f"the tacho was made from the speed given ({60 * given:.1f} rpm) and no mesh "
-                "line stands within 2 % of it to check it: the synchronous averages smear if "
-                "it is off")
+            self.node.get_logger().warning(unplaced_note(hold.shaft_hz, hold.teeth))
         elif hold.scale != 1.0:
-            self.node.get_logger().info(placed_note(hold.found_hz, given))
+            self.node.get_logger().info(placed_note(hold.found_hz, hold.shaft_hz))
 
     def update(self, name: str, namespace: str) -> None:
         """Publish each shaft whose latest window is newer by a revolution or more."""

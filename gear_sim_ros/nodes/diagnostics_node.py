@@ -160,10 +160,10 @@ class DiagnosticsNode(Node):
         if not isinstance(data, dict):
             return
         named, geared = named_bearings([data]), gears_known([data])
-        synthesized = bool(data.get("measured")) and data.get("tacho") != "measured"
+        measured = data if data.get("measured") else None   # a simulation's changes: none
         m = self.monitor
-        if (named, geared, synthesized) != (m.named, m.gears_known, m.synthesized_tacho):
-            m.named, m.gears_known, m.synthesized_tacho = named, geared, synthesized
+        if (named, geared, measured) != (m.named, m.gears_known, m.condition):
+            m.named, m.gears_known, m.condition = named, geared, measured
             m.set_gearbox(self.gear)
 
     def _on_block(self, key: str) -> Any:
