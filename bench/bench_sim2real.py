@@ -30,6 +30,11 @@ record diagnoses the 61 CWRU records (4 classes: normal, inner, ball, outer).
 generating it, and then measures no rate; the simulated records' margins of an earlier
 run are kept there too (margins.json) and read back.
 ``--features both``: the margins and the indicators side by side, 18 numbers a record.
+``--compare``: beside the forest, the other classifiers of scikit-learn tried on the same
+features (why the forest), and the forest on features aligned between the two domains
+without labels (each domain standardized on its own statistics; CORAL, Sun, Feng & Saenko
+2016): these see the real records' features, and so are no figure of a model that never
+saw a real record.
 """
 
 from __future__ import annotations
@@ -127,6 +132,63 @@ def missed(rows: list[dict[str, str]], called: list[str]) -> None:
     print("  missed: " + ", ".join(misses))
 
 
+def coral(xs: np.ndarray, xt: np.ndarray) -> np.ndarray:
+    """The source features recoloured to the target's covariance and mean (CORAL: Sun,
+    Feng & Saenko 2016, "Return of frustratingly easy domain adaptation"), each feature
+    first scaled by the source's spread so that the unit regularization means the same
+    for all."""
+    from scipy import linalg
+
+    sd = xs.std(axis=0) + 1e-9
+    a, b = xs / sd, xt / sd
+    eye = np.eye(a.shape[1])
+    whiten = linalg.fractional_matrix_power(np.cov(a, rowvar=False) + eye, -0.5)
+    colour = linalg.fractional_matrix_power(np.cov(b, rowvar=False) + eye, 0.5)
+    return np.real((a - a.mean(axis=0)) @ whiten @ colour + b.mean(axis=0)) * sd
+
+
+def compare(x_sim: np.ndarray, y_sim: list[str], x_real: np.ndarray, y_real: list[str],
+            jobs: int) -> None:
+    """Why the forest: the other classifiers on the same features, and the forest on
+    features aligned between the domains, each line its count of the real records."""
+    from sklearn.ensemble import (ExtraTreesClassifier, HistGradientBoostingClassifier,
+                                  RandomForestClassifier)
+    from sklearn.linear_model import LogisticRegression
+    from sklearn.neighbors import KNeighborsClassifier
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import StandardScaler
+    from sklearn.svm import SVC
+
+    def forest() -> RandomForestClassifier:
+        return RandomForestClassifier(n_estimators=300, min_samples_leaf=2, random_state=0,
+                                      n_jobs=jobs)
+
+    def z(x: np.ndarray) -> np.ndarray:
+        return (x - x.mean(axis=0)) / (x.std(axis=0) + 1e-9)
+
+    trials = [
+        ("extra trees (300)", ExtraTreesClassifier(n_estimators=300, min_samples_leaf=2,
+                                                   random_state=0, n_jobs=jobs),
+         x_sim, x_real),
+        ("gradient boosting (histogram)", HistGradientBoostingClassifier(random_state=0),
+         x_sim, x_real),
+        ("logistic regression", make_pipeline(StandardScaler(),
+                                              LogisticRegression(max_iter=2000)),
+         x_sim, x_real),
+        ("SVM (RBF)", make_pipeline(StandardScaler(), SVC()), x_sim, x_real),
+        ("15 nearest neighbours", make_pipeline(StandardScaler(),
+                                                KNeighborsClassifier(15)), x_sim, x_real),
+        ("forest, each domain standardized", forest(), z(x_sim), z(x_real)),
+        ("forest, CORAL-aligned", forest(), coral(x_sim, x_real), x_real),
+    ]
+    n = len(y_real)
+    print("  compared on the same features (the last two see the real features, unlabelled):")
+    for name, model, xs, xr in trials:
+        model.fit(xs, y_sim)
+        right = sum(str(c) == t for c, t in zip(model.predict(xr), y_real, strict=True))
+        print(f"    {name:34s} {right:3d}/{n} = {100 * right / n:.1f} %")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--units", type=int, default=2000)
@@ -143,6 +205,9 @@ def main() -> int:
                     default="both")
     ap.add_argument("--real-window-s", type=float, default=0.0,
                     help="margins: read the real records' last S seconds (0: whole)")
+    ap.add_argument("--compare", action="store_true",
+                    help="also other classifiers, and the forest on features aligned "
+                    "between the domains")
     ap.add_argument("--reuse", action="store_true",
                     help="take the data set already in --out instead of generating it")
     args = ap.parse_args()
@@ -281,6 +346,8 @@ def main() -> int:
         show("detected by each record's own statistics (a margin over 1), typed by the "
              "forest trained on the simulated faults", y_real, typed)
         missed(rows, typed)
+    if args.compare:
+        compare(np.array(x_sim), y_sim, x_real_a, y_real, args.jobs)
     # the reference: real on real, leave one load out
     ref = [""] * len(y_real)
     for held in sorted(set(loads)):
