@@ -531,6 +531,35 @@ def test_a_dead_channel_is_refused_and_a_stuck_section_marked(tmp_path: Path) ->
     assert got.flat == [(1.0, 1.05)]
 
 
+def test_counts_and_an_offset_are_noted_and_a_two_level_channel_refused(tmp_path: Path
+                                                                        ) -> None:
+    """What the samples say the user may not have meant: whole numbers (an ADC's counts
+    read as g) and a DC offset (an ICP sensor's bias in volts) are noted, the samples kept
+    as they are; a channel of two values (a digital or tacho channel) is refused."""
+    x = _signal()
+    counts = tmp_path / "counts.npy"
+    np.save(counts, np.round(x * 4000.0).astype(np.int16))
+    got = import_file(ImportOptions(file=str(counts), output=str(tmp_path / "c"), fs=str(FS),
+                                    rpm="1797"))
+    assert len(got.notes) == 1 and "whole number" in got.notes[0] and "--scale" in got.notes[0]
+    got = import_file(ImportOptions(file=str(counts), output=str(tmp_path / "c2"),
+                                    fs=str(FS), rpm="1797", scale=1.0 / 4000.0))
+    assert got.notes == []
+    bias = tmp_path / "bias.npy"
+    np.save(bias, 12.0 + 0.1 * x)
+    got = import_file(ImportOptions(file=str(bias), output=str(tmp_path / "b"), fs=str(FS),
+                                    rpm="1797", units="V", sensitivity_mv_per_g=100.0))
+    assert len(got.notes) == 1 and "DC offset" in got.notes[0]
+    kept = _accel(Recording(got.output))
+    assert np.allclose(kept, (12.0 + 0.1 * x) * 10.0 * 9.80665)     # nothing removed
+    pulses = tmp_path / "pulses.npy"
+    np.save(pulses, x > 0.0)
+    with pytest.raises(ImportFileError, match=r"holds two values only \(0 and 1\).*--tacho"):
+        import_file(ImportOptions(file=str(pulses), output=str(tmp_path / "p"), fs=str(FS),
+                                  rpm="1797"))
+    assert not (tmp_path / "p").exists()
+
+
 def test_tacho_gives_the_speed_and_metadata_names_the_source(tmp_path: Path) -> None:
     n = int(4 * FS)
     t = np.arange(n) / FS

@@ -156,6 +156,26 @@ def _units(opts: ImportOptions, channel: str, stated: str) -> tuple[str, float, 
     return d.units, d.factor, []
 
 
+def _sample_notes(x: NDArray[np.float64], opts: ImportOptions, stated: str) -> list[str]:
+    """What the samples themselves say the user may not have meant: whole numbers of
+    ADC counts read as g, a DC offset (kept: nothing is changed, the analyses remove the
+    mean)."""
+    notes = []
+    peak = float(np.max(np.abs(x)))
+    if (opts.scale == 1.0 and not declared(stated).stated and stated != "full scale"
+            and peak >= 64.0 and bool(np.all(x == np.round(x)))):
+        notes.append(f"every sample is a whole number ({x.min():g} .. {x.max():g}), read as "
+                     f"{opts.units or 'g'}: ADC counts? give what one count stands for with "
+                     "--scale F (and --units)")
+    mean, sd = float(np.mean(x)), float(np.std(x))
+    if abs(mean) > sd:
+        notes.append(f"the channel's mean, {mean:.4g} in the file's units, is "
+                     f"{abs(mean) / sd:.3g} times its vibration's RMS: a DC offset (a sensor's "
+                     "bias voltage, gravity on a DC-coupled sensor); kept in the recording, "
+                     "and removed by every analysis")
+    return notes
+
+
 def _acceleration(x: NDArray[np.float64], units: str, sensitivity: float | None
                   ) -> NDArray[np.float64]:
     """The samples in m/s^2, as gear_node's gear/acceleration."""
@@ -346,10 +366,17 @@ def import_file(opts: ImportOptions) -> Imported:
     if x.shape[0] < int(fs):
         raise ImportFileError(f"{src}: {x.shape[0]} samples are less than one second at "
                            f"{fs:g} Hz; the analyses need several shaft revolutions")
+    levels = np.unique(x[:4096])
+    if levels.size == 2 and np.unique(x).size == 2:
+        raise ImportFileError(f"{src}: channel {ch.name!r} holds two values only ({levels[0]:g} "
+                              f"and {levels[1]:g}): a pulse or digital channel, not a "
+                              "vibration; a tachometer's pulses go to --tacho, the "
+                              "accelerometer's channel to --channel")
     if not (math.isfinite(opts.scale) and opts.scale != 0.0):
         raise ImportFileError(f"--scale {opts.scale:g}: expected a finite factor other than 0 "
                               "(the samples times it are in --units)")
     units, factor, notes = _units(opts, ch.name, ch.units)
+    notes += _sample_notes(x, opts, ch.units)
     accel = _acceleration(x * (opts.scale * factor), units, opts.sensitivity_mv_per_g)
     ratio = _resampling(opts.resample_hz, fs)
     geometries, designations = _bearings(opts)
