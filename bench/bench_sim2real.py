@@ -151,8 +151,11 @@ def compare(x_sim: np.ndarray, y_sim: list[str], x_real: np.ndarray, y_real: lis
             jobs: int) -> None:
     """Why the forest: the other classifiers on the same features, and the forest on
     features aligned between the domains, each line its count of the real records."""
-    from sklearn.ensemble import (ExtraTreesClassifier, HistGradientBoostingClassifier,
-                                  RandomForestClassifier)
+    from sklearn.ensemble import (
+        ExtraTreesClassifier,
+        HistGradientBoostingClassifier,
+        RandomForestClassifier,
+    )
     from sklearn.linear_model import LogisticRegression
     from sklearn.neighbors import KNeighborsClassifier
     from sklearn.pipeline import make_pipeline
