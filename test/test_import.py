@@ -65,8 +65,8 @@ def _write_uff(path: Path, function: int, abscissa_type: int, **fields: object) 
     pyuff.UFF(str(path)).write_sets(dset, mode="add")
 
 
-@pytest.mark.parametrize("kind", ["csv", "tsv", "txt", "npy", "npz", "mat", "mat73", "wav",
-                                  "flac", "tdms", "uff"])
+@pytest.mark.parametrize("kind", ["csv", "tsv", "txt", "npy", "npz", "mat", "mat73", "hdf5",
+                                  "wav", "flac", "tdms", "uff"])
 def test_every_format_reads_the_same_samples(tmp_path: Path, kind: str) -> None:
     x = _signal()
     rate: dict[str, object] = {"fs": str(FS)}
@@ -102,6 +102,15 @@ def test_every_format_reads_the_same_samples(tmp_path: Path, kind: str) -> None:
         with open(src, "r+b") as fh:
             fh.write(b"MATLAB 7.3 MAT-file, created by a test".ljust(116))
         channel, rate = "rec.accel", {"fs": "rec.fs"}
+    elif kind == "hdf5":
+        import h5py
+
+        src = tmp_path / "m.h5"     # a logger's: the rate an attribute of the group
+        with h5py.File(src, "w") as f:
+            f.create_dataset("run/accel", data=x.astype(np.float32)).attrs["units"] = "g"
+            f.create_dataset("run/speed", data=np.full(x.size // 100, 1797.0))
+            f["run"].attrs["sample_rate"] = FS
+        channel, rate = "/run/accel", {}
     elif kind in ("wav", "flac"):
         import soundfile as sf
 
@@ -124,7 +133,7 @@ def test_every_format_reads_the_same_samples(tmp_path: Path, kind: str) -> None:
         channel, rate = "accel", {}
     rec = _import(tmp_path, src, channel=channel, rpm="1797", units="g", **rate)
     a = _accel(rec)
-    tol = 2e-6 if kind in ("wav", "flac") else (1e-6 if kind == "uff" else 1e-12)
+    tol = 2e-6 if kind in ("wav", "flac") else (1e-6 if kind in ("uff", "hdf5") else 1e-12)
     assert a.shape == x.shape
     assert np.max(np.abs(a / 9.80665 - x)) <= tol * 10 + 1e-15
     params = rec.parameters()
@@ -284,6 +293,37 @@ def test_truncated_and_rateless_files_are_refused(tmp_path: Path) -> None:
     with pytest.raises(ImportFileError, match="half the sample rate"):
         _import(tmp_path, npy, fs=str(FS), rpm="179700")
     assert not (tmp_path / "rec").exists()
+
+
+def test_an_hdf5_loggers_file_gives_its_rate_and_bad_ones_are_refused(tmp_path: Path
+                                                                      ) -> None:
+    """A plain HDF5 file (not MATLAB's): the rate from a sample interval the dataset
+    holds as an attribute, the channel by its path; a truncated one, one that is no HDF5,
+    and a rate attribute that is no number are refused, nothing written."""
+    import h5py
+
+    x = _signal()
+    src = tmp_path / "log.hdf5"
+    with h5py.File(src, "w") as f:
+        f.create_dataset("daq/ai0", data=x).attrs["dt"] = 1.0 / FS
+        f.create_dataset("daq/ai1", data=-x).attrs["dt"] = 1.0 / FS
+    rec = _import(tmp_path, src, channel="daq/ai1", rpm="1797")
+    assert np.allclose(_accel(rec), -x * 9.80665)
+    assert rec.parameters()["accel_rate_hz"] == pytest.approx(FS)
+    rec.close()
+    bad = tmp_path / "bad.h5"
+    with h5py.File(bad, "w") as f:
+        f.create_dataset("acc", data=x).attrs["sample_rate"] = "fast"
+    cut = tmp_path / "cut.h5"
+    cut.write_bytes(src.read_bytes()[: src.stat().st_size // 2])
+    fake = tmp_path / "fake.h5"
+    fake.write_text("time,accel\n0,1\n")
+    for path, words in ((bad, "'acc''s rate attribute 'fast' is no number"),
+                        (cut, "cannot be read as hdf5"), (fake, "not an HDF5 file")):
+        with pytest.raises((ImportFileError, MeasurementError), match=words):
+            import_file(ImportOptions(file=str(path), output=str(tmp_path / "no"),
+                                      rpm="1797"))
+        assert not (tmp_path / "no").exists()
 
 
 def test_the_tools_read_only_the_bearings_an_import_named(tmp_path: Path) -> None:

@@ -29,10 +29,11 @@ from numpy.typing import NDArray
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.io.units import time_per_unit
 
-FORMATS = ("csv", "tsv", "txt", "wav", "flac", "mat", "npy", "npz", "tdms", "uff")
+FORMATS = ("csv", "tsv", "txt", "wav", "flac", "mat", "hdf5", "npy", "npz", "tdms", "uff")
 _EXTENSIONS = {"csv": "csv", "tsv": "tsv", "txt": "txt", "dat": "txt", "asc": "txt",
                "wav": "wav", "flac": "flac", "mat": "mat", "npy": "npy", "npz": "npz",
-               "tdms": "tdms", "uff": "uff", "unv": "uff"}
+               "tdms": "tdms", "uff": "uff", "unv": "uff", "h5": "hdf5", "hdf5": "hdf5",
+               "hdf": "hdf5", "he5": "hdf5"}
 MEMORY_SHARE = 0.25   # a file's samples may take at most this share of the available memory
 
 
@@ -421,33 +422,85 @@ def _mat_steps(target: str) -> list[tuple[str, str]]:
 
 
 def _mat73(path: Path, channel: str | None) -> Channel:
+    return _h5(path, channel, matlab=True)
+
+
+# the attributes an HDF5 logger keeps a dataset's rate, its sample interval and its unit in
+# (its own, or its group's): a rate in Hz, an interval in s
+_H5_RATE = ("sample_rate", "sampling_rate", "samplerate", "sample_rate_hz", "fs", "rate")
+_H5_INTERVAL = ("dt", "wf_increment", "sample_interval", "increment", "time_increment")
+_H5_UNITS = ("units", "unit", "unit_string", "si_unit")
+
+
+def _hdf5(path: Path, channel: str | None) -> Channel:
+    return _h5(path, channel, matlab=False)
+
+
+def _h5(path: Path, channel: str | None, matlab: bool) -> Channel:
+    """A dataset of an HDF5 file: MATLAB v7.3's variables and fields as ``rec.accel``, any
+    other HDF5 file's datasets by their path, ``group/accel``; of the latter its rate and
+    unit where an attribute of the dataset or its group holds them."""
     import h5py
 
+    if not _is_hdf5(path):
+        raise MeasurementError(f"{path}: not an HDF5 file (no HDF5 signature)")
+    sep = "." if matlab else "/"
     with h5py.File(path, "r") as f:
         sizes: dict[str, int] = {}
 
         def visit(name: str, obj: Any) -> None:
             if isinstance(obj, h5py.Dataset) and not name.startswith("#"):
-                sizes[name.replace("/", ".")] = int(obj.size)
+                sizes[name.replace("/", sep)] = int(obj.size)
         f.visititems(visit)
         leaves = list(sizes)
         signals = [k for k, n in sizes.items() if n > 1]
+        if channel is not None and not matlab:
+            channel = channel.lstrip("/")
         channel, column = _split_column(channel, leaves)
         name = _choose(path, leaves, channel, signals=signals) if (
             channel is None or channel in leaves or any(c in channel for c in "*?[")
         ) else channel
-        key = name.replace(".", "/")
+        key = name.replace(sep, "/")
         if key not in f or not isinstance(f[key], h5py.Dataset):
-            raise MeasurementError(f"{path}: no variable or field {name!r}; there are: "
+            what = "variable or field" if matlab else "dataset"
+            raise MeasurementError(f"{path}: no {what} {name!r}; there are: "
                                    f"{_listing(leaves)}")
         ds = f[key]
         cls = ds.attrs.get("MATLAB_class", b"")
         cls = cls.decode() if isinstance(cls, bytes) else str(cls)
         if cls in ("function_handle", "object") or ds.dtype.kind not in "biuf":
-            raise MeasurementError(f"{path}: {name!r} is a MATLAB {cls or ds.dtype}; only "
-                                   "numeric arrays are read")
+            kind = f"a MATLAB {cls or ds.dtype}" if matlab else f"of {ds.dtype} values"
+            raise MeasurementError(f"{path}: {name!r} is {kind}; only numeric arrays are read")
         check_size(path, int(ds.size))
-        return Channel(_column(path, name, ds[()], column), None, _named(name, column))
+        samples = _column(path, name, ds[()], column)
+        fs, units = (None, "") if matlab else _h5_rate_units(path, name, ds)
+    return Channel(samples, fs, _named(name, column), units)
+
+
+def _h5_rate_units(path: Path, name: str, ds: Any) -> tuple[float | None, str]:
+    def attr(keys: tuple[str, ...]) -> Any:
+        for node in (ds, ds.parent):
+            found = {k.lower(): v for k, v in node.attrs.items()}
+            for k in keys:
+                if k in found:
+                    v = found[k]
+                    return v.decode() if isinstance(v, bytes) else v
+        return None
+
+    def number(v: Any, what: str) -> float:
+        try:
+            x = float(np.asarray(v, dtype=np.float64).ravel()[0])
+        except (TypeError, ValueError, IndexError):
+            raise MeasurementError(f"{path}: {name!r}'s {what} attribute {v!r} is no "
+                                   "number") from None
+        if not (math.isfinite(x) and x > 0.0):
+            raise MeasurementError(f"{path}: {name!r}'s {what} attribute is {x:g}")
+        return x
+
+    rate, interval, units = attr(_H5_RATE), attr(_H5_INTERVAL), attr(_H5_UNITS)
+    fs = (number(rate, "rate") if rate is not None
+          else 1.0 / number(interval, "sample interval") if interval is not None else None)
+    return fs, "" if units is None else str(units)
 
 
 # -- NumPy ------------------------------------------------------------------------------
@@ -543,7 +596,7 @@ def _uff(path: Path, channel: str | None) -> Channel:
 
 _READERS: dict[str, Callable[[Path, str | None], Channel]] = {
     "csv": _text(","), "tsv": _text("\t"), "txt": _text(None), "wav": _audio, "flac": _audio,
-    "mat": _mat, "npy": _npy, "npz": _npz, "tdms": _tdms, "uff": _uff}
+    "mat": _mat, "hdf5": _hdf5, "npy": _npy, "npz": _npz, "tdms": _tdms, "uff": _uff}
 
 
 def sha256(path: str | Path) -> str:

@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from gear_sim_ros.errors import GearSimError
+from gear_sim_ros.io.measurement import FORMATS
 
 
 def add_import(sub: Any) -> None:
@@ -24,9 +25,10 @@ def add_import(sub: Any) -> None:
                      "column 'file' and columns named as these options (channel, fs, units, "
                      "rpm, bearing, label, ...); a row's values override the command's")
     imp.add_argument("--format", help="the file's format when its extension does not say: "
-                     "csv|tsv|txt|wav|flac|mat|npy|npz|tdms|uff")
+                     + "|".join(FORMATS))
     imp.add_argument("--channel", help="the channel: a column name or 0-based index, a "
-                     "MATLAB variable or dotted field (rec.accel), a TDMS 'Group/Channel'; "
+                     "MATLAB variable or dotted field (rec.accel), a TDMS 'Group/Channel', an "
+                     "HDF5 dataset's path (group/accel); "
                      "or a pattern matching one ('*_DE_time', for a batch of files)")
     imp.add_argument("--fs", help="sample rate in Hz, or the field holding it (rec.fs), or "
                      "a column of times (time_s: the rate of its uniform grid); "
