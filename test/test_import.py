@@ -248,6 +248,39 @@ def test_a_spreadsheets_csv_and_a_loggers_units_row_are_read(tmp_path: Path) -> 
                                   channel="accel*", fs="t", rpm="accel [m/s^2]"))
 
 
+def test_a_daq_exports_preamble_clock_and_named_units_are_read(tmp_path: Path) -> None:
+    """A DAQ's text export as it comes: lines of its device, rate and date before the
+    table (the rate given by its key, --fs "Sample rate"), a clock column of ISO 8601
+    times for the rate, a column named with its unit (``accel [g]``) named without it,
+    the names quoted. Before, the preamble failed in pandas' tokenizer, and the clock
+    was "not a number"."""
+    x = _signal()
+    t0 = np.datetime64("2026-12-23T10:00:00", "us")
+    stamps = t0 + np.round(np.arange(x.size) / FS * 1e6).astype("timedelta64[us]")
+    src = tmp_path / "export.csv"
+    with open(src, "w") as fh:
+        fh.write("Device: DAQ-9234\nSample rate: 12 kHz\nStart: 2026-12-23 10:00:00\n\n")
+        fh.write('"clock","accel [g]","temp [degC]","time of day"\n')
+        for s_, v in zip(stamps, x, strict=True):
+            fh.write(f"{s_},{float(v)!r},40.0,{str(s_)[11:]}\n")
+    for fs in ("Sample rate", "clock", "time of day"):
+        got = import_file(ImportOptions(file=str(src), output=str(tmp_path / fs[:4]),
+                                        channel="accel", fs=fs, rpm="1797"))
+        assert got.fs_hz == FS and got.notes == []
+        assert np.allclose(_accel(Recording(got.output)), x * 9.80665)
+    # the same in a whitespace-separated file with '=' in its preamble
+    txt = tmp_path / "export.txt"
+    with open(txt, "w") as fh:
+        fh.write("fs = 12000 Hz\nchannel = accelerometer 1\n")
+        fh.write("".join(f"{float(v)!r}\n" for v in x))
+    got = import_file(ImportOptions(file=str(txt), output=str(tmp_path / "t"), fs="fs",
+                                    rpm="1797"))
+    assert np.allclose(_accel(Recording(got.output)), x * 9.80665)
+    with pytest.raises(ImportFileError, match=r"'clock' is in 's' \(a time\)"):
+        import_file(ImportOptions(file=str(src), output=str(tmp_path / "no"),
+                                  channel="clock", fs="clock", rpm="1797"))
+
+
 def test_a_uff_spectrum_is_no_time_record(tmp_path: Path) -> None:
     src = tmp_path / "frf.uff"
     f = np.arange(4096) * 2.0

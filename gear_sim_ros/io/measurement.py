@@ -17,9 +17,11 @@ MeasurementError naming the file and what was wrong.
 
 from __future__ import annotations
 
+import csv
 import math
+import re
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -181,25 +183,32 @@ def _text(sep: str | None) -> Callable[[Path, str | None], Channel]:
         delimiter, decimal = _dialect(path, sep)
         opts: dict[str, Any] = {"sep": r"\s+" if delimiter is None else delimiter,
                                 "comment": "#", "encoding": _encoding(path)}
-        head = pd.read_csv(path, nrows=5, header=None, dtype=str, **opts)
-        rows = [[v for v in head.iloc[i].tolist() if isinstance(v, str)]
-                for i in range(len(head))]
-        has_header = bool(rows) and any(not _is_number(v, decimal) for v in rows[0])
-        # a logger's units row under the header (time,accel / s,g): no number in it
-        units_row = has_header and len(rows) > 1 and bool(rows[1]) and not any(
-            _is_number(v, decimal) for v in rows[1])
-        skip = [_content_line(path, 1)] if units_row else None
-        frame = pd.read_csv(path, header=0 if has_header else None, decimal=decimal,
-                            skiprows=skip, **opts)
+        table = _table(path, delimiter, decimal)
+        skip = list(range(table.header if table.header is not None else table.data))
+        if table.units is not None:
+            skip.append(table.units)
+        frame = pd.read_csv(path, header=0 if table.header is not None else None,
+                            decimal=decimal, skiprows=skip or None, **opts)
         names = [str(c) for c in frame.columns]
+        if channel is not None and channel not in names:
+            if channel in table.fields:           # a number of the file's preamble
+                value, unit = table.fields[channel]
+                return Channel(np.array([value]), None, channel, unit)
+            # a column named with its unit (accel [g]) may be named without it
+            bare = [n for n in names if _bracketed(n) and n[:n.rindex("[")].strip() == channel]
+            channel = bare[0] if len(bare) == 1 else channel
         name = _choose(path, names, channel, "column")
         j = names.index(name)
         units = _bracketed(name)
-        if units_row and isinstance(head.iloc[1, j], str):
-            units = head.iloc[1, j].strip()
+        if table.units is not None and j < len(table.unit_names) and table.unit_names[j]:
+            units = table.unit_names[j]
         col = frame.iloc[:, j]
         values = pd.to_numeric(col, errors="coerce").to_numpy(dtype=np.float64)
         bad = np.flatnonzero(np.isnan(values) & ~col.isna().to_numpy())
+        if bad.size and bad.size == int(col.notna().sum()):
+            times = _timestamps(col)            # a logger's clock: 2026-12-23T10:00:00.000083
+            if times is not None:
+                return Channel(times, None, name, "s")
         if bad.size:
             raise MeasurementError(f"{path}: column {name!r} row {int(bad[0]) + 1}: "
                                    f"{col.iloc[int(bad[0])]!r} is not a number")
@@ -207,13 +216,121 @@ def _text(sep: str | None) -> Callable[[Path, str | None], Channel]:
     return read
 
 
+def _timestamps(col: Any) -> NDArray[np.float64] | None:
+    """A column of ISO 8601 date-times, or of times of day (10:00:00.000083), as seconds
+    from its first; None if it is neither."""
+    import pandas as pd
+
+    for parse in (lambda c: pd.to_datetime(c, format="ISO8601", errors="coerce"),
+                  lambda c: pd.to_timedelta(c, errors="coerce")):
+        try:
+            stamps = parse(col)
+        except (ValueError, TypeError):
+            continue
+        if not stamps.isna().any():
+            return np.asarray((stamps - stamps.iloc[0]).dt.total_seconds(), dtype=np.float64)
+    return None
+
+
+@dataclass
+class _Table:
+    """Where a text file's table lies (file line numbers, 0-based): the lines before its
+    header are a preamble (a DAQ's export opens with its device, rate and date)."""
+
+    data: int                                   # the first row of numbers
+    header: int | None = None                   # the column names' line
+    units: int | None = None                    # a units row under the header
+    unit_names: list[str] = field(default_factory=list)
+    fields: dict[str, tuple[float, str]] = field(default_factory=dict)   # the preamble's
+
+
+_PREAMBLE_NUMBER = re.compile(r"^\s*([-+]?(?:\d+[.,]?\d*|[.,]\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
+
+
+def _table(path: Path, delimiter: str | None, decimal: str) -> _Table:
+    """The table of a text file: its first row of numbers, the header over it (a line of
+    as many fields that is not numbers), a units row between them (``time,accel`` /
+    ``s,g``), and before the header a preamble, whose ``key: number unit`` lines (``Sample
+    rate: 12800 Hz``) --fs and --rpm may name."""
+    lines: list[tuple[int, list[str]]] = []
+    with open(path, encoding=_encoding(path), errors="replace", newline="") as fh:
+        for i, ln in enumerate(fh):
+            if ln.strip() and not ln.lstrip().startswith("#"):
+                lines.append((i, _fields(ln.rstrip("\r\n"), delimiter)))
+                if len(lines) > 200 and _numeric(lines[-1][1], decimal):
+                    break
+
+    # the table's first row: a row of numbers beginning a run of three of one width (a
+    # lone number in the preamble is none)
+    data = [_numeric(f, decimal) for _, f in lines]
+    first = next((k for k in range(len(lines)) if all(
+        data[j] and len(lines[j][1]) == len(lines[k][1])
+        for j in range(k, min(k + 3, len(lines))))), None)
+    if first is None:
+        return _Table(0, 0 if lines else None)
+    width = len(lines[first][1])
+    above = [k for k in (first - 1, first - 2) if k >= 0 and len(lines[k][1]) == width
+             and not _numeric(lines[k][1], decimal)]
+    table = _Table(lines[first][0])
+    if len(above) == 2 and not any(_is_number(v, decimal) for v in lines[above[0]][1]):
+        # a header, and a units row under it: no number in it
+        table.header, table.units = lines[above[1]][0], lines[above[0]][0]
+        table.unit_names = lines[above[0]][1]
+        start = above[1]
+    elif above and above[0] == first - 1:
+        table.header, start = lines[above[0]][0], above[0]
+    else:
+        start = first
+    for _, f in lines[:start]:
+        key, value = _preamble_field(f, delimiter)
+        if key:
+            number, unit = value
+            try:
+                table.fields[key] = (float(number.replace(",", ".")), unit)
+            except ValueError:
+                pass
+    return table
+
+
+def _fields(line: str, delimiter: str | None) -> list[str]:
+    if delimiter is None:
+        return line.split()
+    return [f.strip() for f in next(csv.reader([line], delimiter=delimiter))]
+
+
+_STAMP = re.compile(r"^(\d{4}-\d\d-\d\d[T ])?\d\d?:\d\d:\d\d")
+
+
+def _numeric(fields: list[str], decimal: str) -> bool:
+    """A row of numbers (a missing value left empty; a logger's clock, a date-time, among
+    them)."""
+    return any(fields) and all(f == "" or _is_number(f, decimal) or bool(_STAMP.match(f))
+                               for f in fields)
+
+
+def _preamble_field(fields: list[str], delimiter: str | None) -> tuple[str, tuple[str, str]]:
+    """(key, (number, unit)) of a preamble line ``Sample rate: 12800 Hz``, ``fs = 12800``
+    or ``Sample rate,12800,Hz``; ('', ...) where it holds no such pair."""
+    text = " ".join(fields) if delimiter is None else (delimiter + " ").join(fields)
+    for mark in (":", "=", delimiter or "\t"):
+        if mark and mark in text:
+            key, _, rest = text.partition(mark)
+            rest = rest.replace(delimiter, " ") if delimiter else rest
+            m = _PREAMBLE_NUMBER.match(rest)
+            if key.strip() and m:
+                return key.strip(), (m.group(1), m.group(2))
+    return "", ("", "")
+
+
 def _dialect(path: Path, sep: str | None) -> tuple[str | None, str]:
     """(delimiter, decimal mark) of a text file of format separator ``sep`` (None:
     whitespace): ``sep`` and '.', or, as spreadsheets and loggers export where the decimal
-    mark is a comma, ',' for the mark (and ';' for a CSV's delimiter)."""
+    mark is a comma, ',' for the mark (and ';' for a CSV's delimiter). Read on the file's
+    rows from its 20th on where it has them, past a DAQ's preamble."""
     with open(path, encoding="utf-8", errors="replace") as fh:
-        lines = [ln for ln in (fh.readline() for _ in range(20)) if ln.strip()
+        lines = [ln for ln in (fh.readline() for _ in range(60)) if ln.strip()
                  and not ln.lstrip().startswith("#")]
+    lines = lines[20:] or lines
     if sep == ",":
         semi = [ln.count(";") for ln in lines]
         if not semi or min(semi) == 0 or len(set(semi)) > 1:
@@ -236,18 +353,6 @@ def _encoding(path: Path) -> str:
         if exc.start < len(head) - 3:       # not merely a character cut by the read
             return "latin-1"
     return "utf-8"
-
-
-def _content_line(path: Path, k: int) -> int:
-    """The file line number (0-based) of the k-th line that is neither blank nor a comment."""
-    with open(path, encoding="utf-8", errors="replace") as fh:
-        seen = -1
-        for i, ln in enumerate(fh):
-            if ln.strip() and not ln.lstrip().startswith("#"):
-                seen += 1
-                if seen == k:
-                    return i
-    return k
 
 
 def _bracketed(name: str) -> str:

@@ -30,6 +30,7 @@ _OTHER = {
     "a temperature": ("°c", "degc", "c", "k", "°f", "degf"),
     "a force": ("n", "kn", "lbf"),
     "a current": ("a", "ma"),
+    "a time": ("s", "sec", "ms", "us", "µs", "μs"),
 }
 UNDECLARED = ("", "full scale")
 # a speed's declared unit -> rpm per unit: a logger's speed column in Hz is 60 times its rpm
