@@ -417,6 +417,17 @@ def test_a_time_column_gives_the_rate_and_a_gap_in_it_is_refused(tmp_path: Path)
     with pytest.raises(ImportFileError, match=r"'odd \[g\]' is in 'g', not a time"):
         import_file(ImportOptions(file=str(ms), output=str(out), channel="accel",
                                   fs="odd [g]", rpm="1797"))
+    # a TDMS time channel of timestamps (DAQmx's), as seconds from its first
+    from nptdms import ChannelObject, TdmsWriter
+
+    stamps = np.datetime64("2026-12-23T10:00:00", "ns") + (
+        np.arange(n) * (1e9 / fs)).astype("timedelta64[ns]")
+    tdms = tmp_path / "t.tdms"
+    with TdmsWriter(str(tdms)) as w:
+        w.write_segment([ChannelObject("G", "Time", stamps), ChannelObject("G", "Accel", x)])
+    (tmp_path / "td").mkdir()
+    rec = _import(tmp_path / "td", tdms, channel="G/Accel", fs="G/Time", rpm="1797")
+    assert float(rec.parameters()["accel_rate_hz"]) == fs
 
 
 def test_missing_channel_lists_those_there_are(tmp_path: Path) -> None:

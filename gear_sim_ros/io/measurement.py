@@ -651,9 +651,14 @@ def _tdms(path: Path, channel: str | None) -> Channel:
         name = _choose(path, list(chans), channel)
         c = chans[name]
         check_size(path, len(c))
-        data = np.asarray(c[:], dtype=np.float64)
-        inc = c.properties.get("wf_increment")
+        raw = np.asarray(c[:])
         units = str(c.properties.get("unit_string", ""))
+        if np.issubdtype(raw.dtype, np.datetime64):      # a time channel of timestamps
+            data = np.asarray((raw - raw[0]) / np.timedelta64(1, "s"), dtype=np.float64)
+            units = "s"
+        else:
+            data = np.asarray(raw, dtype=np.float64)
+        inc = c.properties.get("wf_increment")
     fs = 1.0 / float(inc) if inc else None
     return Channel(data, fs, name, units)
 
