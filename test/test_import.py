@@ -201,6 +201,13 @@ def test_the_unit_a_file_declares_is_read_and_another_quantity_refused(tmp_path:
     got = import_file(ImportOptions(file=str(wav), output=str(tmp_path / "w50"), rpm="1797",
                                     scale=50.0))
     assert not got.notes
+    # a float WAV beyond +-1 holds its samples as they are (a calibrated export): no note
+    calibrated = tmp_path / "c.wav"
+    sf.write(calibrated, x * 10.0, int(FS), subtype="FLOAT")
+    got = import_file(ImportOptions(file=str(calibrated), output=str(tmp_path / "c"),
+                                    rpm="1797"))
+    assert not got.notes
+    assert np.allclose(_accel(Recording(got.output)), x * 10.0 * 9.80665, rtol=1e-6)
 
 
 def test_a_spreadsheets_csv_and_a_loggers_units_row_are_read(tmp_path: Path) -> None:

@@ -387,7 +387,11 @@ def _audio(path: Path, channel: str | None) -> Channel:
     if data.shape[0] < info.frames:
         raise MeasurementError(f"{path}: truncated: {data.shape[0]} of the {info.frames} "
                                "frames its header announces")
-    return Channel(data[:, int(name)], float(rate), name, "full scale")
+    x = data[:, int(name)]
+    # a float WAV may hold its samples in physical units (a collector's calibrated export),
+    # not a fraction of full scale: beyond +-1 it says so itself
+    beyond = info.subtype in ("FLOAT", "DOUBLE") and float(np.max(np.abs(x))) > 1.0
+    return Channel(x, float(rate), name, "" if beyond else "full scale")
 
 
 # -- arrays of several channels --------------------------------------------------------
