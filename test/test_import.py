@@ -22,6 +22,7 @@ from gear_sim_ros.apps.importer import (
     tacho_speed,
 )
 from gear_sim_ros.apps.trend import labels_at
+from gear_sim_ros.errors import RecordingError
 from gear_sim_ros.io.measurement import MeasurementError, clipped_runs, flat_runs, read_channel
 from gear_sim_ros.io.reader import Recording
 from gear_sim_ros.model.bearings import FAULT_KINDS
@@ -802,6 +803,26 @@ def test_a_batch_imports_each_file_by_its_manifest_row(tmp_path: Path) -> None:
     assert np.allclose(_accel(b), _signal(seed=2))          # the row's m/s2
     assert np.allclose(b.series("/gear/shaft1_speed")[1], 1500.0)
     assert a.conditions()[0]["truth"] == "outer" and b.conditions()[0]["truth"] != "outer"
+
+
+def test_diagnose_refuses_a_record_too_large_for_memory_and_names_the_window(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A record the import accepted (its samples a quarter of the memory) needs many
+    times that to diagnose whole: where it would take more than half the memory free,
+    diagnose refuses, naming the longest --window that fits, and that window is read."""
+    import gear_sim_ros.apps.diagnose as diagnose
+
+    src = tmp_path / "long.npy"
+    np.save(src, _signal(int(20 * FS)))
+    rec = tmp_path / "rec"
+    import_file(ImportOptions(file=str(src), output=str(rec), fs=str(FS), rpm="1797",
+                              bearing=["6205"]))
+    # 240 000 samples need about 61 MB; 80 MB free holds 40 MB of diagnosis, 13 s
+    monkeypatch.setattr(diagnose, "available_memory", lambda: 80 * 2 ** 20)
+    with pytest.raises(RecordingError, match=r"all of it, 20 s \(240000 samples.*"
+                                             r"--window S \(S up to 13\)"):
+        diagnose.diagnose_recording(str(rec))
+    assert diagnose.diagnose_recording(str(rec), window_s=13.0).diagnosis.spectra
 
 
 def test_every_tool_reads_an_imported_recording(tmp_path: Path) -> None:

@@ -25,7 +25,7 @@ from gear_sim_ros.analysis.severity import iso_band_hz, iso_zone, velocity_rms_m
 from gear_sim_ros.analysis.shaft_faults import ShaftReading, one_x_phase_spread, read_shaft
 from gear_sim_ros.analysis.tsa import rising_edges
 from gear_sim_ros.errors import GearSimError, RecordingError
-from gear_sim_ros.io.measurement import clipped_runs, flat_runs
+from gear_sim_ros.io.measurement import available_memory, clipped_runs, flat_runs
 from gear_sim_ros.io.reader import (
     Recording,
     gears_known,
@@ -219,6 +219,7 @@ def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0,
         keep = t >= t[-1] - window_s
         t, a = t[keep], a[keep]
     fs = float(params["accel_rate_hz"])
+    check_memory(path, a.shape[0], fs, window_s)
     clipped = clipped_runs(a)
     if clipped:
         notes.append(f"{len(clipped)} clipped sections in the analysed samples (the first at "
@@ -315,6 +316,32 @@ def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0,
                            if float(params.get("motor_magnetic_force_n", 0.0)) > 0.0
                            and not measured else 0.0))
     return RecordingDiagnosis(path, result, speeds, notes, gears, severity, shaft)
+
+
+# what the diagnosis holds at its peak per sample analysed, measured: 219 bytes for a
+# record of 7.68 million samples (the three methods' spectra, the DRS residual, the
+# kurtogram's bands, the recording's series), with headroom
+BYTES_PER_SAMPLE = 256
+MEMORY_SHARE = 0.5
+
+
+def check_memory(path: str, n: int, fs: float, window_s: float) -> None:
+    """Refuse to diagnose more samples than half this machine's free memory holds, naming
+    the longest --window that fits: a file import accepted (a quarter of the memory for its
+    samples) would need several times the memory to diagnose whole."""
+    avail = available_memory()
+    need = BYTES_PER_SAMPLE * n
+    if avail and need > MEMORY_SHARE * avail:
+        fits = MEMORY_SHARE * avail / BYTES_PER_SAMPLE / fs
+        what = f"its last {window_s:g} s" if window_s > 0 else f"all of it, {n / fs:.0f} s"
+        raise RecordingError(
+            f"{path}: diagnosing {what} ({n} samples at {fs:g} Hz) needs about "
+            f"{_size(need)}, more than {MEMORY_SHARE:.0%} of the {_size(avail)} of memory "
+            f"available: diagnose a stretch with --window S (S up to {int(fits)})")
+
+
+def _size(n: float) -> str:
+    return f"{n / 2 ** 30:.1f} GiB" if n >= 2 ** 30 else f"{n / 2 ** 20:.0f} MiB"
 
 
 def gear_readings(path: str, namespace: str, sigma: float, notes: list[str]

@@ -69,7 +69,7 @@ def detect_format(path: str | Path, given: str | None = None) -> str:
 def check_size(path: Path, values: int | None = None) -> None:
     """Refuse a file (or its ``values`` samples) too large for this machine's memory."""
     size = path.stat().st_size if values is None else 8 * values
-    avail = _available_memory()
+    avail = available_memory()
     if avail and size > MEMORY_SHARE * avail:
         raise MeasurementError(
             f"{path}: {size / 2 ** 20:.0f} MiB of samples, more than {MEMORY_SHARE:.0%} of "
@@ -77,7 +77,8 @@ def check_size(path: Path, values: int | None = None) -> None:
             "time) and import the parts")
 
 
-def _available_memory() -> int:
+def available_memory() -> int:
+    """This machine's available memory in bytes (0 where it is not known)."""
     try:
         import psutil
 
