@@ -897,7 +897,7 @@ def test_piped_into_head_exits_quietly() -> None:
 CASES = {"97": ("X097_DE_time", 48000, 1797, "none"), "105": ("X105_DE_time", 12000, 1797,
                                                               "inner"),
          "130": ("X130_DE_time", 12000, 1797, "outer"),
-         "3008": ("X3008_DE_time", 12000, 1730, "ball")}
+         "3007": ("X3007_DE_time", 12000, 1750, "ball")}
 
 
 @pytest.mark.skipif(not (CWRU / "records.csv").is_file(),

@@ -58,6 +58,10 @@ class Settings:
     harmonics: int = 4               # lines of each fault's series that are scored
     speed_search: float = 0.02       # +- fraction of the nominal speed searched
     background_hz: float = 10.0      # half-width of the running-median background
+    # a record's false-alarm rate from its characteristic lines: each of the anchors read
+    # (bearings x methods x 5: BPFO, BPFI, BSF, 2 BSF, FTF) stands at this share of it
+    # (Bonferroni), so that noise alone passes one with at most this probability
+    family_false_alarm: float = 0.01
     decoys: int = 300                # orders of the record's own background
     threshold_sigma: float = 5.0     # robust sd above the decoys' median to call a fault
     drs_window: int = 8192           # samples per segment of the DRS filter estimate
@@ -363,7 +367,7 @@ def comb_speed(ses: Ses, shaft_hz: float, wide: float = 0.05, harmonics: int = 3
 
 def _series_score(ratio: Array, df: float, shaft_hz: float, series: Sequence[tuple[str, float]],
                   anchors: Sequence[float], search: float,
-                  blocked: Array | None = None
+                  blocked: Array | None = None, false_alarm: float = 0.01
                   ) -> tuple[float, float, list[int], list[bool]]:
     """(score, speed factor, the bin of each line, whether it counted) of a line series
     read as a person reads
@@ -393,7 +397,7 @@ def _series_score(ratio: Array, df: float, shaft_hz: float, series: Sequence[tup
             fallback = (float(np.log1p(ratio[j])), factor,
                         [j if mine else min(max(round(o * shaft_hz * factor / df), 1), top)
                          for (_, o), mine in zip(series, own, strict=True)], own)
-        level = anchor_level(hi - lo + 1)
+        level = anchor_level(hi - lo + 1, false_alarm)
         peaks = [k for k in range(lo, hi + 1) if ratio[k] >= level
                  and ratio[k] >= ratio[k - 1] and ratio[k] >= ratio[k + 1]
                  and (blocked is None or not blocked[k])]
@@ -454,8 +458,17 @@ def decoy_orders(orders: Mapping[str, float], count: int, harmonics: int,
     return np.asarray(kept[pick], dtype=np.float64)
 
 
+def anchor_false_alarm(settings: Settings, bearings: int) -> float:
+    """The false-alarm level of each characteristic line of a record read for ``bearings``
+    bearings: the family's rate shared among every anchor read (Bonferroni). At 1 % for
+    one bearing by three methods, 1 % / 15; before, each anchor stood at 1 % alone, and
+    white noise passed one in 7 % of records, the healthy simulated rig in 20 %."""
+    anchors = sum(len(anchor_orders(f, dict.fromkeys(MAIN.values(), 1.0))) for f in FAULTS)
+    return settings.family_false_alarm / (anchors * len(settings.methods) * max(bearings, 1))
+
+
 def read_hypotheses(ses: Ses, shaft_hz: float, bearing: str, orders: Mapping[str, float],
-                    settings: Settings = Settings()) -> list[Hypothesis]:
+                    settings: Settings = Settings(), bearings: int = 1) -> list[Hypothesis]:
     """Every fault type of one bearing, as one SES reads it, against its own decoys: the
     same series of lines at orders that belong to no bearing line and no shaft order."""
     h = settings.harmonics
@@ -467,13 +480,15 @@ def read_hypotheses(ses: Ses, shaft_hz: float, bearing: str, orders: Mapping[str
     df = float(ses.frequency_hz[1])
     shaft = shaft_line_bins(ratio, df, shaft_hz, settings.speed_search)
     out = []
+    level = anchor_false_alarm(settings, bearings)
     for fault in FAULTS:
         full = series_orders(line_series(fault, h), orders, fault)
         mask = distinct(full, orders, fault, h, settings.speed_search)
         series = [line for line, k in zip(full, mask, strict=True) if k]
         search = settings.speed_search
         score, factor, at, counted = _series_score(ratio, df, shaft_hz, series,
-                                          anchor_orders(fault, orders), search, shaft)
+                                          anchor_orders(fault, orders), search, shaft,
+                                          level)
         null = []
         for d in cage_decoys if fault == "cage" else decoys:
             ds = [line for line, k in zip(series_orders(line_series(fault, h), orders, fault,
@@ -481,7 +496,7 @@ def read_hypotheses(ses: Ses, shaft_hz: float, bearing: str, orders: Mapping[str
             scale = d / orders[MAIN[fault]]
             null.append(_series_score(ratio, df, shaft_hz, ds,
                                       [o * scale for o in anchor_orders(fault, orders)],
-                                      search, shaft)[0])
+                                      search, shaft, level)[0])
         med = float(np.median(null))
         mad = 1.4826 * float(np.median(np.abs(np.asarray(null) - med)))
         # never narrower than white noise would make it: a record whose decoys all read
@@ -534,7 +549,7 @@ def diagnose_bearings(x: Array, fs: float, shaft_hz: float,
                            f"{max(4096, n_needed)} (5 periods of the slowest defect line)")
     specs = spectra(x, fs, widest, settings)
     hyps = [hyp for name, orders in bearings.items() for ses in specs.values()
-            for hyp in read_hypotheses(ses, shaft_hz, name, orders, settings)]
+            for hyp in read_hypotheses(ses, shaft_hz, name, orders, settings, len(bearings))]
     # the cage is the diagnosis of exclusion: its FTF lines come with a race or element
     # fault too (unequal elements modulate an outer race's impacts, the load zone a ball's)
     races = [hh for hh in hyps if hh.fault != "cage"]
