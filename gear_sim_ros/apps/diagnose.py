@@ -15,6 +15,7 @@ import numpy as np
 
 from gear_sim_ros.analysis.bearing_diagnosis import (
     GEARBOX_METHODS,
+    METHODS,
     BearingDiagnosis,
     Hypothesis,
     Settings,
@@ -197,7 +198,9 @@ def speed_notes(result: BearingDiagnosis, shaft_hz: float, search: float) -> lis
 
 
 def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0,
-                       line_hz: float | None = None) -> RecordingDiagnosis:
+                       line_hz: float | None = None,
+                       family_false_alarm: float = Settings.family_false_alarm
+                       ) -> RecordingDiagnosis:
     with Recording(path) as rec:
         prefix = topic_prefix(rec, namespace, "gear/acceleration")
         params = rec.parameters(prefix)
@@ -286,7 +289,8 @@ def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0,
     # its raw envelope: it is read by all three methods, as a measurement without gears is
     geared = gears_known(conditions)
     has_gears = stages.count(params) >= 1 and geared
-    settings = Settings(methods=GEARBOX_METHODS) if has_gears else Settings()
+    settings = Settings(methods=GEARBOX_METHODS if has_gears else METHODS,
+                        family_false_alarm=family_false_alarm)
     result = diagnose_bearings(a - np.mean(a), fs, reference, bearings, settings)
     notes += speed_notes(result, reference, settings.speed_search)
     gears: list[dict[str, Any]] = []
