@@ -120,6 +120,19 @@ def test_a_speed_read_above_the_synchronous_one_gives_no_broken_bar_reading() ->
     assert any("outside the spectrum" in e for e in r.evidence), r.evidence
 
 
+def test_the_poles_come_from_the_nominal_speed_not_a_1x_read_high() -> None:
+    """A 4-pole motor given at 1797 rpm whose largest line in the +-2 % is at 1823 rpm
+    (noise in a healthy record): the poles are the nominal speed's, 4, and a 1x above
+    their synchronous speed is said to leave no slip; before, 1823 rpm gave 2 poles."""
+    fs = 12000.0
+    t = np.arange(round(10.0 * fs)) / fs
+    a = 0.05 * np.sin(2 * np.pi * (1823.0 / 60.0) * t)
+    r = read_shaft(a, fs, 1797.0 / 60.0, 1.0, 0.01, line_hz=60.0)
+    assert r.call != "broken_rotor_bar"
+    assert any("synchronous speed of 4 poles" in e and "no slip" in e for e in r.evidence), \
+        r.evidence
+
+
 def test_the_motor_has_the_poles_and_pole_pass_frequency_of_its_speed() -> None:
     assert motor_poles(60.0, 1797.0) == 4 and motor_poles(50.0, 1480.0) == 4
     assert motor_poles(50.0, 2950.0) == 2 and motor_poles(50.0, 980.0) == 6

@@ -146,7 +146,7 @@ def read_shaft(acceleration_m_s2: Array, fs: float, nominal_hz: float, overall_m
         evidence.append(f"{overall_mm_s:.3g} mm/s RMS: ISO 20816-3 zone A, no shaft fault "
                         "is called")
     if line_hz > 0.0 and lines["1x"] > 0.0:
-        bars = _pole_pass(power, bg, df, speed, line_hz, lines["1x"])
+        bars = _pole_pass(power, bg, df, speed, line_hz, lines["1x"], nominal_hz)
         lines.update(bars[0])
         present.update(bars[1])
         if bars[2] and call == "none":
@@ -190,10 +190,19 @@ def _peak_offset(power: Array, j: int) -> float:
 
 
 def _pole_pass(power: Array, bg: Array, df: float, speed_hz: float, line_hz: float,
-               one_x: float) -> tuple[dict[str, float], dict[str, bool], bool, list[str]]:
-    """The 1x's pole-pass sidebands: their levels, presence, the call and its evidence."""
-    poles = motor_poles(line_hz, 60.0 * speed_hz)
+               one_x: float, nominal_hz: float
+               ) -> tuple[dict[str, float], dict[str, bool], bool, list[str]]:
+    """The 1x's pole-pass sidebands: their levels, presence, the call and its evidence.
+    The poles from the nominal speed: a 1x read a little high (the largest line of a
+    healthy record's +-2 % is noise as often as not) would pass a 4-pole motor's
+    synchronous speed at no load, 1797 rpm read 1823, and give 2 poles."""
+    poles = motor_poles(line_hz, 60.0 * nominal_hz)
     fp = poles * (2.0 * line_hz / poles - speed_hz)
+    if fp <= 0.0:
+        return {}, {}, False, [f"the 1x read, {speed_hz:.4g} Hz, is at or above the "
+                               f"synchronous speed of {poles} poles at {line_hz:g} Hz "
+                               f"({2.0 * line_hz / poles:.4g} Hz): no slip, no broken-bar "
+                               "reading"]
     if fp < 3.0 * df:
         return {}, {}, False, [f"pole-pass frequency {fp:.3g} Hz: the record ({df:.3g} Hz "
                                "bins) does not resolve broken-bar sidebands"]
