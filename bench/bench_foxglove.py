@@ -26,8 +26,10 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import websockets
+from websockets.typing import Subprotocol
 
 from gear_sim_ros.io.bag_writer import STORE
 from gear_sim_ros.nodes.foxglove_node import serving_port
@@ -111,7 +113,8 @@ async def client(port: int, topics: list[str], seconds: float, delays: list[floa
                  cpu: dict[str, float], pid: int) -> int:
     """Subscribe to ``topics``, settle, then measure ``pid``'s CPU for ``seconds`` while
     reading; the delay of each block (its data[0] is the publish time) goes to ``delays``."""
-    async with websockets.connect(f"ws://127.0.0.1:{port}", subprotocols=["foxglove.sdk.v1"],
+    async with websockets.connect(f"ws://127.0.0.1:{port}",
+                                  subprotocols=[Subprotocol("foxglove.sdk.v1")],
                                   max_size=None) as ws:
         chans: dict[str, int] = {}
         while not set(topics) <= set(chans):
@@ -138,7 +141,8 @@ async def client(port: int, topics: list[str], seconds: float, delays: list[floa
 
 
 def _first_value(payload: bytes) -> float:
-    return float(STORE.deserialize_cdr(payload, "std_msgs/msg/Float64MultiArray").data[0])
+    msg: Any = STORE.deserialize_cdr(payload, "std_msgs/msg/Float64MultiArray")
+    return float(msg.data[0])
 
 
 def idle_cpu(pid: int, seconds: float) -> float:
@@ -179,7 +183,10 @@ def forwarding(seconds: float, rounds: int) -> None:
 
 
 def plot_streams(seconds: float, rounds: int) -> None:
-    gear_on, gear_off, fox_cpu, bare_cpu = [], [], [], []
+    gear_on: list[float] = []
+    gear_off: list[float] = []
+    fox_cpu: list[float] = []
+    bare_cpu: list[float] = []
     for _ in range(rounds):
         for rate, out in (("1000.0", gear_on), ("0.0", gear_off)):
             gear = start([str(LIB / "gear_node"), "--ros-args", "-p", f"plot_rate_hz:={rate}"])

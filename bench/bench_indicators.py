@@ -131,7 +131,8 @@ def live(seconds: float, rounds: int) -> None:
     private_domain(60)
     gear = subprocess.Popen([str(LIB / "gear_node"), "--ros-args", "-p", "configure_by:=physical"],
                             stderr=subprocess.DEVNULL)
-    ours, bare = [], []
+    ours: list[float] = []
+    bare: list[float] = []
     try:
         time.sleep(5.0)
         for _ in range(rounds):

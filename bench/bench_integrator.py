@@ -89,7 +89,7 @@ def main() -> None:
     kernel_run(10.0)  # compile / load the cache
     kernel_run(10.0, sensors=True)
     baseline_run(10.0)
-    faults = {"crack1_tooth": 7, "crack1_severity": 0.2, "chip2_tooth": 3,
+    faults: dict[str, object] = {"crack1_tooth": 7, "crack1_severity": 0.2, "chip2_tooth": 3,
               "chip2_fraction": 0.3, "spall1_tooth": 11, "spall1_depth_um": 10.0}
     kernel_run(10.0, params=faults)
     k, full, base, faulty = [], [], [], []

@@ -60,7 +60,8 @@ def main() -> None:
         for truth, name, sizes in CASES:
             for size in sizes:
                 calls: Counter[str] = Counter()
-                vel, zones = [], Counter()
+                vel: list[float] = []
+                zones: Counter[str] = Counter()
                 for seed in range(1, args.seeds + 1):
                     params: dict[str, object] = {"preset": "industrial", "noise_seed": seed}
                     if name:
