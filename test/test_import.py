@@ -284,6 +284,10 @@ def test_a_daq_exports_preamble_clock_and_named_units_are_read(tmp_path: Path) -
     got = import_file(ImportOptions(file=str(txt), output=str(tmp_path / "t"), fs="fs",
                                     rpm="1797"))
     assert np.allclose(_accel(Recording(got.output)), x * 9.80665)
+    with pytest.raises(ImportFileError, match=r"no column 'rate'.*in the preamble: 'Sample "
+                                              r"rate', 'Start'"):
+        import_file(ImportOptions(file=str(src), output=str(tmp_path / "no"),
+                                  channel="accel", fs="rate", rpm="1797"))
     with pytest.raises(ImportFileError, match=r"'clock' is in 's' \(a time\)"):
         import_file(ImportOptions(file=str(src), output=str(tmp_path / "no"),
                                   channel="clock", fs="clock", rpm="1797"))

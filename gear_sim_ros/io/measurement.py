@@ -198,7 +198,13 @@ def _text(sep: str | None) -> Callable[[Path, str | None], Channel]:
             # a column named with its unit (accel [g]) may be named without it
             bare = [n for n in names if _bracketed(n) and n[:n.rindex("[")].strip() == channel]
             channel = bare[0] if len(bare) == 1 else channel
-        name = _choose(path, names, channel, "column")
+        try:
+            name = _choose(path, names, channel, "column")
+        except MeasurementError as exc:
+            if not table.fields:
+                raise
+            raise MeasurementError(f"{exc}; and in the preamble: {_listing(list(table.fields))}"
+                                   ) from None
         j = names.index(name)
         units = _bracketed(name)
         if table.units is not None and j < len(table.unit_names) and table.unit_names[j]:
