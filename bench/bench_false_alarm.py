@@ -29,8 +29,10 @@ from __future__ import annotations
 import argparse
 import sys
 import tempfile
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -50,6 +52,7 @@ SHAFT_HZ = 1797.0 / 60.0
 SPEEDS = (1797.0, 1772.0, 1750.0, 1730.0)
 # the former rule: each of the 15 anchors (one bearing, three methods) at 1 %
 RULES = {"main": Settings.family_false_alarm, "former": 0.01 * 15}
+T = TypeVar("T")
 
 
 def noise(args: tuple[int, float]) -> dict[str, str]:
@@ -61,39 +64,34 @@ def noise(args: tuple[int, float]) -> dict[str, str]:
             for rule, level in RULES.items()}
 
 
-def rig(args: tuple[int, float]) -> dict[str, str]:
+def _simulated(params: dict[str, Any], seconds: float, read_as: Callable[[Path], T]) -> T:
+    """A healthy rig of ``params`` settled 0.5 s (as the realism bench's records), then
+    ``seconds`` of it written as gear_node's recording and read by ``read_as``."""
     from gear_sim_ros.io.offline import write_blocks
     from gear_sim_ros.model.runner import GearboxRun
 
-    seed, seconds = args
-    box = GearboxRun({"preset": "cwru_rig", "input_speed_rpm": SPEEDS[seed % len(SPEEDS)],
-                      "noise_seed": 1 + seed})
-    box.step(round(0.5 * box.fs))           # settled, as the realism bench's records
+    box = GearboxRun({"preset": "cwru_rig", **params})
+    box.step(round(0.5 * box.fs))
     box.pop_conditions()
     n = round(seconds * box.fs)
     blocks = [box.step(min(8192, n - k)) for k in range(0, n, 8192)]
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "rig.mcap"
         write_blocks(path, iter(blocks), box.params, start_ns=0, conditions=box.pop_conditions)
-        return read(path)
+        return read_as(path)
+
+
+def rig(args: tuple[int, float]) -> dict[str, str]:
+    seed, seconds = args
+    return _simulated({"input_speed_rpm": SPEEDS[seed % len(SPEEDS)], "noise_seed": 1 + seed},
+                      seconds, read)
 
 
 def cage_margin(args: tuple[float, int]) -> tuple[float, str]:
     """The raw SES's cage margin and the call of a healthy rig at 1797 rpm, 10 s."""
-    from gear_sim_ros.io.offline import write_blocks
-    from gear_sim_ros.model.runner import GearboxRun
-
     depth, seed = args
-    box = GearboxRun({"preset": "cwru_rig", "input_speed_rpm": 1797.0,
-                      "noise_seed": 100 + seed, "bearing_cage_modulation": depth})
-    box.step(round(0.5 * box.fs))
-    box.pop_conditions()
-    n = round(10.0 * box.fs)
-    blocks = [box.step(min(8192, n - k)) for k in range(0, n, 8192)]
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "rig.mcap"
-        write_blocks(path, iter(blocks), box.params, start_ns=0, conditions=box.pop_conditions)
-        return _cage(path)
+    return _simulated({"input_speed_rpm": 1797.0, "noise_seed": 100 + seed,
+                       "bearing_cage_modulation": depth}, 10.0, _cage)
 
 
 def _cage(path: Path) -> tuple[float, str]:

@@ -162,7 +162,7 @@ def _sample_notes(x: NDArray[np.float64], opts: ImportOptions, stated: str) -> l
     mean)."""
     notes = []
     peak = float(np.max(np.abs(x)))
-    if (opts.scale == 1.0 and not declared(stated).stated and stated != "full scale"
+    if (opts.scale == 1.0 and not stated.strip()        # no unit, not a WAV's full scale
             and peak >= 64.0 and bool(np.all(x == np.round(x)))):
         notes.append(f"every sample is a whole number ({x.min():g} .. {x.max():g}), read as "
                      f"{opts.units or 'g'}: ADC counts? give what one count stands for with "

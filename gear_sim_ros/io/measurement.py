@@ -291,11 +291,7 @@ def _table(path: Path, delimiter: str | None, decimal: str) -> _Table:
     for _, f in lines[:start]:
         key, value = _preamble_field(f, delimiter)
         if key:
-            number, unit = value
-            try:
-                table.fields[key] = (float(number.replace(",", ".")), unit)
-            except ValueError:
-                pass
+            table.fields[key] = value
     return table
 
 
@@ -315,18 +311,20 @@ def _numeric(fields: list[str], decimal: str) -> bool:
                                for f in fields)
 
 
-def _preamble_field(fields: list[str], delimiter: str | None) -> tuple[str, tuple[str, str]]:
+def _preamble_field(fields: list[str], delimiter: str | None
+                    ) -> tuple[str, tuple[float, str]]:
     """(key, (number, unit)) of a preamble line ``Sample rate: 12800 Hz``, ``fs = 12800``
-    or ``Sample rate,12800,Hz``; ('', ...) where it holds no such pair."""
+    or ``Sample rate,12800,Hz`` (a decimal comma read as the point); ('', ...) where it
+    holds no such pair."""
     text = " ".join(fields) if delimiter is None else (delimiter + " ").join(fields)
-    for mark in (":", "=", delimiter or "\t"):
-        if mark and mark in text:
+    for mark in (":", "=", *([delimiter] if delimiter else [])):
+        if mark in text:
             key, _, rest = text.partition(mark)
             rest = rest.replace(delimiter, " ") if delimiter else rest
             m = _PREAMBLE_NUMBER.match(rest)
             if key.strip() and m:
-                return key.strip(), (m.group(1), m.group(2))
-    return "", ("", "")
+                return key.strip(), (float(m.group(1).replace(",", ".")), m.group(2))
+    return "", (0.0, "")
 
 
 def _dialect(path: Path, sep: str | None) -> tuple[str | None, str]:
@@ -452,7 +450,7 @@ def _is_hdf5(path: Path) -> bool:
 
 def _mat(path: Path, channel: str | None) -> Channel:
     if _is_hdf5(path):
-        return _mat73(path, channel)
+        return _h5(path, channel, matlab=True)
     import scipy.io as sio
 
     try:
@@ -537,10 +535,6 @@ def _mat_steps(target: str) -> list[tuple[str, str]]:
     return steps
 
 
-def _mat73(path: Path, channel: str | None) -> Channel:
-    return _h5(path, channel, matlab=True)
-
-
 # the attributes an HDF5 logger keeps a dataset's rate, its sample interval and its unit in
 # (its own, or its group's): a rate in Hz, an interval in s
 _H5_RATE = ("sample_rate", "sampling_rate", "samplerate", "sample_rate_hz", "fs", "rate")
@@ -549,6 +543,8 @@ _H5_UNITS = ("units", "unit", "unit_string", "si_unit")
 
 
 def _hdf5(path: Path, channel: str | None) -> Channel:
+    if not _is_hdf5(path):
+        raise MeasurementError(f"{path}: not an HDF5 file (no HDF5 signature)")
     return _h5(path, channel, matlab=False)
 
 
@@ -558,8 +554,6 @@ def _h5(path: Path, channel: str | None, matlab: bool) -> Channel:
     unit where an attribute of the dataset or its group holds them."""
     import h5py
 
-    if not _is_hdf5(path):
-        raise MeasurementError(f"{path}: not an HDF5 file (no HDF5 signature)")
     sep = "." if matlab else "/"
     with h5py.File(path, "r") as f:
         sizes: dict[str, int] = {}
