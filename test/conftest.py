@@ -8,6 +8,7 @@ import subprocess
 from pathlib import Path
 
 import pytest
+import warm_cli
 
 ROOT = Path(__file__).resolve().parents[1]
 # The nodes and commands run the installed copy, with the kernels the set-up compiled
@@ -63,9 +64,9 @@ def executable(name: str) -> str:
 
 def run_cli(*args: str, cwd: Path | None = None,
             timeout: float = 300) -> subprocess.CompletedProcess[str]:
-    """Run the installed `gear_sim` with ``args``."""
-    return subprocess.run([executable("gear_sim"), *args], capture_output=True, text=True,
-                          cwd=cwd, timeout=timeout, env=ros_env(), check=False)
+    """Run the installed `gear_sim` with ``args``, as its own process (forked from a warm
+    one that has done the imports: warm_cli.py)."""
+    return warm_cli.run(executable("gear_sim"), args, cwd, ros_env(), timeout)
 
 
 @pytest.fixture(scope="session", autouse=True)
