@@ -42,9 +42,14 @@ def test_bad_value_names_parameter_value_and_range(value: object, words: str) ->
     assert "'ra1'" in msg and words in msg and "[0, 50] um" in msg and repr(value) in msg
 
 
-def test_unknown_name_lists_known_names() -> None:
-    with pytest.raises(ParameterError, match=r"unknown parameter 'raa1'.*ra1, ra2"):
+def test_unknown_name_names_the_nearest_known_ones() -> None:
+    with pytest.raises(ParameterError, match=r"unknown parameter 'raa1'; did you mean ra1"):
         resolve({"raa1": 1.0})
+    with pytest.raises(ParameterError, match=r"'seed'; did you mean noise_seed\? `gear_sim "
+                                             r"params` lists all \d+ with their ranges"):
+        resolve({"seed": 1})
+    with pytest.raises(ParameterError, match=r"'zz'; no parameter is named like it"):
+        resolve({"zz": 1})
 
 
 def test_integer_and_choice_parameters() -> None:

@@ -133,6 +133,24 @@ def test_the_poles_come_from_the_nominal_speed_not_a_1x_read_high() -> None:
         r.evidence
 
 
+def test_the_speed_is_refined_only_from_a_1x_that_stands_over_the_noise() -> None:
+    """The largest line of the +-2 % is the shaft's only where it stands over its
+    background: in noise alone the speed stays the nominal, said so, with no broken-bar
+    reading (its f_p needs the slip); a 1x 1 % off the nominal over the same noise is read
+    where it is. Before, the noise's largest bin gave a speed up to 2 % off."""
+    fs, nominal = 12000.0, 1797.0 / 60.0
+    noise = 0.02 * np.random.default_rng(3).standard_normal(round(10.0 * fs))
+    r = read_shaft(noise, fs, nominal, 1.0, 0.01, line_hz=60.0)
+    assert not r.speed_refined and r.speed_hz == nominal
+    assert any("read at the nominal speed" in e for e in r.evidence), r.evidence
+    assert "1x-fp" not in r.lines and r.summary()["speed_refined"] is False
+    t = np.arange(noise.shape[0]) / fs
+    shaft = 0.99 * nominal
+    a = noise + 0.02 * np.sin(2 * np.pi * shaft * t)
+    r = read_shaft(a, fs, nominal, 1.0, 0.01, line_hz=60.0)
+    assert r.speed_refined and abs(r.speed_hz / shaft - 1.0) < 1e-3, r.speed_hz
+
+
 def test_the_motor_has_the_poles_and_pole_pass_frequency_of_its_speed() -> None:
     assert motor_poles(60.0, 1797.0) == 4 and motor_poles(50.0, 1480.0) == 4
     assert motor_poles(50.0, 2950.0) == 2 and motor_poles(50.0, 980.0) == 6

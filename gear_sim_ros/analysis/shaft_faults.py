@@ -11,7 +11,8 @@ the speed.
 
 Each shaft-order line is read in the velocity spectrum (mm/s RMS) of the record, at the
 multiples of the shaft speed refined from the spectrum's own 1x (the largest line within
-+-2 % of the nominal). A line counts as present when it stands over its local background at
++-2 % of the nominal, where it stands over its background at the 1 % level of that search;
+else the nominal speed, said in the evidence). A line counts as present when it stands over its local background at
 the 1 % false-alarm level of its window, as the bearing diagnosis' anchors do. The calls but
 the broken bars are made only when the overall velocity is out of ISO 20816-3's zone A: a
 machine in zone A has nothing to act on, whatever shape its spectrum has. Broken bars are
@@ -52,14 +53,16 @@ class ShaftReading:
     """The shaft-order lines of a record and what they are called."""
 
     call: str            # unbalance, misalignment, bent_shaft, looseness, broken_rotor_bar, none
-    speed_hz: float                      # the refined 1x
+    speed_hz: float                      # the refined 1x, or the nominal (speed_refined)
     lines: dict[str, float]              # "1x", "2x", ... "0.5x": mm/s RMS (0 if absent)
     present: dict[str, bool]
     overall_mm_s: float
     evidence: list[str] = field(default_factory=list)
+    speed_refined: bool = True           # False: no 1x over its background, the nominal
 
     def summary(self) -> dict[str, Any]:
         return {"call": self.call, "speed_hz": round(self.speed_hz, 4),
+                "speed_refined": self.speed_refined,
                 "lines_mm_s": {k: round(v, 4) for k, v in self.lines.items()},
                 "present": self.present, "evidence": self.evidence}
 
@@ -90,13 +93,17 @@ def read_shaft(acceleration_m_s2: Array, fs: float, nominal_hz: float, overall_m
     lo = max(1, int(np.floor((1.0 - search) * nominal_hz / df)))
     hi = min(f.shape[0] - 2, int(np.ceil((1.0 + search) * nominal_hz / df)))
     one = lo + int(np.argmax(power[lo:hi + 1]))
-    speed = float(f[one]) + df * _peak_offset(power, one)
+    # the largest line of the +-2 % is the 1x only where it stands over its background
+    # (a healthy machine's 1x is often below the noise): else the speed stays the nominal
+    refined = bool(power[one] / bg[one] >= anchor_level(hi - lo + 1))
+    speed = float(f[one]) + df * _peak_offset(power, one) if refined else nominal_hz
     lines: dict[str, float] = {}
     present: dict[str, bool] = {}
     for order in (*HARMONICS, *HALF_ORDERS):
         name = f"{order:g}x"
         c = round(order * speed / df)
-        w = max(1, int(np.ceil(order)))          # the 1x bin's uncertainty, times the order
+        # the speed's uncertainty in bins, times the order: a bin refined, +-2 % nominal
+        w = max(1, int(np.ceil(order * (1.0 if refined else search * nominal_hz / df))))
         if c + w >= f.shape[0] - 1:
             lines[name], present[name] = 0.0, False
             continue
@@ -107,7 +114,9 @@ def read_shaft(acceleration_m_s2: Array, fs: float, nominal_hz: float, overall_m
         lines[name] = amp
         present[name] = bool(power[j] / bg[j] >= anchor_level(2 * w + 1))
     one_x = lines["1x"] if present["1x"] else 0.0
-    evidence: list[str] = []
+    evidence: list[str] = [] if refined else [
+        f"no line within +-{search:.0%} of the nominal {nominal_hz:.4g} Hz stands over its "
+        "background: the shaft orders are read at the nominal speed"]
     call = "none"
     if overall_mm_s >= zone_ab_mm_s and one_x > 0.0:
         share = one_x ** 2 / max(overall_mm_s ** 2, 1e-30)
@@ -145,14 +154,14 @@ def read_shaft(acceleration_m_s2: Array, fs: float, nominal_hz: float, overall_m
     elif overall_mm_s < zone_ab_mm_s:
         evidence.append(f"{overall_mm_s:.3g} mm/s RMS: ISO 20816-3 zone A, no shaft fault "
                         "is called")
-    if line_hz > 0.0 and lines["1x"] > 0.0:
+    if line_hz > 0.0 and refined:           # f_p needs the slip the refined 1x gives
         bars = _pole_pass(power, bg, df, speed, line_hz, lines["1x"], nominal_hz)
         lines.update(bars[0])
         present.update(bars[1])
         if bars[2] and call == "none":
             call = "broken_rotor_bar"
         evidence.extend(bars[3])
-    return ShaftReading(call, speed, lines, present, overall_mm_s, evidence)
+    return ShaftReading(call, speed, lines, present, overall_mm_s, evidence, refined)
 
 
 def one_x_phase_spread(acceleration: Array, fs: float, pulse_s: Array, ppr: int,

@@ -545,12 +545,26 @@ RANGES = {d: _range(SCHEMA, d) for d, _ in PAIRS}
 
 
 def spec(name: str) -> ParamSpec:
-    """The spec of ``name``; ParameterError naming the known parameters if there is none."""
+    """The spec of ``name``; ParameterError naming the known parameters nearest it (all
+    of them in one line would bury those) if there is none."""
     try:
         return SPECS[name]
     except KeyError:
-        known = ", ".join(SPECS)
-        raise ParameterError(f"unknown parameter '{name}'; known parameters: {known}") from None
+        near = similar_names(name)
+        hint = f"did you mean {', '.join(near)}?" if near else "no parameter is named like it;"
+        raise ParameterError(f"unknown parameter '{name}'; {hint} `gear_sim params` lists "
+                             f"all {len(SPECS)} with their ranges") from None
+
+
+def similar_names(name: str, limit: int = 6) -> list[str]:
+    """The known parameters nearest ``name``: those that spell it closely (difflib), then
+    those that hold it whole ('seed' -> noise_seed)."""
+    import difflib
+
+    close = difflib.get_close_matches(name, SPECS, n=limit, cutoff=0.7)
+    key = name.lower()
+    holding = [n for n in SPECS if len(key) >= 3 and key in n and n not in close]
+    return (close + holding)[:limit]
 
 
 def defaults(scopes: Iterable[Scope] | None = None) -> dict[str, ParamValue]:
