@@ -226,6 +226,13 @@ def test_a_spreadsheets_csv_and_a_loggers_units_row_are_read(tmp_path: Path) -> 
         f"{i / FS:.6f};{v:.9f}\n".replace(".", ",") for i, v in enumerate(x))
                        ).encode("latin-1"))
     assert np.allclose(read_channel(latin, "Beschleunigung_ä").samples, x, atol=1e-9)
+    for encoding in ("utf-16", "utf-8-sig"):   # Windows' "Unicode text", Excel's UTF-8
+        marked = tmp_path / f"{encoding}.csv"   # both open with a byte-order mark
+        marked.write_bytes(("Zeit;Beschleunigung_ä\n" + "".join(
+            f"{i / FS:.6f};{v:.9f}\n".replace(".", ",") for i, v in enumerate(x))
+                            ).encode(encoding))
+        assert np.allclose(read_channel(marked, "Beschleunigung_ä").samples, x, atol=1e-9)
+        assert read_channel(marked, "Zeit").samples[1] == pytest.approx(1.0 / FS, abs=1e-6)
     tab = tmp_path / "eu.tsv"           # tab-separated, the decimal comma, no header
     tab.write_text("".join(f"{i / FS:.6f}\t{v:.9f}\n".replace(".", ",")
                            for i, v in enumerate(x)))

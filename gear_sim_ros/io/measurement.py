@@ -17,6 +17,7 @@ MeasurementError naming the file and what was wrong.
 
 from __future__ import annotations
 
+import codecs
 import csv
 import math
 import re
@@ -332,7 +333,7 @@ def _dialect(path: Path, sep: str | None) -> tuple[str | None, str]:
     whitespace): ``sep`` and '.', or, as spreadsheets and loggers export where the decimal
     mark is a comma, ',' for the mark (and ';' for a CSV's delimiter). Read on the file's
     rows from its 20th on where it has them, past a DAQ's preamble."""
-    with open(path, encoding="utf-8", errors="replace") as fh:
+    with open(path, encoding=_encoding(path), errors="replace") as fh:
         lines = [ln for ln in (fh.readline() for _ in range(60)) if ln.strip()
                  and not ln.lstrip().startswith("#")]
     lines = lines[20:] or lines
@@ -348,10 +349,16 @@ def _dialect(path: Path, sep: str | None) -> tuple[str | None, str]:
 
 
 def _encoding(path: Path) -> str:
-    """UTF-8, or, for a file that is not (a Windows program's export with a column named
-    'Beschleunigung_ä' in its code page), Latin-1, which decodes any byte."""
+    """UTF-8; UTF-16 where the file opens with its byte-order mark (Windows programs
+    export "Unicode text" so); or, for a file that is neither (a Windows program's export
+    with a column named 'Beschleunigung_ä' in its code page), Latin-1, which decodes any
+    byte."""
     with open(path, "rb") as fh:
         head = fh.read(1 << 16)
+    if head.startswith((codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE)):
+        return "utf-16"
+    if head.startswith(codecs.BOM_UTF8):
+        return "utf-8-sig"
     try:
         head.decode("utf-8")
     except UnicodeDecodeError as exc:
