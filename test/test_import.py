@@ -552,6 +552,18 @@ def test_clipped_sections_are_found_and_marked(tmp_path: Path) -> None:
     x[5000:5010] = 1.0      # the rails, beyond anything the signal reaches
     x[9000:9004] = -1.0
     assert clipped_runs(x) == [(5000, 5010), (9000, 9004)]
+    # coarse samples repeat their own extremes: a quiet signal of a few ADC counts, a sine
+    # written with six decimals (a calibrator's, 159.2 Hz); they are not rails ...
+    counts = np.round(3.0 * np.random.default_rng(1).standard_normal(10 ** 6))
+    sine = np.round(0.1 * np.sin(2 * np.pi * 159.2 * np.arange(24000) / FS), 6)
+    assert np.sum(counts == counts.max()) >= 2 and np.sum(sine == sine.max()) >= 2
+    assert clipped_runs(counts) == [] and clipped_runs(sine) == []
+    # ... but a loud one at its ADC's rail (a full scale of thousands of counts) and the
+    # sine saturated are
+    z = np.random.default_rng(2).standard_normal(10 ** 6)
+    loud = np.clip(np.round(3000.0 * z), -8000, 8000)
+    assert len(clipped_runs(loud)) > 10
+    assert len(clipped_runs(np.clip(sine, -0.09, 0.09))) > 10
     src = tmp_path / "clip.npy"
     np.save(src, x)
     rec = _import(tmp_path, src, fs=str(FS), rpm="1797")

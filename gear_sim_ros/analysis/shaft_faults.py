@@ -12,10 +12,11 @@ the speed.
 Each shaft-order line is read in the velocity spectrum (mm/s RMS) of the record, at the
 multiples of the shaft speed refined from the spectrum's own 1x (the largest line within
 +-2 % of the nominal, where it stands over its background at the 1 % level of that search;
-else the nominal speed, said in the evidence). A line counts as present when it stands over its local background at
-the 1 % false-alarm level of its window, as the bearing diagnosis' anchors do. The calls but
-the broken bars are made only when the overall velocity is out of ISO 20816-3's zone A: a
-machine in zone A has nothing to act on, whatever shape its spectrum has. Broken bars are
+else the nominal speed, said in the evidence). A line counts as present when it stands
+over its local background at the 1 % false-alarm level of its window, as the bearing
+diagnosis' anchors do. The calls but the broken bars are made only when the overall
+velocity is out of ISO 20816-3's zone A: a machine in zone A has nothing to act on,
+whatever shape its spectrum has. Broken bars are
 called at any level (their sidebands are small by nature), when the record resolves them
 (f_p at least three bins) and both stand at the 1 % level and at BAR_SIDEBAND of the 1x.
 Pure, on arrays.

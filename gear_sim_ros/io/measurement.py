@@ -735,19 +735,39 @@ def sha256(path: str | Path) -> str:
 def clipped_runs(x: NDArray[np.float64], min_samples: int = 2) -> list[tuple[int, int]]:
     """The samples at a rail, as sections: (first, last + 1) sample indices. A level is a
     rail when the record's maximum (or minimum) is reached by ``min_samples`` samples or
-    more: a continuous signal reaches its extreme once, a saturated amplifier or ADC holds
-    its rail as often as the signal tries to pass it. (CWRU 236 and 237 stop at +-6.653 g,
-    record 200 at +-0.665 g, the same rail at a tenth of the range; no other of the 61
-    records repeats its extremes.) Consecutive samples at a rail are one section."""
+    more, and by more samples than the three levels of the record's resolution inside it
+    together: a saturated amplifier or ADC piles up at its rail every sample that would
+    have passed it, while a signal's own extreme thins out toward it, and repeats only
+    where the samples are coarse (a quiet signal's few ADC counts, a sine written with six
+    decimals: hundreds of samples on the levels next to it). (CWRU 236 and 237 stop at
+    +-6.653 g, record 200 at +-0.665 g, the same rail at a tenth of the range, with no
+    sample on the three levels inside; no other of the 61 records repeats its extremes.)
+    Consecutive samples at a rail are one section."""
     out: list[tuple[int, int]] = []
+    step = resolution(x)
     for level in (float(np.max(x)), float(np.min(x))):
-        at = np.abs(x - level) <= 1e-12 * max(abs(level), 1e-300)
-        if int(at.sum()) < min_samples:
+        gap = np.abs(x - level)
+        at = gap <= 1e-12 * max(abs(level), 1e-300)
+        count = int(at.sum())
+        if count < min_samples or count <= int(np.count_nonzero(~at & (gap <= 3.5 * step))):
             continue
         d = np.diff(np.concatenate(([0], at.astype(np.int8), [0])))
         starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
         out += [(int(s), int(e)) for s, e in zip(starts, ends, strict=True)]
     return sorted(out)
+
+
+def resolution(x: NDArray[np.float64]) -> float:
+    """The record's resolution: the smallest step between two of its distinct values (an
+    ADC's count, a text file's last decimal; for samples that are not quantized, a step
+    far below anything a level is compared with). Steps under 1e-9 of the range are the
+    rounding of a scale factor, not levels."""
+    values = np.unique(x)
+    if values.size < 2:
+        return 0.0
+    steps = np.diff(values)
+    steps = steps[steps > 1e-9 * float(values[-1] - values[0])]
+    return float(steps.min()) if steps.size else 0.0
 
 
 FLAT_SAMPLES = 64   # a run this long of one value, not at a rail, is a stuck signal
