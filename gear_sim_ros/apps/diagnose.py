@@ -159,7 +159,9 @@ class RecordingDiagnosis:
             lines = [head, "  strongest lines of the deciding hypothesis (SES power over its "
                      "background):"]
             lines += [f"    {e['line']:>12} {e['frequency_hz']:9.2f} Hz  "
-                      f"{e['over_background']:8.1f}x" for e in s["evidence"]]
+                      + (f"{e['over_background']:8.1f}x" if e["over_background"] < 1e5
+                         else f"{e['over_background']:8.1e}x")   # a background of ~0
+                      for e in s["evidence"]]
         lines += [f"  gears, shaft {g['shaft']}: FM4 {g['fm4']:.2f}, NA4 {g['na4']:.2f} "
                   f"(threshold {g['kurtosis_threshold']:.2f}): {g['call']}" for g in self.gears]
         if self.shaft is not None:
