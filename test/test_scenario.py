@@ -5,17 +5,22 @@ from __future__ import annotations
 
 import signal
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
+from rclpy.node import Node
+from std_msgs.msg import Float64MultiArray
 
+from gear_sim_ros.io.layout import unpack_pairs
 from gear_sim_ros.io.reader import Recording
 from gear_sim_ros.model.runner import GearboxRun
 from gear_sim_ros.model.scenario import Scenario, ScenarioError
+from gear_sim_ros.nodes.gear_node import telemetry_qos
 
 from conftest import run_cli
-from rosutil import NodeProcess
+from rosutil import NodeProcess, ros_node, spin_until, wait_for
 
 GOOD = """seed: 1
 initial: {input_speed_rpm: 3000}
@@ -114,16 +119,35 @@ events:
 """
 
 
-def test_gear_node_runs_the_scenario_live_with_the_offline_samples(tmp_path: Path) -> None:
+@pytest.fixture(scope="module")
+def probe() -> Iterator[Node]:
+    yield from ros_node("test_scenario_probe")
+
+
+def test_gear_node_runs_the_scenario_live_with_the_offline_samples(tmp_path: Path,
+                                                                   probe: Node) -> None:
     scenario = write(tmp_path, LATE)
     live = tmp_path / "live"
-    with NodeProcess("recorder_node", "-o", str(live), "/scn/gear/p", "/scn/gear/acceleration",
-                     "/scn/gear/condition") as rec:
-        time.sleep(2.0)
+    topics = ["/scn/gear/p", "/scn/gear/acceleration", "/scn/gear/condition"]
+    reached: list[float] = [0.0]
+
+    def block(msg: Float64MultiArray) -> None:
+        reached[0] = float(unpack_pairs(msg).first[-1])
+
+    with NodeProcess("recorder_node", "-o", str(live), *topics) as rec:
+        wait_for(lambda: all(probe.count_subscribers(t) > 0 for t in topics) or not rec.alive(),
+                 30, "the recorder's subscriptions")
+        time.sleep(1.5)              # discovery goes both ways: let the recorder's side settle
+        sub = probe.create_subscription(Float64MultiArray, "/scn/gear/p", block,
+                                        telemetry_qos(50.0))
         with NodeProcess("gear_node", "--ros-args", "-r", "__ns:=/scn", "-p",
                          f"scenario_file:={scenario}") as node:
-            time.sleep(10.0)
+            # past the last event (4.1 + 0.3 s of scenario time), however long a loaded
+            # machine takes to start gear_node: a fixed 10 s once stopped it at 3.6 s
+            spin_until(probe, lambda: reached[0] > 4.6 or not node.alive(), 120,
+                       "gear_node past the scenario's last event")
             assert node.stop(signal.SIGINT)[0] == 0
+        probe.destroy_subscription(sub)
         time.sleep(1.0)
         assert rec.stop(signal.SIGINT)[0] == 0
     offline = tmp_path / "offline.mcap"
