@@ -30,10 +30,11 @@ PRELOAD = ("gear_sim_ros.apps.report", "gear_sim_ros.apps.diagnose",
            "gear_sim_ros.apps.envelope_report", "gear_sim_ros.apps.importer")
 
 
-def entry_point() -> Callable[[], Any]:
-    """`gear_sim`'s function, found as the installed console script finds it."""
+def entry_point(name: str) -> Callable[[], Any]:
+    """The function of the console script ``name`` (gear_sim), found as the installed
+    script finds it."""
     return next(ep for ep in distribution("gear-sim-ros").entry_points
-                if ep.group == "console_scripts" and ep.name == "gear_sim").load()
+                if ep.group == "console_scripts" and ep.name == name).load()
 
 
 def child(main: Callable[[], Any], request: dict[str, Any]) -> None:
@@ -51,8 +52,8 @@ def child(main: Callable[[], Any], request: dict[str, Any]) -> None:
     sys.exit(main())       # propagates out of serve(): the interpreter's own exit
 
 
-def serve() -> None:
-    main = entry_point()
+def serve(name: str) -> None:
+    main = entry_point(name)
     import importlib
 
     import matplotlib
@@ -79,4 +80,4 @@ def serve() -> None:
 
 
 if __name__ == "__main__":
-    serve()
+    serve(sys.argv[1])

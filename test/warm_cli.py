@@ -40,10 +40,11 @@ class Zygote:
     """One warm process; call() runs a command line in a fork of it."""
 
     def __init__(self, script: str, env: dict[str, str]) -> None:
-        self.env = _settled(env)
+        self.script, self.env = script, _settled(env)
         self.tmp = Path(tempfile.mkdtemp(prefix="gear_sim_zygote_"))
         self.log = open(self.tmp / "zygote.err", "wb")
-        self.proc = subprocess.Popen([_python_of(script), str(HERE / "cli_zygote.py")],
+        self.proc = subprocess.Popen([_python_of(script), str(HERE / "cli_zygote.py"),
+                                      Path(script).name],
                                      env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                      stderr=self.log,
                                      text=True, bufsize=1)
@@ -113,8 +114,9 @@ def run(script: str, args: tuple[str, ...], cwd: Path | None, env: dict[str, str
     if os.environ.get("GEAR_SIM_TEST_FORK", "1") == "0" or _broken:
         return subprocess.run(argv, capture_output=True, text=True, cwd=cwd, timeout=timeout,
                               env=env, check=False)
+    settled = _settled(env)
     with _lock:
-        zygote = next((z for z in _idle if z.env == _settled(env)), None)
+        zygote = next((z for z in _idle if z.script == script and z.env == settled), None)
         if zygote is not None:
             _idle.remove(zygote)
     if zygote is None:

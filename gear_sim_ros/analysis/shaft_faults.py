@@ -16,10 +16,9 @@ else the nominal speed, said in the evidence). A line counts as present when it 
 over its local background at the 1 % false-alarm level of its window, as the bearing
 diagnosis' anchors do. The calls but the broken bars are made only when the overall
 velocity is out of ISO 20816-3's zone A: a machine in zone A has nothing to act on,
-whatever shape its spectrum has. Broken bars are
-called at any level (their sidebands are small by nature), when the record resolves them
-(f_p at least three bins) and both stand at the 1 % level and at BAR_SIDEBAND of the 1x.
-Pure, on arrays.
+whatever shape its spectrum has. Broken bars are called at any level (their sidebands are
+small by nature), when the record resolves them (f_p at least three bins) and both stand
+at the 1 % level and at BAR_SIDEBAND of the 1x. Pure, on arrays.
 """
 
 from __future__ import annotations

@@ -182,10 +182,11 @@ def _text(sep: str | None) -> Callable[[Path, str | None], Channel]:
     def read(path: Path, channel: str | None) -> Channel:
         import pandas as pd
 
-        delimiter, decimal = _dialect(path, sep)
+        encoding = _encoding(path)
+        delimiter, decimal = _dialect(path, sep, encoding)
         opts: dict[str, Any] = {"sep": r"\s+" if delimiter is None else delimiter,
-                                "comment": "#", "encoding": _encoding(path)}
-        table = _table(path, delimiter, decimal)
+                                "comment": "#", "encoding": encoding}
+        table = _table(path, delimiter, decimal, encoding)
         skip = list(range(table.header if table.header is not None else table.data))
         if table.units is not None:
             skip.append(table.units)
@@ -255,13 +256,13 @@ class _Table:
 _PREAMBLE_NUMBER = re.compile(r"^\s*([-+]?(?:\d+[.,]?\d*|[.,]\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
 
 
-def _table(path: Path, delimiter: str | None, decimal: str) -> _Table:
+def _table(path: Path, delimiter: str | None, decimal: str, encoding: str) -> _Table:
     """The table of a text file: its first row of numbers, the header over it (a line of
     as many fields that is not numbers), a units row between them (``time,accel`` /
     ``s,g``), and before the header a preamble, whose ``key: number unit`` lines (``Sample
     rate: 12800 Hz``) --fs and --rpm may name."""
     lines: list[tuple[int, list[str]]] = []
-    with open(path, encoding=_encoding(path), errors="replace", newline="") as fh:
+    with open(path, encoding=encoding, errors="replace", newline="") as fh:
         for i, ln in enumerate(fh):
             if ln.strip() and not ln.lstrip().startswith("#"):
                 lines.append((i, _fields(ln.rstrip("\r\n"), delimiter)))
@@ -328,12 +329,12 @@ def _preamble_field(fields: list[str], delimiter: str | None
     return "", (0.0, "")
 
 
-def _dialect(path: Path, sep: str | None) -> tuple[str | None, str]:
+def _dialect(path: Path, sep: str | None, encoding: str) -> tuple[str | None, str]:
     """(delimiter, decimal mark) of a text file of format separator ``sep`` (None:
     whitespace): ``sep`` and '.', or, as spreadsheets and loggers export where the decimal
     mark is a comma, ',' for the mark (and ';' for a CSV's delimiter). Read on the file's
     rows from its 20th on where it has them, past a DAQ's preamble."""
-    with open(path, encoding=_encoding(path), errors="replace") as fh:
+    with open(path, encoding=encoding, errors="replace") as fh:
         lines = [ln for ln in (fh.readline() for _ in range(60)) if ln.strip()
                  and not ln.lstrip().startswith("#")]
     lines = lines[20:] or lines
@@ -744,12 +745,15 @@ def clipped_runs(x: NDArray[np.float64], min_samples: int = 2) -> list[tuple[int
     sample on the three levels inside; no other of the 61 records repeats its extremes.)
     Consecutive samples at a rail are one section."""
     out: list[tuple[int, int]] = []
-    step = resolution(x)
+    step: float | None = None            # sorted for only where an extreme repeats
     for level in (float(np.max(x)), float(np.min(x))):
         gap = np.abs(x - level)
         at = gap <= 1e-12 * max(abs(level), 1e-300)
         count = int(at.sum())
-        if count < min_samples or count <= int(np.count_nonzero(~at & (gap <= 3.5 * step))):
+        if count < min_samples:
+            continue
+        step = resolution(x) if step is None else step
+        if count <= int(np.count_nonzero(~at & (gap <= 3.5 * step))):
             continue
         d = np.diff(np.concatenate(([0], at.astype(np.int8), [0])))
         starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
