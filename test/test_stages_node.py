@@ -104,5 +104,7 @@ def test_a_two_stage_preset_streams_every_stage_and_shaft_live(listener: Node) -
     assert rpm1[0] == pytest.approx(1800.0) and rpm3[0] == pytest.approx(1800.0 / 5.0)
     ta, _ = series("gear/acceleration")
     assert np.all(np.diff(np.rint(ta * 200000.0 / 3.0)) == 1)
-    achieved = float(status[-1]["real_time_factor_achieved"])
-    assert achieved == pytest.approx(1.0, abs=0.15), status[-1]
+    # paced to the wall clock: the median of its one-second reports (one second after a
+    # stall on a loaded machine reads high, the pacer catching up: 1.16 once under a burner)
+    achieved = float(np.median([float(s["real_time_factor_achieved"]) for s in status]))
+    assert achieved == pytest.approx(1.0, abs=0.15), status
