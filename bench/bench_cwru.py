@@ -9,7 +9,7 @@ rpm, bearing 6205-2RS, label), imports all records with one `gear_sim import --m
 diagnoses each with `gear_sim diagnose --json` (separate processes, as a user runs them),
 and prints a row per record and the totals per fault type. Beside the project's call it
 prints the baseline measured in the same run: the raw signal's squared envelope spectrum
-alone (the benchmark's method 1, the same scoring), read from the same diagnoses.
+alone (the benchmark's method 1, the same scoring), `gear_sim diagnose --methods raw`.
 
 ``--records`` reads another table of the same layout, whose optional columns ``channel``,
 ``bearing`` and ``sha256`` name each record's channel, its bearing and the bytes it must
@@ -122,22 +122,26 @@ def main() -> int:
             print(imp.stderr, file=sys.stderr)
             return 1
 
-        def diag(r: dict[str, str]) -> dict[str, Any]:
-            p = gear_sim("diagnose", str(out / f"rec{r['record']}"), "--json")
+        def diag(r: dict[str, str], *more: str) -> dict[str, Any]:
+            p = gear_sim("diagnose", str(out / f"rec{r['record']}"), "--json", *more)
             if p.returncode != 0:
                 raise RuntimeError(f"record {r['record']}: {p.stderr.strip()}")
             return dict(json.loads(p.stdout))
 
+        def raw(r: dict[str, str]) -> dict[str, Any]:
+            return diag(r, "--methods", "raw")
+
         with ThreadPoolExecutor(max(1, args.jobs)) as pool:
             results = list(pool.map(diag, rows))
+            baselines = list(pool.map(raw, rows))
     table = []
-    for r, res in zip(rows, results, strict=True):
+    for r, res, base in zip(rows, results, baselines, strict=True):
         truth = TRUTH[r["fault"]]
         table.append({"record": r["record"], "truth": truth, "size": r["size_mil"],
                       "position": r["position"], "load_hp": r["load_hp"],
                       "grade": r["smith_randall_grade"], "call": res["fault"],
                       "score": res["score"], "threshold": res["threshold"],
-                      "method": res["method"], "raw_call": raw_call(res),
+                      "method": res["method"], "raw_call": raw_call(base),
                       "speed_hz": res["speed_hz"], "nominal_hz": res["nominal_speed_hz"],
                       "group": f"{r.get('bearing') or '6205-2RS'} at "
                                f"{float(r['fs_hz']) / 1000:g} kHz"})

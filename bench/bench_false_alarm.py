@@ -95,9 +95,11 @@ def cage_margin(args: tuple[float, int]) -> tuple[float, str]:
 
 
 def _cage(path: Path) -> tuple[float, str]:
-    d = diagnose_recording(str(path))
-    return (max(h.margin for h in d.diagnosis.hypotheses
-                if h.fault == "cage" and h.method == "raw"), d.summary()["fault"])
+    # the cage content is calibrated on the record as it is (97's raw SES), the call is
+    # the diagnosis's
+    raw = diagnose_recording(str(path), methods=("raw",))
+    return (max(h.margin for h in raw.diagnosis.hypotheses if h.fault == "cage"),
+            diagnose_recording(str(path)).summary()["fault"])
 
 
 def calibrate(depths: list[float], cwru: Path, jobs: int) -> None:

@@ -28,7 +28,8 @@ record diagnoses the 61 CWRU records (4 classes: normal, inner, ball, outer).
 
 ``--reuse`` takes the data set already in DIR (complete, from an earlier run) instead of
 generating it, and then measures no rate; the simulated records' margins of an earlier
-run are kept there too (margins.json) and read back.
+run are kept there too (margins.json, stamped with the diagnosis's source) and read back
+where the diagnosis is the same.
 ``--features both``: the margins and the indicators side by side, 18 numbers a record.
 ``--compare``: beside the forest, the other classifiers of scikit-learn tried on the same
 features (why the forest), and the forest on features aligned between the two domains
@@ -73,7 +74,7 @@ def unit_features(rows: list[dict[str, float]]) -> list[float]:
     return out
 
 
-MARGIN_METHODS = ("raw", "cpw", "drs_kurtogram")
+MARGIN_METHODS = ("drs", "cpw", "drs_kurtogram")
 MARGIN_FAULTS = ("outer", "inner", "ball", "cage")
 
 
@@ -86,6 +87,19 @@ def margin_features(path: Path, window_s: float = 0.0) -> list[float]:
     return [max((h.margin for h in d.hypotheses
                  if h.fault == f and h.method == m and h.bearing == "1"), default=math.nan)
             for m in MARGIN_METHODS for f in MARGIN_FAULTS]
+
+
+def diagnosis_stamp() -> str:
+    """What the margins depend on: the methods read, and the diagnosis's source."""
+    import hashlib
+
+    from gear_sim_ros.analysis import bearing_diagnosis
+    from gear_sim_ros.apps import diagnose
+
+    h = hashlib.sha256(",".join(MARGIN_METHODS).encode())
+    for mod in (bearing_diagnosis, diagnose):
+        h.update(Path(str(mod.__file__)).read_bytes())
+    return h.hexdigest()
 
 
 def _unit_margins(path: Path) -> list[float]:
@@ -266,18 +280,22 @@ def main() -> int:
         from multiprocessing import Pool
 
         # kept beside the data set: with --reuse, the margins of an earlier run of the
-        # same diagnosis are read back (delete margins.json after changing it)
+        # same diagnosis (the same source of it, and the same methods) are read back
         cache = args.out / "margins.json"
-        if args.reuse and cache.exists():
-            sim_margins = {int(k): v for k, v in json.loads(cache.read_text()).items()}
+        stamp = diagnosis_stamp()
+        held = json.loads(cache.read_text()) if args.reuse and cache.exists() else {}
+        if held.get("diagnosis") == stamp:
+            sim_margins = {int(k): v for k, v in held["margins"].items()}
             print(f"simulated margins: reused from {cache}")
         else:
+            if held:
+                print(f"simulated margins: {cache} is of another diagnosis; read again")
             paths = [args.out / "units" / f"unit_{int(u['unit']):05d}.mcap"
                      for u in ok_units]
             with Pool(args.jobs) as pool:
                 rows_sim = pool.map(_unit_margins, paths, chunksize=20)
             sim_margins = {int(u["unit"]): f for u, f in zip(ok_units, rows_sim, strict=True)}
-            cache.write_text(json.dumps(sim_margins))
+            cache.write_text(json.dumps({"diagnosis": stamp, "margins": sim_margins}))
     by_unit: dict[int, list[dict[str, float]]] = {}
     if indicators:
         for r in pq.read_table(args.out / "features.parquet").to_pylist():

@@ -9,7 +9,12 @@ import re
 
 import numpy as np
 
-from gear_sim_ros.analysis.bearing_diagnosis import diagnose_bearings, shaft_line_bins
+from gear_sim_ros.analysis.bearing_diagnosis import (
+    METHODS,
+    Settings,
+    diagnose_bearings,
+    shaft_line_bins,
+)
 from gear_sim_ros.model.bearing_catalogue import CATALOGUE
 
 FS = 12_000.0
@@ -40,7 +45,8 @@ def test_shaft_harmonics_beside_a_bearing_line_are_not_the_bearing_fault() -> No
     x = _shaft_knocks(rng, n) + 0.3 * rng.standard_normal(n)
     orders = CATALOGUE["6203-2RS"][0].orders()
     assert abs(orders["bpfi"] * 1.02 - 5.0) < 0.06     # the 5x is inside BPFI's search
-    d = diagnose_bearings(x, FS, SHAFT_HZ, {"1": orders})
+    # every method, the record as it is among them: there the knocks' lines stand
+    d = diagnose_bearings(x, FS, SHAFT_HZ, {"1": orders}, Settings(methods=METHODS))
     assert d.fault == "none", (d.fault, d.method, d.score, d.threshold)
     # the shaft's lines are there, and marked
     ses = d.spectra["raw"]
@@ -64,6 +70,36 @@ def test_a_real_inner_race_line_next_to_the_5x_is_still_named() -> None:
     x = _shaft_knocks(rng, n) + _rings(times, amp, n) + 0.3 * rng.standard_normal(n)
     d = diagnose_bearings(x, FS, SHAFT_HZ, {"1": orders})
     assert d.fault == "inner", (d.fault, d.method, d.score, d.threshold)
+
+
+def test_a_series_locked_to_a_period_is_no_bearing_fault() -> None:
+    """Lines at BPFI and its shaft sidebands from a source that repeats exactly (an
+    electrical or shaft-driven one: no slip, no scatter) stand in the envelope of the
+    record as it is, and an SES read there calls them an inner race (the CWRU 21-mil ball
+    record 222's BPFI series: 60 times its background there, 4 times in its random part).
+    A bearing's impacts are not locked (the elements slip): the diagnosis reads the random
+    part, where such a series is gone, and still names a race whose impacts scatter."""
+    rng = np.random.default_rng(8)
+    n = int(10 * FS)
+    orders = CATALOGUE["6205-2RS"][0].orders()
+    f_bpfi = orders["bpfi"] * SHAFT_HZ
+    t = np.arange(n) / FS
+    # a 3 kHz tone whose amplitude repeats at BPFI, modulated by the shaft's turn
+    envelope = (1.0 + np.cos(2 * np.pi * f_bpfi * t)) * (1.0 + 0.5 * np.cos(2 * np.pi
+                                                                            * SHAFT_HZ * t))
+    locked = 0.4 * envelope * np.sin(2 * np.pi * 3000.0 * t)
+    noise = 0.3 * rng.standard_normal(n)
+    raw = diagnose_bearings(locked + noise, FS, SHAFT_HZ, {"1": orders},
+                            Settings(methods=("raw",)))
+    assert raw.fault == "inner", (raw.fault, raw.score, raw.threshold)
+    d = diagnose_bearings(locked + noise, FS, SHAFT_HZ, {"1": orders})
+    assert d.fault == "none", (d.fault, d.method, d.score, d.threshold)
+    # the same lines from impacts that scatter 1 % in their spacing are named
+    gaps = (1.0 + 0.01 * rng.standard_normal(int(n / FS * f_bpfi) + 10)) / f_bpfi
+    times = np.cumsum(gaps)
+    amp = 0.6 * (1.0 + 0.8 * np.cos(2 * np.pi * SHAFT_HZ * times))
+    real = diagnose_bearings(_rings(times, amp, n) + noise, FS, SHAFT_HZ, {"1": orders})
+    assert real.fault == "inner", (real.fault, real.method, real.score, real.threshold)
 
 
 def test_the_other_faults_standing_are_listed_beside_the_call() -> None:
@@ -94,10 +130,10 @@ def test_a_speed_given_wrong_is_told_from_the_records_own_1x() -> None:
     x = _shaft_knocks(rng, n) + 0.3 * rng.standard_normal(n)      # the shaft at SHAFT_HZ
     orders = CATALOGUE["6205-2RS"][0].orders()
     right = diagnose_bearings(x, FS, SHAFT_HZ, {"1": orders})
-    assert speed_notes(right, SHAFT_HZ, 0.02) == []
+    assert speed_notes(right, x, FS, SHAFT_HZ, 0.02) == []
     given = SHAFT_HZ / 1.03                 # a speed field 3 % low, as CWRU 279's is 2.4 %
     wrong = diagnose_bearings(x, FS, given, {"1": orders})
-    (note,) = speed_notes(wrong, given, 0.02)
+    (note,) = speed_notes(wrong, x, FS, given, 0.02)
     rpm, pct = re.search(r"at (\d+) rpm, ([+-][\d.]+) %", note).groups()
     assert abs(int(rpm) - 60 * SHAFT_HZ) <= 3 and abs(float(pct) - 3.0) <= 0.15, note
 
@@ -110,7 +146,7 @@ def test_with_no_characteristic_line_standing_only_its_bin_is_evidence() -> None
     orders = CATALOGUE["6205-2RS"][0].orders()
     d = diagnose_bearings(x, FS, SHAFT_HZ, {"1": orders})
     assert d.fault == "none"
-    outer = next(h for h in d.hypotheses if h.fault == "outer" and h.method == "raw")
+    outer = next(h for h in d.hypotheses if h.fault == "outer" and h.method == "drs")
     counted = [ln for ln in outer.lines if ln["counted"]]
     unread = [ln for ln in outer.lines if ln.get("not_read")]
     assert [ln["line"] for ln in counted] == ["1xBPFO"]

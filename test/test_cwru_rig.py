@@ -224,7 +224,7 @@ def test_the_rig_preset_follows_its_slip_line_and_its_faults_are_diagnosed(tmp_p
     result = json.loads(diag.stdout)
     assert result["fault"] == "inner", result
     # no mesh, so no mesh modulation in the raw envelope: all three methods read it
-    assert {"raw", "cpw", "drs_kurtogram"} <= set(result["scores"]["inner"]), result["scores"]
+    assert {"drs", "cpw", "drs_kurtogram"} <= set(result["scores"]["inner"]), result["scores"]
 
 
 QUIET_RIG = {"preset": "cwru_rig", "accel_noise_density": 0.0, "bearing1_wear_n": 0.0,

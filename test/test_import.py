@@ -944,6 +944,35 @@ def test_cwru_records_through_import_and_diagnose(tmp_path: Path, record: str) -
         assert got["bearing"] == "1" and got["evidence"]     # the one named at import
 
 
+@pytest.mark.skipif(not (CWRU / "222.mat").is_file(),
+                    reason="../shared/cwru is not here (the CWRU records are not shipped)")
+def test_a_real_ball_record_is_read_in_its_random_part(tmp_path: Path) -> None:
+    """CWRU 222 (a 21-mil ball) holds a BPFI series in the record as it is and not in its
+    random part: Smith & Randall's first method (--methods raw) calls it an inner race, the
+    diagnosis, which reads the random part, its ball. An unknown method is refused."""
+    import json
+
+    out = tmp_path / "rec222"
+    p = run_cli("import", str(CWRU / "222.mat"), "-o", str(out), "--channel", "X222_DE_time",
+                "--fs", "12000", "--units", "g", "--rpm", "X222RPM", "--bearing", "6205")
+    assert p.returncode == 0, p.stderr
+    p = run_cli("diagnose", str(out), "--json", "--methods", "raw")
+    assert p.returncode == 0, p.stderr
+    raw = json.loads(p.stdout)
+    assert raw["fault"] == "inner" and raw["method"] == "raw", raw
+    assert set(raw["scores"]["inner"]) == {"raw"}
+    p = run_cli("diagnose", str(out), "--json")
+    assert p.returncode == 0, p.stderr
+    got = json.loads(p.stdout)
+    assert got["fault"] == "ball", got
+    assert set(got["scores"]["inner"]) == {"drs", "cpw", "drs_kurtogram"}
+    assert got["scores"]["inner"]["drs"]["score"] < got["scores"]["inner"]["drs"]["threshold"]
+    p = run_cli("diagnose", str(out), "--methods", "raw,envelope")
+    assert p.returncode != 0 and "--methods raw,envelope: expected some of raw, drs, cpw, " \
+        "drs_kurtogram" in p.stderr, p.stderr
+    assert not p.stdout
+
+
 def test_diagnose_names_simulated_bearing_and_tooth_faults(tmp_path: Path) -> None:
     """The industrial preset healthy, with an outer race fault, and with a missing tooth:
     simulated side by side (two cores), then diagnosed."""

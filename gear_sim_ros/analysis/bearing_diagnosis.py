@@ -2,9 +2,17 @@
 
 The method is the benchmark's (Smith & Randall, "Rolling element bearing diagnostics using
 the Case Western Reserve University data: a benchmark study", MSSP 64-65, 2015), each
-of its three envelope analyses run and scored alike, and the strongest one deciding:
+of its three envelope analyses run and scored alike, the first on the record's random
+part, and the strongest one deciding:
 
-- ``raw``: the squared envelope spectrum (SES) of the whole record, no pre-processing;
+- ``drs``: the squared envelope spectrum (SES) of the whole band of the record's random
+  part, after discrete/random separation (Antoni & Randall 2004) has removed what repeats
+  (the shaft and line harmonics); Smith & Randall's first method, the ``raw`` SES of the
+  record as it is, read the discrete content with the bearing's: on the CWRU rig the
+  21-mil ball record 222 holds a BPFI series 60 times its background in the raw SES and 4
+  times in its random part, and was called an inner race by it (docs/validation.md). A
+  bearing's impacts are not phase-locked to the shaft (the elements slip), so they are
+  the random part's, and ``raw`` is kept as an option (and as the benchmark's baseline);
 - ``cpw``: cepstral pre-whitening (Randall & Sawalhi 2011) and the SES of the whole band;
 - ``drs_kurtogram``: discrete/random separation (Antoni & Randall 2004) removes what
   repeats (the shaft and line harmonics), the fast kurtogram (Antoni 2007) picks the most
@@ -47,7 +55,8 @@ from gear_sim_ros.errors import GearSimError
 
 Array = NDArray[np.float64]
 FAULTS = ("outer", "inner", "ball", "cage")
-METHODS = ("raw", "cpw", "drs_kurtogram")
+METHODS = ("raw", "drs", "cpw", "drs_kurtogram")     # every method there is
+RIG_METHODS = ("drs", "cpw", "drs_kurtogram")        # a machine without a gear mesh
 GEARBOX_METHODS = ("cpw", "drs_kurtogram")
 
 
@@ -70,10 +79,10 @@ class Settings:
     # rolling element's defect entering the load zone once a cage turn, the usual cause)
     # or "cage" (a cage defect); the lines cannot tell the two apart
     ftf_alone: str = "ball"
-    # the methods read: a gearbox leaves out "raw" (the meshes' modulation and the tooth
-    # faults' shaft-rate combs dominate a raw envelope; Smith & Randall's method 1 is for a
-    # machine whose bearings dominate it, such as the CWRU rig's motor)
-    methods: tuple[str, ...] = METHODS
+    # the methods read: a gearbox leaves out the whole band's SES (the meshes' modulation
+    # and the tooth faults' shaft-rate combs dominate it; Smith & Randall's method 1 is for
+    # a machine whose bearings dominate it, such as the CWRU rig's motor)
+    methods: tuple[str, ...] = RIG_METHODS
 
 
 @dataclass(frozen=True)
@@ -248,8 +257,9 @@ def drs_random(x: Array, fs: float, window: int, delay_s: float) -> Array:
 
 def spectra(x: Array, fs: float, widest_hz: float, settings: Settings = Settings()
             ) -> dict[str, Ses]:
-    """The three methods' SES of x. The kurtogram's band is kept at least ``widest_hz``
-    wide: a band's SES ends at its width, and the fault's harmonics must fit in it."""
+    """The SES of x by each of ``settings.methods``. The kurtogram's band is kept at least
+    ``widest_hz`` wide: a band's SES ends at its width, and the fault's harmonics must fit
+    in it."""
     x = np.asarray(x, dtype=np.float64)
     nyq = 0.5 * fs
     whole = (0.0, nyq)
@@ -262,8 +272,11 @@ def spectra(x: Array, fs: float, widest_hz: float, settings: Settings = Settings
         out["raw"] = ses_power(x, fs, whole, "raw", settings.background_hz)
     if "cpw" in settings.methods:
         out["cpw"] = ses_power(prewhiten(x), fs, whole, "cpw", settings.background_hz)
-    if "drs_kurtogram" in settings.methods:
+    if "drs" in settings.methods or "drs_kurtogram" in settings.methods:
         rnd = drs_random(x, fs, settings.drs_window, settings.drs_delay_s)
+    if "drs" in settings.methods:
+        out["drs"] = ses_power(rnd, fs, whole, "drs", settings.background_hz)
+    if "drs_kurtogram" in settings.methods:
         max_level = int(np.clip(np.floor(np.log2(nyq / max(widest_hz, 1.0))), 1, 6))
         kg = fast_kurtogram(rnd, fs, max_level)
         out["drs_kurtogram"] = ses_power(rnd, fs, kg.band_hz, "drs_kurtogram",

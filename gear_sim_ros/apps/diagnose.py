@@ -16,11 +16,13 @@ import numpy as np
 from gear_sim_ros.analysis.bearing_diagnosis import (
     GEARBOX_METHODS,
     METHODS,
+    RIG_METHODS,
     BearingDiagnosis,
     Hypothesis,
     Settings,
     comb_speed,
     diagnose_bearings,
+    ses_power,
 )
 from gear_sim_ros.analysis.severity import iso_band_hz, iso_zone, velocity_rms_mm_s
 from gear_sim_ros.analysis.shaft_faults import ShaftReading, one_x_phase_spread, read_shaft
@@ -185,12 +187,16 @@ class RecordingDiagnosis:
         return lines
 
 
-def speed_notes(result: BearingDiagnosis, shaft_hz: float, search: float) -> list[str]:
+def speed_notes(result: BearingDiagnosis, x: np.ndarray, fs: float, shaft_hz: float,
+                search: float) -> list[str]:
     """A note when the record's own 1x comb puts the shaft more than three quarters of the
     speed search from the speed given (a nominal rpm, or a file's speed field, that is
     off): the bearing lines are sought within +-search of the speed given."""
-    ses = result.spectra.get("raw") or next(iter(result.spectra.values()), None)
-    seen = comb_speed(ses, shaft_hz) if ses is not None else None
+    # the record as it is: the 1x and its harmonics are what discrete/random separation
+    # and pre-whitening take out
+    ses = result.spectra.get("raw") or ses_power(x, fs, (0.0, 0.5 * fs), "raw",
+                                                 Settings().background_hz)
+    seen = comb_speed(ses, shaft_hz)
     if seen is None or abs(seen / shaft_hz - 1.0) <= 0.75 * search:
         return []
     return [f"the record's 1x line and its harmonics put the shaft at {60.0 * seen:.0f} rpm, "
@@ -201,8 +207,8 @@ def speed_notes(result: BearingDiagnosis, shaft_hz: float, search: float) -> lis
 
 def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0,
                        line_hz: float | None = None,
-                       family_false_alarm: float = Settings.family_false_alarm
-                       ) -> RecordingDiagnosis:
+                       family_false_alarm: float = Settings.family_false_alarm,
+                       methods: tuple[str, ...] | None = None) -> RecordingDiagnosis:
     with Recording(path) as rec:
         prefix = topic_prefix(rec, namespace, "gear/acceleration")
         params = rec.parameters(prefix)
@@ -291,10 +297,13 @@ def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0,
     # its raw envelope: it is read by all three methods, as a measurement without gears is
     geared = gears_known(conditions)
     has_gears = stages.count(params) >= 1 and geared
-    settings = Settings(methods=GEARBOX_METHODS if has_gears else METHODS,
+    if methods is not None and (not methods or set(methods) - set(METHODS)):
+        raise GearSimError(f"--methods {','.join(methods) or '(none)'}: expected some of "
+                           f"{', '.join(METHODS)}, comma separated")
+    settings = Settings(methods=methods or (GEARBOX_METHODS if has_gears else RIG_METHODS),
                         family_false_alarm=family_false_alarm)
     result = diagnose_bearings(a - np.mean(a), fs, reference, bearings, settings)
-    notes += speed_notes(result, reference, settings.speed_search)
+    notes += speed_notes(result, a - np.mean(a), fs, reference, settings.speed_search)
     gears: list[dict[str, Any]] = []
     if not geared:
         notes.append("the machine's gears are not known (no --preset or --params at "

@@ -82,6 +82,10 @@ def add_diagnose(sub: Any) -> None:
                     "motor's line frequency (50, 60), for the broken-rotor-bar reading "
                     "(default: the recording's motor if it was simulated with one; none for "
                     "a measurement)")
+    dg.add_argument("--methods", help="the envelope methods read, comma separated, from "
+                    "raw (the record as it is: Smith & Randall's method 1), drs (its random "
+                    "part), cpw, drs_kurtogram (default: drs,cpw,drs_kurtogram; cpw,"
+                    "drs_kurtogram where the gears are known)")
     dg.set_defaults(func=cmd_diagnose)
 
 
@@ -211,8 +215,14 @@ def cmd_diagnose(args: argparse.Namespace) -> int:
     if args.line_hz is not None and not 1.0 <= args.line_hz <= 400.0:
         raise GearSimError(f"--line-hz {args.line_hz!r}: expected a line frequency in "
                            "[1, 400] Hz (50 or 60 on the mains)")
+    methods = None
+    if args.methods is not None:
+        methods = tuple(m.strip() for m in args.methods.split(",") if m.strip())
+        if not methods:
+            raise GearSimError(f"--methods {args.methods!r}: expected some of raw, drs, "
+                               "cpw, drs_kurtogram, comma separated")
     result = diagnose_recording(args.recording, args.namespace or "", args.window,
-                                args.line_hz)
+                                args.line_hz, methods=methods)
     if args.output:
         plot_diagnosis(result, args.output)
     if args.json:
