@@ -155,3 +155,13 @@ def test_with_no_characteristic_line_standing_only_its_bin_is_evidence() -> None
     for ln in unread:                       # each where its multiple of the speed lies
         k = int(ln["line"].split("x")[0])
         assert abs(ln["frequency_hz"] - k * f1) <= 1.0, (ln, f1)
+
+
+def test_a_method_named_twice_is_read_once() -> None:
+    """`--methods drs,drs` must not halve each anchor's false-alarm share (Bonferroni over
+    the methods read, not over the names given)."""
+    from gear_sim_ros.analysis.bearing_diagnosis import anchor_false_alarm
+
+    once = anchor_false_alarm(Settings(methods=("drs",)), 1)
+    assert anchor_false_alarm(Settings(methods=("drs", "drs")), 1) == once
+    assert anchor_false_alarm(Settings(methods=("drs", "cpw")), 1) == once / 2

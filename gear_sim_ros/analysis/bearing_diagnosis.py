@@ -477,7 +477,8 @@ def anchor_false_alarm(settings: Settings, bearings: int) -> float:
     one bearing by three methods, 1 % / 15; before, each anchor stood at 1 % alone, and
     white noise passed one in 7 % of records, the healthy simulated rig in 20 %."""
     anchors = sum(len(anchor_orders(f, dict.fromkeys(MAIN.values(), 1.0))) for f in FAULTS)
-    return settings.family_false_alarm / (anchors * len(settings.methods) * max(bearings, 1))
+    methods = len(set(settings.methods))      # a method named twice is read once
+    return settings.family_false_alarm / (anchors * methods * max(bearings, 1))
 
 
 def read_hypotheses(ses: Ses, shaft_hz: float, bearing: str, orders: Mapping[str, float],
