@@ -95,10 +95,12 @@ def cage_margin(args: tuple[float, int]) -> tuple[float, str]:
 
 
 def _cage(path: Path) -> tuple[float, str]:
-    # the cage content is calibrated on the record as it is (97's raw SES), the call is
-    # the diagnosis's
-    raw = diagnose_recording(str(path), methods=("raw",))
-    return (max(h.margin for h in raw.diagnosis.hypotheses if h.fault == "cage"),
+    # the cage content is calibrated on the record as it is: the raw SES, read as it was
+    # when the depth was set (beside the two other methods of then, which set each
+    # anchor's Bonferroni share, docs/presets.md); the call is the diagnosis's
+    raw = diagnose_recording(str(path), methods=("raw", "cpw", "drs_kurtogram"))
+    return (max(h.margin for h in raw.diagnosis.hypotheses
+                if h.fault == "cage" and h.method == "raw"),
             diagnose_recording(str(path)).summary()["fault"])
 
 
