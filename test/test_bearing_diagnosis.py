@@ -165,3 +165,24 @@ def test_a_method_named_twice_is_read_once() -> None:
     once = anchor_false_alarm(Settings(methods=("drs",)), 1)
     assert anchor_false_alarm(Settings(methods=("drs", "drs")), 1) == once
     assert anchor_false_alarm(Settings(methods=("drs", "cpw")), 1) == once / 2
+
+
+def test_a_bearing_on_a_slow_shaft_is_read_in_its_own_orders() -> None:
+    """A gearbox's output bearing turns at a fifth of the input (phm09_two_stage's third
+    shaft): every line of it lies below the input's 1x, where the decoys, read in the
+    input's orders, had no room (`gear_sim diagnose` refused every phm09 recording). Each
+    bearing is read at its own shaft's speed: an outer race there is named, on it."""
+    rng = np.random.default_rng(13)
+    n = int(10 * FS)
+    orders = CATALOGUE["6205-2RS"][0].orders()
+    slow = SHAFT_HZ / 5.0
+    f_bpfo = orders["bpfo"] * slow
+    times = np.cumsum((1.0 + 0.01 * rng.standard_normal(int(n / FS * f_bpfo) + 10)) / f_bpfo)
+    x = _rings(times, np.full(times.shape[0], 0.8), n) + 0.3 * rng.standard_normal(n)
+    d = diagnose_bearings(x, FS, SHAFT_HZ, {"1": orders, "3": orders},
+                          shafts_hz={"1": SHAFT_HZ, "3": slow})
+    assert (d.fault, d.bearing) == ("outer", "3"), (d.fault, d.bearing, d.method, d.score)
+    healthy = diagnose_bearings(0.3 * rng.standard_normal(n), FS, SHAFT_HZ,
+                                {"1": orders, "3": orders},
+                                shafts_hz={"1": SHAFT_HZ, "3": slow})
+    assert healthy.fault == "none"

@@ -973,6 +973,24 @@ def test_a_real_ball_record_is_read_in_its_random_part(tmp_path: Path) -> None:
     assert not p.stdout
 
 
+def test_diagnose_reads_a_two_stage_gearbox_with_its_slow_shaft(tmp_path: Path) -> None:
+    """phm09_two_stage's output shaft turns at a fifth of its input: its bearings' lines
+    all lie below the input's 1x, and the diagnosis refused every such recording ("the
+    bearing's lines leave no room for the background's decoy orders") until each bearing
+    was read in its own shaft's orders."""
+    import json
+
+    out = tmp_path / "phm"
+    p = run_cli("simulate", "--preset", "phm09_two_stage", "--duration-s", "4", "--set",
+                "bearing1_fault=outer", "--set", "bearing1_impulse_ns=0.03", "-o", str(out))
+    assert p.returncode == 0, p.stderr
+    p = run_cli("diagnose", str(out), "--json")
+    assert p.returncode == 0, p.stderr
+    got = json.loads(p.stdout)
+    assert got["fault"] == "outer" and got["bearing"].split("/")[0] == "1", got
+    assert {b for b in got["scores"]} == {"outer", "inner", "ball", "cage"}
+
+
 def test_diagnose_names_simulated_bearing_and_tooth_faults(tmp_path: Path) -> None:
     """The industrial preset healthy, with an outer race fault, and with a missing tooth:
     simulated side by side (two cores), then diagnosed."""

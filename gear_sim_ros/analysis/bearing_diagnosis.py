@@ -124,7 +124,7 @@ class BearingDiagnosis:
     score: float                     # the deciding hypothesis's sigma
     threshold: float                 # threshold_sigma
     method: str
-    speed_hz: float                  # the refined shaft speed of the deciding hypothesis
+    speed_hz: float                  # shaft_hz as the deciding hypothesis refines it
     hypotheses: list[Hypothesis]
     spectra: dict[str, Ses]
 
@@ -539,31 +539,39 @@ def read_hypotheses(ses: Ses, shaft_hz: float, bearing: str, orders: Mapping[str
 
 def diagnose_bearings(x: Array, fs: float, shaft_hz: float,
                       bearings: Mapping[str, Mapping[str, float]],
-                      settings: Settings = Settings()) -> BearingDiagnosis:
-    """Diagnose the bearings (name -> defect orders of the shaft, as Geometry.orders())
-    of a record ``x`` sampled at ``fs`` on a shaft turning at about ``shaft_hz``."""
+                      settings: Settings = Settings(),
+                      shafts_hz: Mapping[str, float] | None = None) -> BearingDiagnosis:
+    """Diagnose the bearings (name -> defect orders of its shaft, as Geometry.orders())
+    of a record ``x`` sampled at ``fs``, each on a shaft turning at about ``shafts_hz[name]``
+    (default: every one at ``shaft_hz``). Each is read in its own shaft's orders: its
+    inner race's sidebands, its decoys above its own 1x and its cage's below it, its
+    shaft's harmonics kept from its anchors (a gearbox's slow output shaft turns at a
+    fifth of the input's, and all its bearing's lines lie below the input's 1x)."""
     if not np.all(np.isfinite(x)):
         raise GearSimError("the record has NaN or infinite samples; diagnose a clean record")
-    if shaft_hz <= 0.0 or not np.isfinite(shaft_hz):
-        raise GearSimError(f"shaft speed {shaft_hz!r} Hz: expected a positive speed")
     if not bearings:
         raise GearSimError("no bearing geometry: nothing to diagnose")
+    own = {name: (shaft_hz if shafts_hz is None else shafts_hz.get(name, shaft_hz))
+           for name in bearings}
+    for hz in [shaft_hz, *own.values()]:
+        if not hz > 0.0 or not np.isfinite(hz):
+            raise GearSimError(f"shaft speed {hz!r} Hz: expected a positive speed")
     if settings.ftf_alone not in ("ball", "cage"):
         raise GearSimError(f"ftf_alone {settings.ftf_alone!r}: expected ball or cage")
-    top = max(o for orders in bearings.values() for o in orders.values())
-    widest = (settings.harmonics + 1.5) * top * shaft_hz * (1.0 + settings.speed_search)
+    top_hz = max(o * own[name] for name, orders in bearings.items() for o in orders.values())
+    widest = (settings.harmonics + 1.5) * top_hz * (1.0 + settings.speed_search)
     if widest >= 0.5 * fs:
-        raise GearSimError(f"shaft speed {shaft_hz:g} Hz: the bearing's {settings.harmonics} "
-                           f"harmonics reach {widest:.0f} Hz, above half the sample rate "
-                           f"({0.5 * fs:g} Hz)")
-    n_needed = int(5 * fs / (min(o for orders in bearings.values() for o in orders.values())
-                             * shaft_hz))
+        raise GearSimError(f"shaft speed {max(own.values()):g} Hz: the bearing's "
+                           f"{settings.harmonics} harmonics reach {widest:.0f} Hz, above half "
+                           f"the sample rate ({0.5 * fs:g} Hz)")
+    low_hz = min(o * own[name] for name, orders in bearings.items() for o in orders.values())
+    n_needed = int(5 * fs / low_hz)
     if x.shape[0] < max(4096, n_needed):
         raise GearSimError(f"{x.shape[0]} samples: the diagnosis needs at least "
                            f"{max(4096, n_needed)} (5 periods of the slowest defect line)")
     specs = spectra(x, fs, widest, settings)
     hyps = [hyp for name, orders in bearings.items() for ses in specs.values()
-            for hyp in read_hypotheses(ses, shaft_hz, name, orders, settings, len(bearings))]
+            for hyp in read_hypotheses(ses, own[name], name, orders, settings, len(bearings))]
     # the cage is the diagnosis of exclusion: its FTF lines come with a race or element
     # fault too (unequal elements modulate an outer race's impacts, the load zone a ball's)
     races = [hh for hh in hyps if hh.fault != "cage"]

@@ -285,9 +285,8 @@ def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0,
         for names in alike.values():
             geometry = Geometry.from_params(params, names[0])
             label = "/".join(names)
-            # in orders of the first shaft's speed, so one speed search serves them all
-            ratio = hz / reference
-            bearings[label] = {n: o * ratio for n, o in geometry.orders().items()}
+            # in orders of its own shaft, read at that shaft's speed (diagnose_bearings)
+            bearings[label] = dict(geometry.orders())
             speeds[label] = hz
     if not bearings or reference is None:
         raise RecordingError(f"{path}: no shaft speed recorded (gear/shaft<k>_speed): the "
@@ -302,7 +301,7 @@ def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0,
                            f"{', '.join(METHODS)}, comma separated")
     settings = Settings(methods=methods or (GEARBOX_METHODS if has_gears else RIG_METHODS),
                         family_false_alarm=family_false_alarm)
-    result = diagnose_bearings(a - np.mean(a), fs, reference, bearings, settings)
+    result = diagnose_bearings(a - np.mean(a), fs, reference, bearings, settings, speeds)
     notes += speed_notes(result, a - np.mean(a), fs, reference, settings.speed_search)
     gears: list[dict[str, Any]] = []
     if not geared:
