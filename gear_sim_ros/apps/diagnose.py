@@ -209,6 +209,9 @@ def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0,
                        line_hz: float | None = None,
                        family_false_alarm: float = Settings.family_false_alarm,
                        methods: tuple[str, ...] | None = None) -> RecordingDiagnosis:
+    if methods is not None and (not methods or set(methods) - set(METHODS)):
+        raise GearSimError(f"--methods {','.join(methods) or '(none)'}: expected some of "
+                           f"{', '.join(METHODS)}, comma separated")
     with Recording(path) as rec:
         prefix = topic_prefix(rec, namespace, "gear/acceleration")
         params = rec.parameters(prefix)
@@ -296,13 +299,11 @@ def diagnose_recording(path: str, namespace: str = "", window_s: float = 0.0,
     # its raw envelope: it is read by all three methods, as a measurement without gears is
     geared = gears_known(conditions)
     has_gears = stages.count(params) >= 1 and geared
-    if methods is not None and (not methods or set(methods) - set(METHODS)):
-        raise GearSimError(f"--methods {','.join(methods) or '(none)'}: expected some of "
-                           f"{', '.join(METHODS)}, comma separated")
     settings = Settings(methods=methods or (GEARBOX_METHODS if has_gears else RIG_METHODS),
                         family_false_alarm=family_false_alarm)
-    result = diagnose_bearings(a - np.mean(a), fs, reference, bearings, settings, speeds)
-    notes += speed_notes(result, a - np.mean(a), fs, reference, settings.speed_search)
+    x = a - np.mean(a)
+    result = diagnose_bearings(x, fs, reference, bearings, settings, speeds)
+    notes += speed_notes(result, x, fs, reference, settings.speed_search)
     gears: list[dict[str, Any]] = []
     if not geared:
         notes.append("the machine's gears are not known (no --preset or --params at "

@@ -215,12 +215,8 @@ def cmd_diagnose(args: argparse.Namespace) -> int:
     if args.line_hz is not None and not 1.0 <= args.line_hz <= 400.0:
         raise GearSimError(f"--line-hz {args.line_hz!r}: expected a line frequency in "
                            "[1, 400] Hz (50 or 60 on the mains)")
-    methods = None
-    if args.methods is not None:
-        methods = tuple(m.strip() for m in args.methods.split(",") if m.strip())
-        if not methods:
-            raise GearSimError(f"--methods {args.methods!r}: expected some of raw, drs, "
-                               "cpw, drs_kurtogram, comma separated")
+    methods = (None if args.methods is None else
+               tuple(m.strip() for m in args.methods.split(",") if m.strip()))
     result = diagnose_recording(args.recording, args.namespace or "", args.window,
                                 args.line_hz, methods=methods)
     if args.output:
