@@ -186,3 +186,34 @@ def test_a_bearing_on_a_slow_shaft_is_read_in_its_own_orders() -> None:
                                 {"1": orders, "3": orders},
                                 shafts_hz={"1": SHAFT_HZ, "3": slow})
     assert healthy.fault == "none"
+
+
+def test_a_band_limited_record_is_read_wherever_it_ends() -> None:
+    """A machine whose signal ends at 4 kHz of the 6 kHz recorded (its sensor's or
+    converter's filter), an outer race's impacts ringing at 2.5 kHz, a converter floor
+    80 dB down and a slow swing, so the record ends far from where it began. Pre-whitening
+    weights every frequency alike: untapered, the bins above 4 kHz held the step from the
+    record's last sample to its first, an impulse whose flat SES buried the BPFO line
+    (0.8 of its background, at every end); tapered, the line stands."""
+    from scipy import signal
+
+    from gear_sim_ros.analysis.bearing_diagnosis import spectra
+
+    rng = np.random.default_rng(5)
+    n = int(10 * FS)
+    orders = CATALOGUE["6205-2RS"][0].orders()
+    f = orders["bpfo"] * SHAFT_HZ
+    times = np.cumsum((1.0 + 0.01 * rng.standard_normal(int(10 * f) + 10)) / f)
+    impacts = np.zeros(n)
+    impacts[(times[times < n / FS - 0.02] * FS).astype(int)] = 1.0
+    k = np.arange(200)
+    ring = np.exp(-k / 20.0) * np.sin(2 * np.pi * 2500.0 * k / FS)
+    x = signal.sosfilt(signal.butter(8, 4000.0, fs=FS, output="sos"),
+                       rng.standard_normal(n) + 0.6 * np.convolve(impacts, ring)[:n])
+    x += 5.0 * np.sin(2 * np.pi * 7.3 * np.arange(n) / FS + 0.4)
+    x += 1e-4 * rng.standard_normal(n)
+    for cut in (0, 400, 800, 1200):               # steps at the wrap of -6 .. +3
+        ses = spectra(x[:n - cut], FS, 1000.0, Settings(methods=("cpw",)))["cpw"]
+        near = np.abs(ses.frequency_hz - f) < 0.02 * f
+        line = float(np.max(ses.power[near] / ses.background[near]))
+        assert line > 5.0, (cut, line)

@@ -938,7 +938,8 @@ def test_cwru_records_through_import_and_diagnose(tmp_path: Path, record: str) -
     assert p.returncode == 0, p.stderr
     got = json.loads(p.stdout)
     assert got["fault"] == truth, got
-    assert (got["score"] >= got["threshold"]) == (truth != "none")
+    # a call stands strictly above its threshold: 97's FTF series ties its top decoy
+    assert (got["score"] > got["threshold"]) == (truth != "none")
     assert (tmp_path / "d.png").stat().st_size > 10000
     if truth != "none":
         assert got["bearing"] == "1" and got["evidence"]     # the one named at import

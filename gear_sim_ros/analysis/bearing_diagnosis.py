@@ -18,6 +18,10 @@ part, and the strongest one deciding:
   repeats (the shaft and line harmonics), the fast kurtogram (Antoni 2007) picks the most
   impulsive band of the rest, and the SES is that band's.
 
+Each takes one FFT of the whole record, whose ends are faded in and out first
+(envelope.taper_ends): untapered, the step from the last sample to the first is an
+impulse that floors every SES by where the record happens to end.
+
 Each SES is read in *orders* of a shaft speed refined from the signal: a nominal rpm is off
 by 1-2 % and a bearing's own slip shifts its lines by as much, so each fault hypothesis
 searches a speed factor within +-``speed_search`` of the nominal speed, its harmonics
@@ -50,7 +54,13 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import ndimage, signal
 
-from gear_sim_ros.analysis.envelope import fast_kurtogram, prewhiten, squared_envelope
+from gear_sim_ros.analysis.envelope import (
+    band_taper,
+    fast_kurtogram,
+    prewhiten,
+    squared_envelope,
+    taper_ends,
+)
 from gear_sim_ros.errors import GearSimError
 
 Array = NDArray[np.float64]
@@ -260,13 +270,17 @@ def spectra(x: Array, fs: float, widest_hz: float, settings: Settings = Settings
     """The SES of x by each of ``settings.methods``. The kurtogram's band is kept at least
     ``widest_hz`` wide: a band's SES ends at its width, and the fault's harmonics must fit
     in it."""
-    x = np.asarray(x, dtype=np.float64)
     nyq = 0.5 * fs
     whole = (0.0, nyq)
     unknown = set(settings.methods) - set(METHODS)
     if unknown or not settings.methods:
         raise GearSimError(f"methods {sorted(unknown) or '(none)'}: expected some of "
                            f"{', '.join(METHODS)}")
+    max_level = int(np.clip(np.floor(np.log2(nyq / max(widest_hz, 1.0))), 1, 6))
+    # every method takes the whole record's FFT: its ends tapered, or the step from its
+    # last sample to its first adds to every SES a floor set by where the record ends
+    # (untapered, 5 of the CWRU design set's 60 calls moved when each lost its last 8 ms)
+    x = taper_ends(x, band_taper(fs, nyq / 2 ** max_level))
     out = {}
     if "raw" in settings.methods:
         out["raw"] = ses_power(x, fs, whole, "raw", settings.background_hz)
@@ -277,7 +291,6 @@ def spectra(x: Array, fs: float, widest_hz: float, settings: Settings = Settings
     if "drs" in settings.methods:
         out["drs"] = ses_power(rnd, fs, whole, "drs", settings.background_hz)
     if "drs_kurtogram" in settings.methods:
-        max_level = int(np.clip(np.floor(np.log2(nyq / max(widest_hz, 1.0))), 1, 6))
         kg = fast_kurtogram(rnd, fs, max_level)
         out["drs_kurtogram"] = ses_power(rnd, fs, kg.band_hz, "drs_kurtogram",
                                          settings.background_hz)

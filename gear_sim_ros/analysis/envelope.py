@@ -22,6 +22,29 @@ from scipy import signal
 
 from gear_sim_ros.errors import GearSimError
 
+# the tapers of a whole record's ends last this many response times of the narrowest band read
+TAPER_PERIODS = 10
+
+
+def taper_ends(x: NDArray[np.float64], samples: int) -> NDArray[np.float64]:
+    """x less its mean, its first and last ``samples`` samples faded in and out (a Tukey
+    window's cosine tapers, no more than a tenth of x in all). One FFT of a whole record
+    treats it as one period of a periodic signal: the step from its last sample back to
+    its first is then an impulse, broadband and once a record, the most impulsive thing in
+    any band where the machine's signal is weak (the fast kurtogram picked the band at
+    Nyquist of the real CWRU records by it, its kurtosis in the thousands), and in every
+    SES a flat floor whose height is set by where the record happens to end."""
+    x = np.asarray(x, dtype=np.float64)
+    n = x.shape[0]
+    alpha = min(0.1, 2.0 * max(samples, 0) / max(n, 1))
+    return np.asarray((x - np.mean(x)) * signal.windows.tukey(n, alpha), dtype=np.float64)
+
+
+def band_taper(fs: float, narrowest_hz: float) -> int:
+    """The samples of each taper for bands down to ``narrowest_hz`` wide: TAPER_PERIODS
+    of that band's response time (1 / its width), so the fade is slow to every band."""
+    return int(np.ceil(TAPER_PERIODS * fs / narrowest_hz))
+
 
 def squared_envelope(x: NDArray[np.float64], fs: float, band_hz: tuple[float, float]
                      ) -> NDArray[np.float64]:
@@ -141,12 +164,16 @@ def fast_kurtogram(x: NDArray[np.float64], fs: float, max_level: int = 6) -> Fas
     its complex envelope, K = <|c|^4> / <|c|^2>^2 - 2 (0 for Gaussian noise, -1 for a
     tone). The band signals come from one FFT of x (ideal band-pass filters, each band
     decimated to its own width) instead of Antoni's quasi-analytic FIR tree: the same map
-    up to the filters' shape, in O(N log N) a level."""
+    up to the filters' shape, in O(N log N) a level. One FFT sees the record as periodic, so
+    its ends are tapered first (taper_ends)."""
     n = x.shape[0]
     if max_level < 1 or n < 2 ** (max_level + 4):
         raise GearSimError(f"fast kurtogram: {n} samples are too few for level {max_level} "
                            f"(at least {2 ** (max_level + 4)})")
-    spec = np.fft.rfft(np.asarray(x, dtype=np.float64) - np.mean(x))
+    # the ends tapered (taper_ends) over the narrowest band's response: else the record's
+    # wrap-around step is the most impulsive thing in its weakest band
+    narrowest = 0.5 * fs / 2 ** max_level
+    spec = np.fft.rfft(taper_ends(x, band_taper(fs, narrowest)))
     half = spec.shape[0] - 1                      # bins 0 .. half span [0, fs/2]
     levels: list[float] = []
     kurt: list[NDArray[np.float64]] = []
