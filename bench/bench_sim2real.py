@@ -93,11 +93,11 @@ def diagnosis_stamp() -> str:
     """What the margins depend on: the methods read, and the diagnosis's source."""
     import hashlib
 
-    from gear_sim_ros.analysis import bearing_diagnosis
+    from gear_sim_ros.analysis import bearing_diagnosis, envelope
     from gear_sim_ros.apps import diagnose
 
     h = hashlib.sha256(",".join(MARGIN_METHODS).encode())
-    for mod in (bearing_diagnosis, diagnose):
+    for mod in (bearing_diagnosis, envelope, diagnose):
         h.update(Path(str(mod.__file__)).read_bytes())
     return h.hexdigest()
 
