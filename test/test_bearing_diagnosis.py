@@ -8,6 +8,7 @@ from __future__ import annotations
 import re
 
 import numpy as np
+from signals_util import band_limited_machine
 
 from gear_sim_ros.analysis.bearing_diagnosis import (
     METHODS,
@@ -195,8 +196,6 @@ def test_a_band_limited_record_is_read_wherever_it_ends() -> None:
     weights every frequency alike: untapered, the bins above 4 kHz held the step from the
     record's last sample to its first, an impulse whose flat SES buried the BPFO line
     (0.8 of its background, at every end); tapered, the line stands."""
-    from scipy import signal
-
     from gear_sim_ros.analysis.bearing_diagnosis import spectra
 
     rng = np.random.default_rng(5)
@@ -206,12 +205,7 @@ def test_a_band_limited_record_is_read_wherever_it_ends() -> None:
     times = np.cumsum((1.0 + 0.01 * rng.standard_normal(int(10 * f) + 10)) / f)
     impacts = np.zeros(n)
     impacts[(times[times < n / FS - 0.02] * FS).astype(int)] = 1.0
-    k = np.arange(200)
-    ring = np.exp(-k / 20.0) * np.sin(2 * np.pi * 2500.0 * k / FS)
-    x = signal.sosfilt(signal.butter(8, 4000.0, fs=FS, output="sos"),
-                       rng.standard_normal(n) + 0.6 * np.convolve(impacts, ring)[:n])
-    x += 5.0 * np.sin(2 * np.pi * 7.3 * np.arange(n) / FS + 0.4)
-    x += 1e-4 * rng.standard_normal(n)
+    x = band_limited_machine(impacts, FS, 0.6, rng)
     for cut in (0, 400, 800, 1200):               # steps at the wrap of -6 .. +3
         ses = spectra(x[:n - cut], FS, 1000.0, Settings(methods=("cpw",)))["cpw"]
         near = np.abs(ses.frequency_hz - f) < 0.02 * f

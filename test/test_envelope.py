@@ -169,18 +169,15 @@ def test_the_fast_kurtogram_reads_the_machine_not_where_the_record_ends() -> Non
     leaves the record ending far from where it began: one FFT sees that step as an impulse
     once a record, the most impulsive thing in the empty band at Nyquist (kurtosis in the
     thousands untapered, as on the real CWRU records)."""
+    from signals_util import band_limited_machine
+
     from gear_sim_ros.analysis.envelope import fast_kurtogram
 
     rng = np.random.default_rng(3)
     n = 120_000
     impacts = np.zeros(n)
     impacts[np.arange(200, n, 113)] = 1.0
-    k = np.arange(200)
-    ring = np.exp(-k / 20.0) * np.sin(2 * np.pi * 2500.0 * k / FS)
-    x = signal.sosfilt(signal.butter(8, 4000.0, fs=FS, output="sos"),
-                    rng.standard_normal(n) + 3.0 * np.convolve(impacts, ring)[:n])
-    x += 5.0 * np.sin(2 * np.pi * 7.3 * np.arange(n) / FS + 0.4)
-    x += 1e-4 * rng.standard_normal(n)
+    x = band_limited_machine(impacts, FS, 3.0, rng)
     assert abs(x[0] - x[-1]) > 0.5
     fk = fast_kurtogram(x, FS)
     lo, hi = fk.band_hz
