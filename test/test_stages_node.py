@@ -104,7 +104,10 @@ def test_a_two_stage_preset_streams_every_stage_and_shaft_live(listener: Node) -
     assert rpm1[0] == pytest.approx(1800.0) and rpm3[0] == pytest.approx(1800.0 / 5.0)
     ta, _ = series("gear/acceleration")
     assert np.all(np.diff(np.rint(ta * 200000.0 / 3.0)) == 1)
-    # paced to the wall clock: the median of its one-second reports (one second after a
-    # stall on a loaded machine reads high, the pacer catching up: 1.16 once under a burner)
+    # paced to the wall clock, not run free: the median of its one-second reports never far
+    # above 1 (one second after a stall reads high, the pacer catching up: 1.16 once under
+    # a burner). Below 1 is a machine too loaded to keep up (0.80 once in a fresh clone's
+    # CI, a CPU burner beside the suite's two workers): how far it keeps up is
+    # bench_node's figure, not a test's
     achieved = float(np.median([float(s["real_time_factor_achieved"]) for s in status]))
-    assert achieved == pytest.approx(1.0, abs=0.15), status
+    assert 0.5 < achieved < 1.25, status
