@@ -22,8 +22,8 @@ from scipy import signal
 
 from gear_sim_ros.errors import GearSimError
 
-# the tapers of a whole record's ends last this many response times of the narrowest band read
-TAPER_PERIODS = 10
+# each taper of a whole record's ends lasts this many response times of the narrowest band
+TAPER_RESPONSES = 10
 
 
 def taper_ends(x: NDArray[np.float64], samples: int) -> NDArray[np.float64]:
@@ -41,9 +41,9 @@ def taper_ends(x: NDArray[np.float64], samples: int) -> NDArray[np.float64]:
 
 
 def band_taper(fs: float, narrowest_hz: float) -> int:
-    """The samples of each taper for bands down to ``narrowest_hz`` wide: TAPER_PERIODS
+    """The samples of each taper for bands down to ``narrowest_hz`` wide: TAPER_RESPONSES
     of that band's response time (1 / its width), so the fade is slow to every band."""
-    return int(np.ceil(TAPER_PERIODS * fs / narrowest_hz))
+    return int(np.ceil(TAPER_RESPONSES * fs / narrowest_hz))
 
 
 def squared_envelope(x: NDArray[np.float64], fs: float, band_hz: tuple[float, float]
