@@ -280,7 +280,7 @@ def spectra(x: Array, fs: float, widest_hz: float, settings: Settings = Settings
     # every method takes the whole record's FFT: its ends tapered, or the step from its
     # last sample to its first adds to every SES a floor set by where the record ends
     # (untapered, 5 of the CWRU design set's 60 calls moved when each lost its last 8 ms)
-    x = taper_ends(x, band_taper(fs, nyq / 2 ** max_level))
+    x = taper_ends(x, band_taper(max_level))
     out = {}
     if "raw" in settings.methods:
         out["raw"] = ses_power(x, fs, whole, "raw", settings.background_hz)

@@ -40,10 +40,11 @@ def taper_ends(x: NDArray[np.float64], samples: int) -> NDArray[np.float64]:
     return np.asarray((x - np.mean(x)) * signal.windows.tukey(n, alpha), dtype=np.float64)
 
 
-def band_taper(fs: float, narrowest_hz: float) -> int:
-    """The samples of each taper for bands down to ``narrowest_hz`` wide: TAPER_RESPONSES
-    of that band's response time (1 / its width), so the fade is slow to every band."""
-    return int(np.ceil(TAPER_RESPONSES * fs / narrowest_hz))
+def band_taper(max_level: int) -> int:
+    """The samples of each taper for the fast kurtogram's bands down to ``max_level``, the
+    narrowest fs / 2^(max_level + 1) wide: TAPER_RESPONSES of that band's response time
+    (1 / its width), so the fade is slow to every band."""
+    return int(np.ceil(TAPER_RESPONSES * 2.0 ** (max_level + 1)))
 
 
 def squared_envelope(x: NDArray[np.float64], fs: float, band_hz: tuple[float, float]
@@ -172,8 +173,7 @@ def fast_kurtogram(x: NDArray[np.float64], fs: float, max_level: int = 6) -> Fas
                            f"(at least {2 ** (max_level + 4)})")
     # the ends tapered (taper_ends) over the narrowest band's response: else the record's
     # wrap-around step is the most impulsive thing in its weakest band
-    narrowest = 0.5 * fs / 2 ** max_level
-    spec = np.fft.rfft(taper_ends(x, band_taper(fs, narrowest)))
+    spec = np.fft.rfft(taper_ends(x, band_taper(max_level)))
     half = spec.shape[0] - 1                      # bins 0 .. half span [0, fs/2]
     levels: list[float] = []
     kurt: list[NDArray[np.float64]] = []
