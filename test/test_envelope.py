@@ -183,3 +183,64 @@ def test_the_fast_kurtogram_reads_the_machine_not_where_the_record_ends() -> Non
     lo, hi = fk.band_hz
     assert lo <= 2500.0 <= hi and hi <= 4000.0, fk.band_hz
     assert fk.peak < 100.0
+
+
+def test_gear_sim_envelope_reads_a_band_limited_record_wherever_it_ends(tmp_path: object
+                                                                        ) -> None:
+    """`gear_sim envelope` pre-whitens the record before its kurtogram and SES, one FFT that
+    sees the record as periodic. A machine whose signal ends at 4 kHz of the 6 kHz recorded
+    (signals_util.band_limited_machine), an outer race's impacts ringing at 2.5 kHz: the
+    record untapered, its wrap-around step filled the whitened bins above 4 kHz and buried
+    the BPFO line of the whole band's SES (1.5 and 1.3 times the SES's median at the two ends
+    below, as the noise's largest bins read); tapered, it stands wherever the record ends
+    (4.7 and 5.4, the other lines under 2.8)."""
+    from pathlib import Path
+
+    from signals_util import band_limited_machine
+
+    from gear_sim_ros.model.bearing_catalogue import CATALOGUE
+
+    from conftest import run_cli
+
+    fs, shaft_hz = 12_000.0, 1797.0 / 60.0
+    d = Path(str(tmp_path))
+    rng = np.random.default_rng(5)
+    n = int(10 * fs)
+    f = CATALOGUE["6205-2RS"][0].orders()["bpfo"] * shaft_hz
+    times = np.cumsum((1.0 + 0.01 * rng.standard_normal(int(10 * f) + 10)) / f)
+    impacts = np.zeros(n)
+    impacts[(times[times < n / fs - 0.02] * fs).astype(int)] = 1.0
+    x = band_limited_machine(impacts, fs, 1.0, rng)
+    for cut in (0, 800):                          # steps at the wrap of -6 and +3
+        np.save(d / f"x{cut}.npy", x[:n - cut])
+        res = run_cli("import", str(d / f"x{cut}.npy"), "-o", str(d / f"r{cut}"), "--fs",
+                      str(fs), "--rpm", "1797", "--bearing", "6205", "--units", "m/s2")
+        assert res.returncode == 0, res.stderr
+        res = run_cli("envelope", str(d / f"r{cut}"), "-o", str(d / f"ses{cut}.png"),
+                      "--band", f"0,{0.5 * fs:g}", "--window", "10")
+        assert res.returncode == 0, res.stderr
+        tail = res.stdout.split("background: ", 1)[1]
+        values = {k: float(v) for k, v in (item.rsplit(" ", 1) for item in tail.split(", "))}
+        others = max(v for k, v in values.items() if k != "bearing1_bpfo")
+        assert values["bearing1_bpfo"] > max(4.0, 1.5 * others), (cut, values)
+
+
+def test_the_ses_of_a_tapered_segment_reads_noise_as_theory_does_at_low_frequencies() -> None:
+    """The SES of white noise band-passed to a width B falls as 1 - f / B (the band's
+    spectrum correlated with itself). Its segments' ends tapered, the squared envelope
+    fades to 0 there: its mean taken out flat, each faded end was a dip of the mean's
+    depth, a line-free floor reaching fs / (2 x taper) that read the 20-200 Hz of 4096-
+    sample segments 7 % above the theory; taken out in proportion to the window^2, as
+    theory."""
+    from gear_sim_ros.analysis.envelope import squared_envelope_spectrum
+
+    fs, n, band = 12_000.0, 4096, (500.0, 5400.0)
+    rng = np.random.default_rng(1)
+    power = np.zeros(n // 2 + 1)
+    for _ in range(200):
+        f, amp = squared_envelope_spectrum(rng.standard_normal(n), fs, band)
+        power += amp * amp
+    width = band[1] - band[0]
+    low, high = (f > 20.0) & (f < 200.0), (f > 1000.0) & (f < 2000.0)
+    theory = np.mean(1.0 - f[low] / width) / np.mean(1.0 - f[high] / width)
+    assert np.mean(power[low]) / np.mean(power[high]) == pytest.approx(theory, rel=0.035)

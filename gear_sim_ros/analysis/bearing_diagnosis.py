@@ -56,10 +56,11 @@ from scipy import ndimage, signal
 
 from gear_sim_ros.analysis.envelope import (
     band_taper,
+    envelope_spectrum,
     fast_kurtogram,
     prewhiten,
     squared_envelope,
-    taper_ends,
+    taper_window,
 )
 from gear_sim_ros.errors import GearSimError
 
@@ -221,11 +222,12 @@ def series_orders(series: Sequence[Line], orders: Mapping[str, float], fault: st
 
 
 def ses_power(x: Array, fs: float, band_hz: tuple[float, float], method: str,
-              background_hz: float) -> Ses:
-    """The SES (power) of ``band_hz`` of x and its running-median background."""
+              background_hz: float, window: Array | None = None) -> Ses:
+    """The SES (power) of ``band_hz`` of x, a record tapered by ``window`` (none: a flat
+    one), and its running-median background."""
     se = squared_envelope(x, fs, band_hz)
     n = se.shape[0]
-    power = np.abs(np.fft.rfft(se - np.mean(se))) ** 2
+    power = np.abs(envelope_spectrum(se, np.ones(n) if window is None else window)) ** 2
     f = np.asarray(np.fft.rfftfreq(n, 1.0 / fs), dtype=np.float64)
     bg = running_background(power, float(f[1]), background_hz)
     return Ses(method, (float(band_hz[0]), float(band_hz[1])), f, power, bg)
@@ -280,20 +282,23 @@ def spectra(x: Array, fs: float, widest_hz: float, settings: Settings = Settings
     # every method takes the whole record's FFT: its ends tapered, or the step from its
     # last sample to its first adds to every SES a floor set by where the record ends
     # (untapered, 5 of the CWRU design set's 60 calls moved when each lost its last 8 ms)
-    x = taper_ends(x, band_taper(max_level))
+    # (each method's signal is a filter of the tapered record, so about the window times
+    # its own, and its squared envelope about window^2 times: envelope.envelope_spectrum)
+    w = taper_window(x.shape[0], band_taper(max_level))
+    x = (x - np.mean(x)) * w
+    bg = settings.background_hz
     out = {}
     if "raw" in settings.methods:
-        out["raw"] = ses_power(x, fs, whole, "raw", settings.background_hz)
+        out["raw"] = ses_power(x, fs, whole, "raw", bg, w)
     if "cpw" in settings.methods:
-        out["cpw"] = ses_power(prewhiten(x), fs, whole, "cpw", settings.background_hz)
+        out["cpw"] = ses_power(prewhiten(x), fs, whole, "cpw", bg, w)
     if "drs" in settings.methods or "drs_kurtogram" in settings.methods:
         rnd = drs_random(x, fs, settings.drs_window, settings.drs_delay_s)
     if "drs" in settings.methods:
-        out["drs"] = ses_power(rnd, fs, whole, "drs", settings.background_hz)
+        out["drs"] = ses_power(rnd, fs, whole, "drs", bg, w)
     if "drs_kurtogram" in settings.methods:
         kg = fast_kurtogram(rnd, fs, max_level)
-        out["drs_kurtogram"] = ses_power(rnd, fs, kg.band_hz, "drs_kurtogram",
-                                         settings.background_hz)
+        out["drs_kurtogram"] = ses_power(rnd, fs, kg.band_hz, "drs_kurtogram", bg, w)
     return out
 
 

@@ -24,6 +24,8 @@ from gear_sim_ros.errors import GearSimError
 
 # each taper of a whole record's ends lasts this many response times of the narrowest band
 TAPER_RESPONSES = 10
+# the fast kurtogram's deepest level by default: bands down to fs / 128
+MAX_LEVEL = 6
 
 
 def taper_ends(x: NDArray[np.float64], samples: int) -> NDArray[np.float64]:
@@ -35,9 +37,25 @@ def taper_ends(x: NDArray[np.float64], samples: int) -> NDArray[np.float64]:
     Nyquist of the real CWRU records by it, its kurtosis in the thousands), and in every
     SES a flat floor whose height is set by where the record happens to end."""
     x = np.asarray(x, dtype=np.float64)
-    n = x.shape[0]
+    return np.asarray((x - np.mean(x)) * taper_window(x.shape[0], samples), dtype=np.float64)
+
+
+def taper_window(n: int, samples: int) -> NDArray[np.float64]:
+    """The window taper_ends multiplies an ``n``-sample record by."""
     alpha = min(0.1, 2.0 * max(samples, 0) / max(n, 1))
-    return np.asarray((x - np.mean(x)) * signal.windows.tukey(n, alpha), dtype=np.float64)
+    return np.asarray(signal.windows.tukey(n, alpha), dtype=np.float64)
+
+
+def envelope_spectrum(se: NDArray[np.float64], window: NDArray[np.float64]
+                      ) -> NDArray[np.complex128]:
+    """The rfft of the squared envelope ``se`` of a record tapered by ``window``, its mean
+    taken out in proportion to window^2: the squared envelope of a tapered record is about
+    window^2 times the record's, and less a flat mean its faded ends would be a dip of the
+    mean's depth, whose spectrum reaches fs / (2 x taper) (in SES segments of 4096 samples
+    it doubled the background of the CWRU record 259's BPFO line)."""
+    w2 = window * window
+    mean = float(np.sum(se)) / max(float(np.sum(w2)), np.finfo(float).tiny)
+    return np.asarray(np.fft.rfft(se - mean * w2), dtype=np.complex128)
 
 
 def band_taper(max_level: int) -> int:
@@ -45,6 +63,12 @@ def band_taper(max_level: int) -> int:
     narrowest fs / 2^(max_level + 1) wide: TAPER_RESPONSES of that band's response time
     (1 / its width), so the fade is slow to every band."""
     return int(np.ceil(TAPER_RESPONSES * 2.0 ** (max_level + 1)))
+
+
+def ses_taper(fs: float, band_hz: tuple[float, float]) -> int:
+    """The samples of each taper of a record whose SES reads ``band_hz``: TAPER_RESPONSES
+    response times of that band (1 / its width), as band_taper for the kurtogram's."""
+    return int(np.ceil(TAPER_RESPONSES * fs / max(band_hz[1] - band_hz[0], 1e-9 * fs)))
 
 
 def squared_envelope(x: NDArray[np.float64], fs: float, band_hz: tuple[float, float]
@@ -65,10 +89,13 @@ def squared_envelope(x: NDArray[np.float64], fs: float, band_hz: tuple[float, fl
 def squared_envelope_spectrum(x: NDArray[np.float64], fs: float, band_hz: tuple[float, float]
                               ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """(frequencies in Hz, SES amplitudes): the spectrum of the squared envelope with its
-    mean removed, scaled so that a squared envelope A cos(2 pi f t) gives A at f."""
-    se = squared_envelope(x, fs, band_hz)
-    n = se.shape[0]
-    amp = np.abs(np.fft.rfft(se - np.mean(se))) * (2.0 / n)
+    mean removed, scaled so that a squared envelope A cos(2 pi f t) gives A at f. The
+    record's ends are tapered first (taper_ends, ses_taper): else the step from its last
+    sample to its first floors the SES by where the record ends."""
+    n = x.shape[0]
+    window = taper_window(n, ses_taper(fs, band_hz))
+    se = squared_envelope((x - np.mean(x)) * window, fs, band_hz)
+    amp = np.abs(envelope_spectrum(se, window)) * (2.0 / n)
     freqs = np.asarray(np.fft.rfftfreq(n, 1.0 / fs), dtype=np.float64)
     return freqs, np.asarray(amp, dtype=np.float64)
 
@@ -159,7 +186,8 @@ class FastKurtogram:
     peak: float                              # its kurtosis
 
 
-def fast_kurtogram(x: NDArray[np.float64], fs: float, max_level: int = 6) -> FastKurtogram:
+def fast_kurtogram(x: NDArray[np.float64], fs: float, max_level: int = MAX_LEVEL
+                   ) -> FastKurtogram:
     """The band layout of Antoni's fast kurtogram (MSSP 21, 2007): level k splits [0, fs/2]
     into 2^k equal bands, level k + 0.6 into 3 x 2^(k-1); each band's kurtosis is that of
     its complex envelope, K = <|c|^4> / <|c|^2>^2 - 2 (0 for Gaussian noise, -1 for a

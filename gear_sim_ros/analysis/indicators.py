@@ -37,7 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import fft as sfft
 
-from gear_sim_ros.analysis.envelope import squared_envelope
+from gear_sim_ros.analysis.envelope import ses_taper, squared_envelope, taper_window
 from gear_sim_ros.analysis.tsa import Decomposition, band_envelope
 
 Array = NDArray[np.float64]
@@ -222,17 +222,23 @@ def bearing_indicators(raw: Array, raw_t0: float, fs: float, times: Array, avera
     x = raw - np.interp((turns % 1.0) * 8 * n, np.arange(8 * n + 1), np.append(fine, fine[0]))
     top = max(o for orders in bearings.values() for o in orders.values())
     points = 1 << max(4, math.ceil(math.log2(2.5 * (4.0 * top + 2.0))))   # per revolution
-    se = squared_envelope(x, fs, (lo, hi))
+    # the window's ends tapered (envelope.taper_ends): one FFT sees the window as periodic,
+    # and the step from its last sample to its first would ring the band at both ends;
+    # the squared envelope is then about window^2 times the window's, and its mean is
+    # taken out in that proportion (envelope.envelope_spectrum)
+    window = taper_window(x.shape[0], ses_taper(fs, (lo, hi)))
+    se = squared_envelope((x - np.mean(x)) * window, fs, (lo, hi))
     spec = sfft.rfft(se)
     spec[np.fft.rfftfreq(se.shape[0], 1.0 / fs) > 0.4 * points * speed_hz] = 0.0
     smooth = sfft.irfft(spec, se.shape[0])
-    env = np.interp(np.interp(np.arange(m * points) / points, angles, times), t, smooth)
-    ses = np.abs(sfft.rfft(env - env.mean())) * (2.0 / env.shape[0])
+    at = np.interp(np.arange(m * points) / points, angles, times)
+    env, w2 = np.interp(at, t, smooth), np.interp(at, t, window * window)
+    mean = float(np.sum(env)) / max(float(np.sum(w2)), np.finfo(float).tiny)
+    ses = np.abs(sfft.rfft(env - mean * w2)) * (2.0 / env.shape[0])
     f = np.arange(ses.shape[0]) / m                       # in orders of the shaft
     # Each line over the squared envelope's mean (the SES at 0): the degree of
     # cyclostationarity (Raad, Antoni & Sidahmed, MSSP 2008). Over the SES's median, a
     # fault's own slip-smeared harmonics raised the background faster than its line.
-    mean = float(env.mean())
     if not mean > 0.0:
         return nan, names
 

@@ -9,9 +9,10 @@ measured and a simulated one (bench/bench_realism.py sets them side by side).
   frequencies below which 25 %, 50 % (``band_centre_hz``) and 75 % of the Welch power
   spectrum above 1 kHz sit.
 - ``ses_ratio``: the squared-envelope spectrum's line at the defect frequency over its
-  background: the SES power (band 500 Hz .. 0.45 fs, segments of SES_SEGMENT_S averaged,
-  about 3 Hz resolution) at its largest within 2 % of ``defect_hz``, over the median
-  within 20 % of it, the line's own bins left out. NaN without a defect frequency.
+  background: the SES power (band 500 Hz .. 0.45 fs, segments of SES_SEGMENT_S
+  overlapping by half averaged, about 3 Hz resolution) at its largest within 2 % of
+  ``defect_hz``, over the median within 20 % of it, the line's own bins left out. NaN
+  without a defect frequency.
 """
 
 from __future__ import annotations
@@ -75,13 +76,15 @@ def figures(x_g: NDArray[np.float64], fs: float, defect_hz: float | None = None)
 def ses_ratio(x: NDArray[np.float64], fs: float, defect_hz: float) -> float:
     """The SES line at ``defect_hz`` over its background (module docstring)."""
     seg = round(SES_SEGMENT_S * fs)
-    count = x.shape[0] // seg
-    if count < 1 or not 0.0 < defect_hz < 0.2 * fs:
+    if x.shape[0] < seg or not 0.0 < defect_hz < 0.2 * fs:
         return math.nan
     power = np.zeros(seg // 2 + 1)
     freqs = np.zeros(0)
-    for i in range(count):
-        freqs, amp = squared_envelope_spectrum(x[i * seg:(i + 1) * seg], fs,
+    # segments overlapping by half: each one's ends are tapered (squared_envelope_spectrum),
+    # and an impact there (the 21-mil @12 record 259's stand 10 times its RMS) is then
+    # read whole by its neighbour
+    for start in range(0, x.shape[0] - seg + 1, seg // 2):
+        freqs, amp = squared_envelope_spectrum(x[start:start + seg], fs,
                                                (SES_LOW_HZ, 0.45 * fs))
         power += amp * amp
     line = np.abs(freqs - defect_hz) <= 0.02 * defect_hz

@@ -17,10 +17,13 @@ from typing import Any
 import numpy as np
 
 from gear_sim_ros.analysis.envelope import (
+    MAX_LEVEL,
+    band_taper,
     fast_kurtogram,
     peak_near,
     prewhiten,
     squared_envelope_spectrum,
+    taper_ends,
 )
 from gear_sim_ros.errors import GearSimError, RecordingError
 from gear_sim_ros.io.reader import Recording, topic_prefix
@@ -57,7 +60,9 @@ def envelope_figure(path: str, output: str, namespace: str = "", window_s: float
     if keep.sum() < 4096:
         raise RecordingError(f"{path}: {keep.sum()} accelerometer samples in the last "
                              f"{window_s:g} s; the envelope needs at least 4096")
-    x = prewhiten(a[keep])
+    # tapered before the one FFT of pre-whitening, as the diagnosis's records are
+    # (bearing_diagnosis.spectra): its wrap-around step is no impulse of the machine's
+    x = prewhiten(taper_ends(a[keep], band_taper(MAX_LEVEL)))
     kg = fast_kurtogram(x, fs)
     given = band_hz if band_hz is not None else (float(params["envelope_band_low_hz"]),
                                                  float(params["envelope_band_high_hz"]))
