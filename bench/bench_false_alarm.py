@@ -19,7 +19,8 @@ not ``none``. Not a timed test: counts (docs/validation.md).
 
 ``--calibrate M,M,...``: the calibration of the preset's ``bearing_cage_modulation`` on
 the CWRU normal baseline 97 (docs/presets.md): 97's cage margin (raw SES, through
-`gear_sim import` and `diagnose`) beside, for each depth M, the median cage margin of 20
+`gear_sim import` at the preset's 12 kHz and `diagnose`; as recorded, 48 kHz, beside it)
+beside, for each depth M, the median cage margin of 20
 healthy records of 10 s (97's length) at its 1797 rpm, and how many of them are called
 faulty.
 """
@@ -46,6 +47,7 @@ from gear_sim_ros.analysis.bearing_diagnosis import (  # noqa: E402
 )
 from gear_sim_ros.apps.diagnose import diagnose_recording  # noqa: E402
 from gear_sim_ros.model.bearings import Geometry  # noqa: E402
+from gear_sim_ros.model.schema import resolve  # noqa: E402
 
 FS = 12000.0
 SHAFT_HZ = 1797.0 / 60.0
@@ -107,13 +109,22 @@ def _cage(path: Path) -> tuple[float, str]:
 def calibrate(depths: list[float], cwru: Path, jobs: int) -> None:
     from gear_sim_ros.apps.importer import ImportOptions, import_file
 
-    with tempfile.TemporaryDirectory() as tmp:
-        rec = Path(tmp) / "rec97"
-        import_file(ImportOptions(file=str(cwru / "97.mat"), output=str(rec),
-                                  channel="X097_DE_time", fs="48000", units="g", rpm="X097RPM",
-                                  bearing=["6205"]))
-        real, call = _cage(rec)
-    print(f"record 97 (normal, 0 hp): cage margin {real:.2f} (raw SES), called {call}")
+    # 97 is read at the preset's own sample rate, as the simulation is: its raw SES at
+    # 48 kHz holds the band above 6 kHz too, which the 12 kHz rig has not (and reads
+    # 0.79 where the same record at 12 kHz reads 0.18); printed beside it
+    rate = float(resolve({"preset": "cwru_rig"})["accel_rate_hz"])
+    readings = {}
+    for resample in (rate, None):
+        with tempfile.TemporaryDirectory() as tmp:
+            rec = Path(tmp) / "rec97"
+            import_file(ImportOptions(file=str(cwru / "97.mat"), output=str(rec),
+                                      channel="X097_DE_time", fs="48000", units="g",
+                                      rpm="X097RPM", bearing=["6205"], resample_hz=resample))
+            readings[resample] = _cage(rec)
+    real, call = readings[rate]
+    print(f"record 97 (normal, 0 hp) at the preset's {rate:g} Hz: cage margin {real:.2f} "
+          f"(raw SES), called {call}; as recorded (48 kHz): {readings[None][0]:.2f}, "
+          f"{readings[None][1]}")
     with ProcessPoolExecutor(jobs) as pool:
         got = list(pool.map(cage_margin, [(m, s) for m in depths for s in range(20)]))
     for i, m in enumerate(depths):
