@@ -101,11 +101,12 @@ def _cwru_rig() -> dict[str, float | int | str]:
         # 0.33 /mm; Harris), so its defect strikes on 3-5 % of its passes
         "bearing_ball_track_mm": 0.6,
         # unequal balls: the rolling noise and an outer race's impacts modulated at the
-        # cage's rate by 4.5 % (calibrated on 97: its cage-rate lines read 0.16 of the
-        # diagnosis's threshold, raw SES; 20 seeds of 10 s at 1797 rpm give a median 0.11
-        # at 4 %, 0.15 at 4.5 %, 0.18 at 5 %, 1.24 at 7 %, the depth calibrated before the
-        # anchors shared the record's 1 % false-alarm rate, at which 17 of the 20 seeds
-        # were called `ball` by their FTF lines alone)
+        # cage's rate by 4.5 % (calibrated on 97, read at this preset's 12 kHz: its
+        # cage-rate lines read 0.18 of the diagnosis's threshold, raw SES; 20 seeds of
+        # 10 s at 1797 rpm give a median 0.12 at 4 %, 0.15 at 4.5 %, 0.18 at 5 %, 1.25 at
+        # 7 %, each +-0.03 over the seeds: docs/presets.md; 7 %, the depth calibrated
+        # before the anchors shared the record's 1 % false-alarm rate, had 16 of the 20
+        # seeds called `ball` by their FTF lines alone)
         "bearing_cage_modulation": 0.045,
         # the rotor (6 kg assumed for a 2 hp frame) balanced to G 0.4, aligned to 0.0015 mm,
         # 0.9 N of the motor's 2x line force: record 97's 1x, 2x and 120 Hz velocity lines
