@@ -76,3 +76,19 @@ def test_shaft_faults_are_named_by_their_orders(lines: dict[float, float], call:
     assert got.lines["1x"] == pytest.approx(lines[1], rel=0.02)
     if 2 in lines:
         assert got.lines["2x"] == pytest.approx(lines[2], rel=0.02)
+
+
+@pytest.mark.parametrize("seconds", [10.0, 1.0])
+def test_a_slow_drift_that_does_not_fit_the_record_stays_out_of_the_band(seconds: float
+                                                                         ) -> None:
+    """One FFT sees the record as periodic: a 4.37 Hz drift that does not fit it a whole
+    number of times leaks into the band as 1/f, and the integration's 1/f makes it 1/f^2.
+    Unweighted, the 10-1000 Hz velocity of a 100 Hz tone under it read 1.7 times the
+    tone's (10 s) and 2.7 times (1 s, a live window); a Tukey window's short tapers read
+    1.0 and 4.1. Hann-weighted, the tone's."""
+    t = np.arange(int(seconds * FS)) / FS
+    inside = 1.0 * np.sin(2 * np.pi * 100.0 * t)
+    drift = 5.0 * np.sin(2 * np.pi * 4.37 * t + 0.3)
+    expected = 1000.0 / (2 * np.pi * 100.0) / math.sqrt(2.0)
+    assert velocity_rms_mm_s(inside + drift, FS, (10.0, 1000.0)) == pytest.approx(
+        expected, rel=0.01)

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy import signal
 
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.model.indicator_names import ISO_GROUP2_FLEXIBLE_MM_S, ISO_GROUP2_RIGID_MM_S
@@ -36,8 +37,15 @@ def velocity_rms_mm_s(acceleration_m_s2: NDArray[np.float64], fs: float,
                       band_hz: tuple[float, float]) -> float:
     """The RMS (mm/s) of the velocity whose derivative is ``acceleration_m_s2`` (m/s^2,
     sampled at ``fs``), over ``band_hz``: Parseval over the band's bins of the one-sided
-    spectrum, each divided by 2 pi f. NaN when the record is shorter than one period of the
-    band's low edge (its spectrum would have no bin at or below it)."""
+    spectrum, each divided by 2 pi f, of the record weighted by a Hann window (its mean
+    square normalised out, as an FFT analyser's overall level). One FFT sees the record as
+    periodic: unweighted, the step from its last sample to its first, and a slow drift
+    that does not fit the record a whole number of times, leak into the band as 1/f, which
+    the integration's 1/f turns into 1/f^2 (a 4.4 Hz drift read the 10-1000 Hz velocity
+    of 10 s 1.7 times too high, of 1 s 2.7 times; CWRU 130's 2-1000 Hz velocity 0.47 mm/s
+    for 0.19). A Tukey window's short tapers do not serve here: on a 1 s window they leak
+    the drift themselves. NaN when the record is shorter than one period of the band's low
+    edge (its spectrum would have no bin at or below it)."""
     x = np.asarray(acceleration_m_s2, dtype=np.float64)
     lo, hi = band_hz
     if not 0.0 < lo < hi:
@@ -45,13 +53,14 @@ def velocity_rms_mm_s(acceleration_m_s2: NDArray[np.float64], fs: float,
     n = x.shape[0]
     if n < 2 or n / fs < 1.0 / lo:
         return float("nan")
-    spec = np.fft.rfft(x - np.mean(x))
+    window = signal.windows.hann(n, sym=False)
+    spec = np.fft.rfft((x - np.mean(x)) * window)
     f = np.fft.rfftfreq(n, 1.0 / fs)
     keep = (f >= lo) & (f <= min(hi, 0.5 * fs))
     v = spec[keep] / (2.0 * np.pi * f[keep])
     # one-sided: each bin but DC and Nyquist stands for two
     weight = np.where((f[keep] == 0.0) | (f[keep] == 0.5 * fs), 1.0, 2.0)
-    ms = float(np.sum(weight * np.abs(v) ** 2)) / (n * n)
+    ms = float(np.sum(weight * np.abs(v) ** 2)) / (n * float(np.sum(window * window)))
     return 1000.0 * float(np.sqrt(ms))
 
 
