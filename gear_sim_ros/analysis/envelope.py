@@ -51,8 +51,10 @@ def envelope_spectrum(se: NDArray[np.float64], window: NDArray[np.float64]
     """The rfft of the squared envelope ``se`` of a record tapered by ``window``, its mean
     taken out in proportion to window^2: the squared envelope of a tapered record is about
     window^2 times the record's, and less a flat mean its faded ends would be a dip of the
-    mean's depth, whose spectrum reaches fs / (2 x taper) (in SES segments of 4096 samples
-    it doubled the background of the CWRU record 259's BPFO line)."""
+    mean's depth, whose spectrum reaches fs / (2 x taper): in SES segments of 4096 samples
+    it read white noise 7 % over the theory at 20-200 Hz (test_envelope.py), and in the
+    10 s CWRU normal baseline 97 the cage's FTF series stood on it, tied with its top
+    decoy (docs/validation.md)."""
     w2 = window * window
     mean = float(np.sum(se)) / max(float(np.sum(w2)), np.finfo(float).tiny)
     return np.asarray(np.fft.rfft(se - mean * w2), dtype=np.complex128)

@@ -81,8 +81,7 @@ def ses_ratio(x: NDArray[np.float64], fs: float, defect_hz: float) -> float:
     power = np.zeros(seg // 2 + 1)
     freqs = np.zeros(0)
     # segments overlapping by half: each one's ends are tapered (squared_envelope_spectrum),
-    # and an impact there (the 21-mil @12 record 259's stand 10 times its RMS) is then
-    # read whole by its neighbour
+    # and an impact there, faded, is read whole by its neighbour
     for start in range(0, x.shape[0] - seg + 1, seg // 2):
         freqs, amp = squared_envelope_spectrum(x[start:start + seg], fs,
                                                (SES_LOW_HZ, 0.45 * fs))
