@@ -60,7 +60,7 @@ from gear_sim_ros.analysis.envelope import (
     fast_kurtogram,
     prewhiten,
     squared_envelope,
-    taper_window,
+    tapered,
 )
 from gear_sim_ros.errors import GearSimError
 
@@ -284,8 +284,7 @@ def spectra(x: Array, fs: float, widest_hz: float, settings: Settings = Settings
     # (untapered, 5 of the CWRU design set's 60 calls moved when each lost its last 8 ms)
     # (each method's signal is a filter of the tapered record, so about the window times
     # its own, and its squared envelope about window^2 times: envelope.envelope_spectrum)
-    w = taper_window(x.shape[0], band_taper(max_level))
-    x = (x - np.mean(x)) * w
+    x, w = tapered(x, band_taper(max_level))
     bg = settings.background_hz
     out = {}
     if "raw" in settings.methods:

@@ -36,8 +36,16 @@ def taper_ends(x: NDArray[np.float64], samples: int) -> NDArray[np.float64]:
     any band where the machine's signal is weak (the fast kurtogram picked the band at
     Nyquist of the real CWRU records by it, its kurtosis in the thousands), and in every
     SES a flat floor whose height is set by where the record happens to end."""
+    return tapered(x, samples)[0]
+
+
+def tapered(x: NDArray[np.float64], samples: int
+            ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(taper_ends(x, samples), the window it applied): what envelope_spectrum needs to
+    take the squared envelope's mean out in proportion."""
     x = np.asarray(x, dtype=np.float64)
-    return np.asarray((x - np.mean(x)) * taper_window(x.shape[0], samples), dtype=np.float64)
+    window = taper_window(x.shape[0], samples)
+    return np.asarray((x - np.mean(x)) * window, dtype=np.float64), window
 
 
 def taper_window(n: int, samples: int) -> NDArray[np.float64]:
@@ -95,8 +103,8 @@ def squared_envelope_spectrum(x: NDArray[np.float64], fs: float, band_hz: tuple[
     record's ends are tapered first (taper_ends, ses_taper): else the step from its last
     sample to its first floors the SES by where the record ends."""
     n = x.shape[0]
-    window = taper_window(n, ses_taper(fs, band_hz))
-    se = squared_envelope((x - np.mean(x)) * window, fs, band_hz)
+    x, window = tapered(x, ses_taper(fs, band_hz))
+    se = squared_envelope(x, fs, band_hz)
     amp = np.abs(envelope_spectrum(se, window)) * (2.0 / n)
     freqs = np.asarray(np.fft.rfftfreq(n, 1.0 / fs), dtype=np.float64)
     return freqs, np.asarray(amp, dtype=np.float64)

@@ -37,7 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import fft as sfft
 
-from gear_sim_ros.analysis.envelope import ses_taper, squared_envelope, taper_window
+from gear_sim_ros.analysis.envelope import ses_taper, squared_envelope, tapered
 from gear_sim_ros.analysis.tsa import Decomposition, band_envelope
 
 Array = NDArray[np.float64]
@@ -226,8 +226,8 @@ def bearing_indicators(raw: Array, raw_t0: float, fs: float, times: Array, avera
     # and the step from its last sample to its first would ring the band at both ends;
     # the squared envelope is then about window^2 times the window's, and its mean is
     # taken out in that proportion (envelope.envelope_spectrum)
-    window = taper_window(x.shape[0], ses_taper(fs, (lo, hi)))
-    se = squared_envelope((x - np.mean(x)) * window, fs, (lo, hi))
+    x, window = tapered(x, ses_taper(fs, (lo, hi)))
+    se = squared_envelope(x, fs, (lo, hi))
     spec = sfft.rfft(se)
     spec[np.fft.rfftfreq(se.shape[0], 1.0 / fs) > 0.4 * points * speed_hz] = 0.0
     smooth = sfft.irfft(spec, se.shape[0])

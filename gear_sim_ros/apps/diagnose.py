@@ -24,7 +24,7 @@ from gear_sim_ros.analysis.bearing_diagnosis import (
     diagnose_bearings,
     ses_power,
 )
-from gear_sim_ros.analysis.envelope import ses_taper, taper_window
+from gear_sim_ros.analysis.envelope import ses_taper, tapered
 from gear_sim_ros.analysis.severity import iso_band_hz, iso_zone, velocity_rms_mm_s
 from gear_sim_ros.analysis.shaft_faults import ShaftReading, one_x_phase_spread, read_shaft
 from gear_sim_ros.analysis.tsa import rising_edges
@@ -195,10 +195,11 @@ def speed_notes(result: BearingDiagnosis, x: np.ndarray, fs: float, shaft_hz: fl
     off): the bearing lines are sought within +-search of the speed given."""
     # the record as it is: the 1x and its harmonics are what discrete/random separation
     # and pre-whitening take out
-    whole = (0.0, 0.5 * fs)
-    w = taper_window(x.shape[0], ses_taper(fs, whole))
-    ses = result.spectra.get("raw") or ses_power((x - np.mean(x)) * w, fs, whole, "raw",
-                                                 Settings().background_hz, w)
+    ses = result.spectra.get("raw")
+    if ses is None:
+        whole = (0.0, 0.5 * fs)
+        xt, w = tapered(x, ses_taper(fs, whole))
+        ses = ses_power(xt, fs, whole, "raw", Settings().background_hz, w)
     seen = comb_speed(ses, shaft_hz)
     if seen is None or abs(seen / shaft_hz - 1.0) <= 0.75 * search:
         return []
