@@ -96,14 +96,17 @@ def squared_envelope(x: NDArray[np.float64], fs: float, band_hz: tuple[float, fl
     return np.asarray(analytic.real ** 2 + analytic.imag ** 2)
 
 
-def squared_envelope_spectrum(x: NDArray[np.float64], fs: float, band_hz: tuple[float, float]
+def squared_envelope_spectrum(x: NDArray[np.float64], fs: float, band_hz: tuple[float, float],
+                              window: NDArray[np.float64] | None = None
                               ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """(frequencies in Hz, SES amplitudes): the spectrum of the squared envelope with its
     mean removed, scaled so that a squared envelope A cos(2 pi f t) gives A at f. The
     record's ends are tapered first (taper_ends, ses_taper): else the step from its last
-    sample to its first floors the SES by where the record ends."""
+    sample to its first floors the SES by where the record ends. ``window``: x was tapered
+    upstream by it (before pre-whitening, say), and is not tapered again."""
     n = x.shape[0]
-    x, window = tapered(x, ses_taper(fs, band_hz))
+    if window is None:
+        x, window = tapered(x, ses_taper(fs, band_hz))
     se = squared_envelope(x, fs, band_hz)
     amp = np.abs(envelope_spectrum(se, window)) * (2.0 / n)
     freqs = np.asarray(np.fft.rfftfreq(n, 1.0 / fs), dtype=np.float64)

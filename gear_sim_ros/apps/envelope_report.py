@@ -23,7 +23,7 @@ from gear_sim_ros.analysis.envelope import (
     peak_near,
     prewhiten,
     squared_envelope_spectrum,
-    taper_ends,
+    tapered,
 )
 from gear_sim_ros.errors import GearSimError, RecordingError
 from gear_sim_ros.io.reader import Recording, topic_prefix
@@ -62,12 +62,13 @@ def envelope_figure(path: str, output: str, namespace: str = "", window_s: float
                              f"{window_s:g} s; the envelope needs at least 4096")
     # tapered before the one FFT of pre-whitening, as the diagnosis's records are
     # (bearing_diagnosis.spectra): its wrap-around step is no impulse of the machine's
-    x = prewhiten(taper_ends(a[keep], band_taper(MAX_LEVEL)))
+    x, taper = tapered(a[keep], band_taper(MAX_LEVEL))
+    x = prewhiten(x)
     kg = fast_kurtogram(x, fs)
     given = band_hz if band_hz is not None else (float(params["envelope_band_low_hz"]),
                                                  float(params["envelope_band_high_hz"]))
     band = kg.band_hz if not given else (float(given[0]), float(given[1]))
-    f, ses = squared_envelope_spectrum(x, fs, band)
+    f, ses = squared_envelope_spectrum(x, fs, band, taper)
     lines: dict[str, float] = {}
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(9, 7.5), constrained_layout=True)
     grid = (np.arange(1024) + 0.5) / 1024          # in parts of fs/2
