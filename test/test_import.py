@@ -336,6 +336,15 @@ def test_truncated_and_rateless_files_are_refused(tmp_path: Path) -> None:
     wav.write_bytes(data[: len(data) // 2])
     with pytest.raises((ImportFileError, MeasurementError), match=r"truncated|cannot be read"):
         _import(tmp_path, wav, rpm="1797")
+    # cut where what is left is still a record of several seconds: libsndfile reads the
+    # frames there are and reports them as the file's length; the header says otherwise
+    for subtype in ("PCM_16", "PCM_24", "FLOAT"):
+        sf.write(wav, np.tile(0.5 * _signal(), 5), int(FS), subtype=subtype)
+        data = wav.read_bytes()
+        wav.write_bytes(data[: int(len(data) * 0.6)])
+        with pytest.raises(ImportFileError, match=r"truncated: \d+ of the 120000 frames"):
+            _import(tmp_path, wav, rpm="1797")
+        assert sf.info(str(wav)).frames < 120000 and not (tmp_path / "rec").exists()
     npy = tmp_path / "x.npy"
     np.save(npy, _signal())
     with pytest.raises(ImportFileError, match="no sample rate"):
@@ -447,6 +456,52 @@ def test_a_time_column_gives_the_rate_and_a_gap_in_it_is_refused(tmp_path: Path)
     (tmp_path / "td").mkdir()
     rec = _import(tmp_path / "td", tdms, channel="G/Accel", fs="G/Time", rpm="1797")
     assert float(rec.parameters()["accel_rate_hz"]) == fs
+
+
+@pytest.mark.parametrize(("header", "scale"), [("time", 1.0), ("Time (s)", 1.0),
+                                               ("t_ms", 1e3), ("Zeit [ms]", 1e3)])
+def test_a_time_column_gives_the_rate_unasked(tmp_path: Path, header: str,
+                                              scale: float) -> None:
+    """A table of times and one signal: the signal is the channel and the times give the
+    rate, in the unit the name states, with no --channel or --fs; --fs N overrides them."""
+    x = _signal()
+    src = tmp_path / "log.csv"
+    np.savetxt(src, np.c_[np.arange(x.size) / FS * scale, x], delimiter=",", comments="",
+               header=f"{header},accel", fmt="%.6f")
+    got = import_file(ImportOptions(file=str(src), output=str(tmp_path / "rec"), rpm="1797"))
+    assert any(f"read from its column {header!r}" in n for n in got.notes)
+    rec = Recording(tmp_path / "rec")
+    assert float(rec.parameters()["accel_rate_hz"]) == FS
+    np.testing.assert_allclose(_accel(rec) / 9.80665, x, atol=1e-6)
+    rec.close()
+    got = import_file(ImportOptions(file=str(src), output=str(tmp_path / "rec2"),
+                                    fs="24000", rpm="1797"))
+    assert got.fs_hz == 24000.0 and not got.notes
+    # times whose unit is not declared and do not make a rate: said, nothing written
+    np.savetxt(src, np.c_[np.arange(x.size) / FS * 1e3, x], delimiter=",", comments="",
+               header="time,accel", fmt="%.6f")
+    with pytest.raises(ImportFileError, match=r"column 'time', read as times in seconds"):
+        import_file(ImportOptions(file=str(src), output=str(tmp_path / "rec3"), rpm="1797"))
+    assert not (tmp_path / "rec3").exists()
+
+
+def test_an_existing_recording_or_a_directory_is_refused(tmp_path: Path) -> None:
+    """-o naming a recording that is there already is refused (not nested inside it), and
+    a directory given as the file to import is named as one."""
+    src = tmp_path / "x.npy"
+    np.save(src, _signal())
+    assert run_cli("import", str(src), "-o", str(tmp_path / "rec"), "--fs", "12000",
+                   "--rpm", "1797").returncode == 0
+    before = sorted(p.name for p in (tmp_path / "rec").iterdir())
+    for out in ("rec", "rec/"):
+        r = run_cli("import", str(src), "-o", str(tmp_path / out), "--fs", "12000",
+                    "--rpm", "1797")
+        assert r.returncode == 2 and "a recording already" in r.stderr, r.stderr
+    assert sorted(p.name for p in (tmp_path / "rec").iterdir()) == before
+    r = run_cli("import", str(tmp_path), "-o", str(tmp_path / "d"), "--fs", "12000",
+                "--rpm", "1797")
+    assert r.returncode == 2 and "a directory, not a file" in r.stderr, r.stderr
+    assert not (tmp_path / "d").exists()
 
 
 def test_missing_channel_lists_those_there_are(tmp_path: Path) -> None:

@@ -344,6 +344,20 @@ def import_file(opts: ImportOptions) -> Imported:
     fs = _rate(opts)
     if fs is None:
         fs = ch.fs_hz
+    clock_note = []
+    if fs is None and ch.time_column is not None:
+        try:
+            fs = read_rate(src, ch.time_column, opts.format)
+        except MeasurementError as exc:
+            raise ImportFileError(f"{src}: no --fs given, and its column {ch.time_column!r} "
+                                  f"gives no rate: {str(exc).removeprefix(f'{src}: ')}") from None
+        if not (math.isfinite(fs) and 1000.0 <= fs <= 1.0e6):
+            raise ImportFileError(f"{src}: no --fs given, and its column {ch.time_column!r}, "
+                                  f"read as times in seconds (no unit declared), gives "
+                                  f"{fs:g} Hz, outside [1000, 1e6]: declare its unit "
+                                  "(time [ms]) or give --fs N")
+        clock_note = [f"the sample rate, {fs:.6g} Hz, read from its column "
+                      f"{ch.time_column!r} (--fs N overrides it)"]
     if fs is None:
         raise ImportFileError(f"{src}: no sample rate: the format carries none; give --fs N "
                            "(Hz) or --fs FIELD (the field holding it)")
@@ -376,7 +390,7 @@ def import_file(opts: ImportOptions) -> Imported:
         raise ImportFileError(f"--scale {opts.scale:g}: expected a finite factor other than 0 "
                               "(the samples times it are in --units)")
     units, factor, notes = _units(opts, ch.name, ch.units)
-    notes += _sample_notes(x, opts, ch.units)
+    notes += clock_note + _sample_notes(x, opts, ch.units)
     accel = _acceleration(x * (opts.scale * factor), units, opts.sensitivity_mv_per_g)
     ratio = _resampling(opts.resample_hz, fs)
     geometries, designations = _bearings(opts)

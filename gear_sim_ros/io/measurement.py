@@ -52,6 +52,9 @@ class Channel:
     fs_hz: float | None          # the rate the file carries, or None
     name: str                    # the channel as named in the file
     units: str = ""              # the units the file states, if any
+    # a column of the same table holding the samples' times (a logger's ``time,accel``
+    # export), from which the rate can be read where nothing else gives it
+    time_column: str | None = None
 
 
 def detect_format(path: str | Path, given: str | None = None) -> str:
@@ -91,6 +94,9 @@ def available_memory() -> int:
 def read_channel(path: str | Path, channel: str | None, fmt: str | None = None) -> Channel:
     """The channel ``channel`` of ``path`` (the only one when None and there is one)."""
     path = Path(path)
+    if path.is_dir():
+        raise MeasurementError(f"{path}: a directory, not a file; name the files in it "
+                               f"({path}/*.mat, say), or a manifest with --manifest")
     if not path.is_file():
         raise MeasurementError(f"{path}: no such file")
     if path.stat().st_size == 0:
@@ -109,7 +115,7 @@ def read_channel(path: str | Path, channel: str | None, fmt: str | None = None) 
     x = np.asarray(ch.samples, dtype=np.float64).ravel()
     if x.size == 0:
         raise MeasurementError(f"{path}: channel {ch.name!r} has no samples")
-    return Channel(x, ch.fs_hz, ch.name, ch.units)
+    return Channel(x, ch.fs_hz, ch.name, ch.units, ch.time_column)
 
 
 def read_rate(path: str | Path, field: str, fmt: str | None = None) -> float:
@@ -200,8 +206,11 @@ def _text(sep: str | None) -> Callable[[Path, str | None], Channel]:
             # a column named with its unit (accel [g]) may be named without it
             bare = [n for n in names if _bracketed(n) and n[:n.rindex("[")].strip() == channel]
             channel = bare[0] if len(bare) == 1 else channel
+        clocks = [n for n in names if is_time_name(n)]
+        # a table of times and one signal: the signal is the channel
+        signals = [n for n in names if n not in clocks] if len(clocks) == 1 else None
         try:
-            name = _choose(path, names, channel, "column")
+            name = _choose(path, names, channel, "column", signals or None)
         except MeasurementError as exc:
             if not table.fields:
                 raise
@@ -211,6 +220,8 @@ def _text(sep: str | None) -> Callable[[Path, str | None], Channel]:
         units = _bracketed(name)
         if table.units is not None and j < len(table.unit_names) and table.unit_names[j]:
             units = table.unit_names[j]
+        if not units:
+            units = _time_suffix(name)
         col = frame.iloc[:, j]
         values = pd.to_numeric(col, errors="coerce").to_numpy(dtype=np.float64)
         bad = np.flatnonzero(np.isnan(values) & ~col.isna().to_numpy())
@@ -221,8 +232,31 @@ def _text(sep: str | None) -> Callable[[Path, str | None], Channel]:
         if bad.size:
             raise MeasurementError(f"{path}: column {name!r} row {int(bad[0]) + 1}: "
                                    f"{col.iloc[int(bad[0])]!r} is not a number")
-        return Channel(values, None, name, units)
+        clock = clocks[0] if len(clocks) == 1 and clocks[0] != name else None
+        return Channel(values, None, name, units, clock)
     return read
+
+
+_TIME_NAMES = {"time", "t", "timestamp", "times", "zeit", "tiempo", "temps", "tempo",
+               "seconds", "sec"}
+
+
+_TIME_SUFFIX = re.compile(r"(?:_|\s*\()(s|ms|us|sec|seconds)\)?$")
+
+
+def is_time_name(name: str) -> bool:
+    """Whether a column's name says it holds times: time, t, timestamp (and in German,
+    Spanish, French, Italian), with or without a unit (``time [ms]``, ``time_s``,
+    ``Time (s)``)."""
+    base = name[:name.rindex("[")] if _bracketed(name) else name
+    base = _TIME_SUFFIX.sub("", base.strip().lower()).strip()
+    return base in _TIME_NAMES
+
+
+def _time_suffix(name: str) -> str:
+    """The unit a time column's name ends in without brackets (``t_ms``, ``Time (s)``)."""
+    found = _TIME_SUFFIX.search(name.strip().lower())
+    return found.group(1) if found and is_time_name(name) else ""
 
 
 def _timestamps(col: Any) -> NDArray[np.float64] | None:
@@ -400,11 +434,45 @@ def _audio(path: Path, channel: str | None) -> Channel:
     if data.shape[0] < info.frames:
         raise MeasurementError(f"{path}: truncated: {data.shape[0]} of the {info.frames} "
                                "frames its header announces")
+    declared = _wav_declared_frames(path, info.channels, info.subtype)
+    if declared is not None and data.shape[0] < declared:
+        raise MeasurementError(f"{path}: truncated: {data.shape[0]} of the {declared} "
+                               "frames its header announces (the file ends early)")
     x = data[:, int(name)]
     # a float WAV may hold its samples in physical units (a collector's calibrated export),
     # not a fraction of full scale: beyond +-1 it says so itself
     beyond = info.subtype in ("FLOAT", "DOUBLE") and float(np.max(np.abs(x))) > 1.0
     return Channel(x, float(rate), name, "" if beyond else "full scale")
+
+
+_WAV_BYTES = {"PCM_U8": 1, "PCM_S8": 1, "PCM_16": 2, "PCM_24": 3, "PCM_32": 4,
+              "FLOAT": 4, "DOUBLE": 8, "ULAW": 1, "ALAW": 1}
+
+
+def _wav_declared_frames(path: Path, channels: int, subtype: str) -> int | None:
+    """The frames a RIFF WAVE file's data chunk declares, or None where it is no plain
+    RIFF/PCM file or declares no size (0 or 0xFFFFFFFF: a stream never finalized).
+    libsndfile reads what is there and reports that as the file's length, so a file cut
+    short (a copy interrupted, a logger losing power) would pass as a shorter record."""
+    width = _WAV_BYTES.get(subtype)
+    if width is None:
+        return None
+    size = path.stat().st_size
+    with path.open("rb") as f:
+        head = f.read(12)
+        if len(head) < 12 or head[:4] != b"RIFF" or head[8:12] != b"WAVE":
+            return None
+        pos = 12
+        while pos + 8 <= size:
+            f.seek(pos)
+            chunk = f.read(8)
+            length = int.from_bytes(chunk[4:8], "little")
+            if chunk[:4] == b"data":
+                if length in (0, 0xFFFFFFFF):
+                    return None
+                return length // (width * channels)
+            pos += 8 + length + (length & 1)
+    return None
 
 
 # -- arrays of several channels --------------------------------------------------------

@@ -74,7 +74,7 @@ def rpm_per_unit(text: str) -> float | None:
 
 
 # a time column's declared unit -> seconds per unit; a rate field's -> Hz per unit
-_SECONDS = {"s": 1.0, "sec": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6, "μs": 1e-6,
+_SECONDS = {"s": 1.0, "sec": 1.0, "seconds": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6, "μs": 1e-6,
             "min": 60.0}
 _HERTZ = {"hz": 1.0, "1/s": 1.0, "khz": 1e3, "s/s": 1.0, "sa/s": 1.0}
 

@@ -149,8 +149,13 @@ def _jobs(args: argparse.Namespace) -> list[Any]:
         raise GearSimError("import: no file given (FILE ... or --manifest FILE)")
     if not args.output:
         raise GearSimError("import: -o OUTPUT is required (a recording, or a directory)")
-    into_dir = len(rows) > 1 or args.output.endswith("/") or Path(args.output).is_dir()
     out_dir = Path(args.output)
+    if (out_dir / "metadata.yaml").is_file():
+        # a recording is a directory too: writing into it would bury a second recording
+        # inside the first, where no tool looks for it
+        raise GearSimError(f"-o {out_dir}: a recording already (it holds metadata.yaml), "
+                           "not overwriting; give a new name, or a directory to import into")
+    into_dir = len(rows) > 1 or args.output.endswith("/") or out_dir.is_dir()
     if into_dir and out_dir.exists() and not out_dir.is_dir():
         raise GearSimError(f"-o {out_dir}: not a directory")
     jobs = []
