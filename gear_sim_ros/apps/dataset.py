@@ -157,7 +157,7 @@ def run_unit(pop: Population, unit: int, out: Path) -> dict[str, Any]:
     try:
         text = pop.scenario_text(unit)
         (partial / f"{name}.yaml").write_text(text)
-        box = GearboxRun(None, pop.scenario(unit))
+        box = GearboxRun(None, pop.scenario(unit, text))
         params = dict(box.params)
         settings = IndicatorSettings.from_params(defaults(["diagnostics"]))
         stream = IndicatorStream(settings, GearboxView.from_params(params))

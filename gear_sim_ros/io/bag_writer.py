@@ -253,7 +253,8 @@ class BagWriter:
         if msgtype not in self._schemas:
             self._schemas[msgtype] = writer.register_schema(msgtype, "ros2msg", text.encode())
         profiles = qos if qos is not None else [qos_profile()]
-        meta = {"offered_qos_profiles": yaml.safe_dump(profiles, sort_keys=False).strip(),
+        meta = {"offered_qos_profiles": yaml.dump(profiles, Dumper=_DUMPER,
+                                                  sort_keys=False).strip(),
                 "topic_type_hash": type_hash}
         cid = writer.register_channel(name, "cdr", self._schemas[msgtype], meta)
         self.topics[name] = _Topic(name, msgtype, profiles, type_hash, cid)
@@ -366,8 +367,9 @@ class BagWriter:
         try:
             self._release_reserve()
             try:
-                writer.add_metadata("rosbag2", {"serialized_metadata": yaml.safe_dump(
-                    self.metadata()["rosbag2_bagfile_information"], sort_keys=False)})
+                writer.add_metadata("rosbag2", {"serialized_metadata": yaml.dump(
+                    self.metadata()["rosbag2_bagfile_information"], Dumper=_DUMPER,
+                    sort_keys=False)})
                 if self.custom_data:
                     writer.add_metadata("custom_data", self.custom_data)
                 writer.finish()

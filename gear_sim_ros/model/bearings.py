@@ -28,7 +28,7 @@ from scipy import signal
 from scipy.special import erf as _erf
 
 from gear_sim_ros.errors import GearSimError
-from gear_sim_ros.model.sensor import NoisePages, noise
+from gear_sim_ros.model.sensor import NoisePages
 
 MM_PER_INCH = 25.4
 FAULT_KINDS = ("outer", "inner", "ball", "cage")
@@ -358,6 +358,7 @@ class BearingPath:
         self.wear = dict.fromkeys(self.gear, 0.0)
         self.trains: dict[str, ImpactTrain | None] = dict.fromkeys(self.gear)
         self.wear_noise: dict[str, NoisePages] = {}
+        self.pass_noise: dict[int, NoisePages] = {}   # each pass's strike and strength
         self.set_params(params)
 
     def set_params(self, params: Mapping[str, Any]) -> None:
@@ -485,7 +486,7 @@ class BearingPath:
         d = self.geometry[b].element_diameter_mm
         width = self.defect_mm[b] if self.defect_mm[b] > 0.0 else 0.0
         share = min(1.0, (width + self.track_mm) / (math.pi * d))
-        z = noise(seed + 2 ** 40, int(idx[0]), int(idx.shape[0]))
+        z = self._pass_draws(seed + 2 ** 40, idx)
         return np.asarray(0.5 * (1.0 + _erf(z / math.sqrt(2.0))) < share, dtype=np.float64)
 
     def _scatter(self, idx: NDArray[np.int64], seed: int) -> NDArray[np.float64]:
@@ -495,8 +496,16 @@ class BearingPath:
         vary; Randall & Antoni 2011's model of a localized fault, section 3.1, has random
         amplitudes). The defect-size law gives the mean impact. Drawn for each pass from
         its index (sensor.noise, so cut-independent)."""
-        z = noise(seed + 2 ** 41, int(idx[0]), int(idx.shape[0]))
+        z = self._pass_draws(seed + 2 ** 41, idx)
         return np.asarray(np.exp(self.scatter * z - 0.5 * self.scatter ** 2))
+
+    def _pass_draws(self, key: int, idx: NDArray[np.int64]) -> NDArray[np.float64]:
+        """noise(key, idx[0], len(idx)), paged: a block holds a few passes, and drawing a
+        page of them for each block took a sixth of a data set's unit."""
+        pages = self.pass_noise.get(key)
+        if pages is None:
+            pages = self.pass_noise[key] = NoisePages(key)
+        return pages.take(int(idx[0]), int(idx.shape[0]))
 
     def _impulse(self, b: str, rpm: NDArray[np.float64]) -> NDArray[np.float64] | float:
         """Each impact's impulse at the centre of the load zone (N s): the one set, or a
