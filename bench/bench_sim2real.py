@@ -113,15 +113,26 @@ def _unit_margins(path: Path) -> list[float]:
 
 def kernel_ceiling(seconds: float, cores: int) -> float:
     """Records per second the physics alone gives: a 2 s cwru_rig record of each class
-    simulated in-process with nothing written, times the cores."""
+    simulated in-process with nothing written, times the cores. Each class is run once
+    for a tenth of a second first, untimed: the first call in a process loads (or
+    compiles) its kernels from numba's cache, seconds that each worker of the data set
+    pays once for its hundreds of records, and that read a ceiling of 0.73 records/s on a
+    machine whose data set ran at 18 (2026-12-25)."""
     from gear_sim_ros.model.runner import GearboxRun
-    t0 = time.perf_counter()
-    n = 0
-    for kind in CLASSES:
+
+    def params(kind: str) -> dict[str, object]:
         p: dict[str, object] = {"preset": "cwru_rig"}
         if kind != "none":
             p.update({"bearing1_fault": kind, "bearing1_defect_mm": 0.4})
-        box = GearboxRun(p)
+        return p
+
+    for kind in CLASSES:
+        warm = GearboxRun(params(kind))
+        warm.step(round(0.1 * warm.fs))
+    t0 = time.perf_counter()
+    n = 0
+    for kind in CLASSES:
+        box = GearboxRun(params(kind))
         box.step(round(seconds * box.fs))
         n += 1
     return cores * n / (time.perf_counter() - t0)

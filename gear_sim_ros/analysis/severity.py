@@ -33,20 +33,21 @@ def iso_band_hz(speed_rpm: float) -> tuple[float, float]:
     return (2.0, 1000.0) if speed_rpm < LOW_SPEED_RPM else (10.0, 1000.0)
 
 
-def velocity_rms_mm_s(acceleration_m_s2: NDArray[np.float64], fs: float,
-                      band_hz: tuple[float, float]) -> float:
-    """The RMS (mm/s) of the velocity whose derivative is ``acceleration_m_s2`` (m/s^2,
-    sampled at ``fs``), over ``band_hz``: Parseval over the band's bins of the one-sided
-    spectrum, each divided by 2 pi f, of the record weighted by a Hann window (its mean
-    square normalised out, as an FFT analyser's overall level). One FFT sees the record as
-    periodic: unweighted, the step from its last sample to its first, and a slow drift
-    that does not fit the record a whole number of times, leak into the band as 1/f, which
-    the integration's 1/f turns into 1/f^2 (a 4.4 Hz drift read the 10-1000 Hz velocity
-    of 10 s 1.7 times too high, of 1 s 2.7 times; CWRU 130's 2-1000 Hz velocity 0.47 mm/s
-    for 0.19). A Tukey window's short tapers do not serve here: on a 1 s window they leak
-    the drift themselves. NaN when the record is shorter than one period of the band's low
-    edge (its spectrum would have no bin at or below it)."""
-    x = np.asarray(acceleration_m_s2, dtype=np.float64)
+def band_rms(x: NDArray[np.float64], fs: float, band_hz: tuple[float, float], *,
+             integrate: bool = False) -> float:
+    """The RMS of ``x`` (sampled at ``fs``) over ``band_hz``, or with ``integrate`` that of
+    the signal whose derivative it is (in x's unit times seconds): Parseval over the band's
+    bins of the one-sided spectrum, each divided by 2 pi f when integrating, of the record
+    weighted by a Hann window (its mean square normalised out, as an FFT analyser's overall
+    level). One FFT sees the record as periodic: unweighted, the step from its last sample
+    to its first, and a slow drift that does not fit the record a whole number of times,
+    leak into the band as 1/f, which the integration's 1/f turns into 1/f^2 (a 4.4 Hz
+    drift read the 10-1000 Hz velocity of 10 s 1.7 times too high, of 1 s 2.7 times; CWRU
+    130's 2-1000 Hz velocity 0.47 mm/s for 0.19). A Tukey window's short tapers do not
+    serve here: on a 1 s window they leak the drift themselves. NaN when the record is
+    shorter than one period of the band's low edge (its spectrum would have no bin at or
+    below it)."""
+    x = np.asarray(x, dtype=np.float64)
     lo, hi = band_hz
     if not 0.0 < lo < hi:
         raise GearSimError(f"band {lo:g}-{hi:g} Hz: expected 0 < low < high")
@@ -57,11 +58,18 @@ def velocity_rms_mm_s(acceleration_m_s2: NDArray[np.float64], fs: float,
     spec = np.fft.rfft((x - np.mean(x)) * window)
     f = np.fft.rfftfreq(n, 1.0 / fs)
     keep = (f >= lo) & (f <= min(hi, 0.5 * fs))
-    v = spec[keep] / (2.0 * np.pi * f[keep])
+    v = spec[keep] / (2.0 * np.pi * f[keep]) if integrate else spec[keep]
     # one-sided: each bin but DC and Nyquist stands for two
     weight = np.where((f[keep] == 0.0) | (f[keep] == 0.5 * fs), 1.0, 2.0)
     ms = float(np.sum(weight * np.abs(v) ** 2)) / (n * float(np.sum(window * window)))
-    return 1000.0 * float(np.sqrt(ms))
+    return float(np.sqrt(ms))
+
+
+def velocity_rms_mm_s(acceleration_m_s2: NDArray[np.float64], fs: float,
+                      band_hz: tuple[float, float]) -> float:
+    """The RMS (mm/s) of the velocity whose derivative is ``acceleration_m_s2`` (m/s^2,
+    sampled at ``fs``), over ``band_hz``, by band_rms."""
+    return 1000.0 * band_rms(acceleration_m_s2, fs, band_hz, integrate=True)
 
 
 def iso_zone(velocity_mm_s: float, boundaries: tuple[float, float, float] = GROUP2_RIGID_MM_S

@@ -12,26 +12,14 @@ import math
 from typing import Any
 
 import numpy as np
-from scipy import signal
 
 from gear_sim_ros.analysis.poincare import poincare_section
 from gear_sim_ros.analysis.regime import classify
-from gear_sim_ros.analysis.severity import velocity_rms_mm_s
+from gear_sim_ros.analysis.severity import band_rms, velocity_rms_mm_s
 from gear_sim_ros.model.integrator import Block, StreamingIntegrator
 from gear_sim_ros.model.presets import PRESETS
 
 SETTLE_S = 1.0
-
-
-def band_rms(x: np.ndarray[Any, Any], rate_hz: float, lo_hz: float, hi_hz: float) -> float:
-    """RMS of x within [lo_hz, hi_hz) by its spectrum, x Hann-weighted (its mean square
-    normalised out), as severity.velocity_rms_mm_s: unweighted, the step from the record's
-    last sample to its first leaks into the band as 1/f."""
-    w = signal.windows.hann(x.size, sym=False)
-    spec = np.fft.rfft((x - x.mean()) * w)
-    f = np.fft.rfftfreq(x.size, 1.0 / rate_hz)
-    keep = (f >= lo_hz) & (f < hi_hz)
-    return float(np.sqrt(2.0 * np.sum(np.abs(spec[keep]) ** 2) / (x.size * np.sum(w * w))))
 
 
 def levels(name: str, seconds: float = 3.0) -> dict[str, Any]:
@@ -64,7 +52,7 @@ def levels(name: str, seconds: float = 3.0) -> dict[str, Any]:
                                      else float(v["fm"]) * float(v["bc_um"])),
             "regime": "no mesh" if meshless else regime.label})
     out["acceleration_rms_m_s2"] = float(np.sqrt(np.mean(a * a)))
-    out["acceleration_rms_below_1khz_m_s2"] = band_rms(a, fa, 1.0, 1000.0)
+    out["acceleration_rms_below_1khz_m_s2"] = band_rms(a, fa, (1.0, 1000.0))
     out["velocity_rms_10_1000hz_mm_s"] = velocity_rms_mm_s(a, fa, (10.0, 1000.0))
     return out
 
