@@ -11,6 +11,9 @@ gear/condition (the truth: unknown, or the --label given). Its metadata (metadat
 custom_data and an MCAP metadata record) names the source file, its SHA-256, the channel
 and every import option. Nothing is written unless the whole file reads and checks clean:
 the recording is written under a temporary name beside its target and renamed at the end.
+
+The options and the error are in import_options, the speed and the stretch kept in
+import_speed; this module checks the samples and writes the recording.
 """
 
 from __future__ import annotations
@@ -19,7 +22,6 @@ import math
 import shutil
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
@@ -28,8 +30,19 @@ import numpy as np
 import yaml
 from numpy.typing import NDArray
 
-from gear_sim_ros.analysis.tsa import rising_edges
-from gear_sim_ros.errors import GearSimError
+from gear_sim_ros.apps.import_options import (  # noqa: F401  (re-exported)
+    OPTIONS,
+    Imported,
+    ImportFileError,
+    ImportOptions,
+    is_float,
+)
+from gear_sim_ros.apps.import_speed import (  # noqa: F401  (re-exported)
+    span_of,
+    speed_of,
+    synthesized_tacho,
+    tacho_speed,
+)
 from gear_sim_ros.io.bag_writer import STORE, BagWriter, qos_profile
 from gear_sim_ros.io.layout import ACCEL_TOPIC, CONDITION_TOPIC, PARAMETERS_TOPIC
 from gear_sim_ros.io.measurement import (
@@ -41,78 +54,16 @@ from gear_sim_ros.io.measurement import (
     sha256,
 )
 from gear_sim_ros.io.offline import CLOCK, FLOAT64_MULTI_ARRAY, STRING, block_cdr, clock_cdr
-from gear_sim_ros.io.units import declared, rpm_per_unit
+from gear_sim_ros.io.units import declared
 from gear_sim_ros.model.bearing_catalogue import bearing, parse_geometry
 from gear_sim_ros.model.bearings import FAULT_KINDS, Geometry
 from gear_sim_ros.model.schema import ParameterError, ParamValue, resolve, with_preset
-from gear_sim_ros.model.sensor import TACHO_DUTY, TACHO_HIGH_V
 
 G = 9.80665
 UNITS = ("g", "m/s2", "mm/s2", "V")
 _TO_M_S2 = {"g": G, "m/s2": 1.0, "mm/s2": 1e-3}
 LABELS = ("none", *FAULT_KINDS)
 PUBLISH_RATE_HZ = 50.0       # blocks per second, as gear_node's default
-# the options a manifest's columns may set (named as the options, - as _)
-OPTIONS = ("file", "output", "format", "channel", "fs", "units", "sensitivity_mv_per_g",
-           "scale", "rpm", "shaft_hz", "tacho", "ppr", "preset", "params", "bearing",
-           "bearing_geometry", "label", "resample_hz", "start_s", "end_s")
-
-
-class ImportFileError(GearSimError):
-    """A measurement that cannot be imported as asked."""
-
-
-@dataclass
-class ImportOptions:
-    """Every option of one file's import (the command's, or a manifest row's)."""
-
-    file: str
-    output: str
-    format: str | None = None
-    channel: str | None = None
-    fs: str | None = None
-    units: str | None = None           # None: the file's declared unit, else g
-    sensitivity_mv_per_g: float | None = None
-    scale: float = 1.0                 # the file's samples times this are in --units
-    start_s: float | None = None       # the stretch of the file kept (default: all of it)
-    end_s: float | None = None
-    rpm: str | None = None
-    shaft_hz: float | None = None
-    tacho: str | None = None
-    ppr: int = 1
-    preset: str | None = None
-    params: str | None = None
-    bearing: list[str] = field(default_factory=list)
-    bearing_geometry: str | None = None
-    label: str | None = None
-    resample_hz: float | None = None
-
-    def record(self) -> dict[str, Any]:
-        """The options as given, for the recording's metadata."""
-        return {k: v for k, v in self.__dict__.items() if v not in (None, [], "")}
-
-
-@dataclass(frozen=True)
-class Imported:
-    """What an import wrote, for the command's report."""
-
-    output: Path
-    samples: int
-    fs_hz: float
-    speed_rpm: float
-    tacho: str                      # "measured" or "synthesized"
-    clipped: list[tuple[float, float]]
-    bearings: dict[str, str]
-    flat: list[tuple[float, float]] = field(default_factory=list)   # stuck sections, s
-    notes: list[str] = field(default_factory=list)   # what the user should know of it
-
-
-def _is_float(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
 
 
 def _rate(opts: ImportOptions) -> float | None:
@@ -120,7 +71,7 @@ def _rate(opts: ImportOptions) -> float | None:
     (read_rate); None when not given."""
     if opts.fs is None or opts.fs == "":
         return None
-    if _is_float(opts.fs):
+    if is_float(opts.fs):
         return float(opts.fs)
     try:
         return read_rate(opts.file, opts.fs, opts.format)
@@ -213,127 +164,6 @@ def _bearing_name(b: str) -> bool:
         and 1 <= int(b.rstrip("b")) <= 4
 
 
-def tacho_speed(level: NDArray[np.float64], fs: float, ppr: int
-                ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """(speed in rpm at every sample, pulse times) from a tachometer's level: the rising
-    edges through the level half-way between its low and high (1st and 99th percentiles),
-    as the project's synchronous averaging reads gear/tacho; between pulses the speed is
-    interpolated, held at the ends."""
-    lo, hi = np.percentile(level, [1, 99])
-    if not hi > lo:
-        raise ImportFileError("the tachometer channel is flat: no pulses")
-    t = np.arange(level.shape[0]) / fs
-    edges = rising_edges(t, level, 0.5 * (lo + hi))
-    if edges.shape[0] < 3:
-        raise ImportFileError(f"the tachometer channel has {edges.shape[0]} pulses; at least 3 "
-                           "are needed for a speed")
-    rev = np.diff(edges) * ppr
-    mid = 0.5 * (edges[1:] + edges[:-1])
-    return np.asarray(np.interp(t, mid, 60.0 / rev), dtype=np.float64), edges
-
-
-def _span(opts: ImportOptions, fs: float, n: int) -> slice:
-    """The samples --start-s and --end-s keep of a file of ``n`` at ``fs`` (all by default):
-    a stretch without a dropout, a run-up or a clipped burst."""
-    duration = n / fs
-    start = 0.0 if opts.start_s is None else float(opts.start_s)
-    end = duration if opts.end_s is None else float(opts.end_s)
-    if not (math.isfinite(start) and math.isfinite(end) and 0.0 <= start < end):
-        raise ImportFileError(f"--start-s {start:g} --end-s {end:g}: expected 0 <= start < end "
-                              f"(the file holds {duration:.3f} s)")
-    if end > duration + 0.5 / fs:
-        raise ImportFileError(f"--end-s {end:g}: the file holds {duration:.3f} s")
-    return slice(round(start * fs), min(n, round(end * fs)))
-
-
-def _given_speed(opts: ImportOptions, src: Path, fs: float, n_file: int, span: slice
-                 ) -> NDArray[np.float64] | None:
-    """The speed --rpm or --shaft-hz gives the stretch ``span`` of a file of ``n_file``
-    samples, in rpm a sample: a number, a field of the file holding one, or a channel of
-    speeds beside the samples (a logger's rpm column, a drive's speed signal), one a
-    sample; None when neither is given."""
-    n = span.stop - span.start
-    if not opts.rpm:
-        return None if opts.shaft_hz is None else np.full(n, 60.0 * float(opts.shaft_hz))
-    if _is_float(opts.rpm):
-        return np.full(n, float(opts.rpm))
-    try:
-        ch = read_channel(src, opts.rpm, opts.format)
-    except MeasurementError as exc:
-        raise ImportFileError(f"--rpm {opts.rpm!r}: not a number, nor as a field of the file: "
-                              f"{exc}") from None
-    per = rpm_per_unit(ch.units)
-    if per is None:
-        d = declared(ch.units)
-        what = f" ({d.quantity})" if d.quantity else ""
-        raise ImportFileError(f"--rpm {opts.rpm!r}: the file gives it the unit "
-                              f"{ch.units!r}{what}, not a speed (rpm, 1/min, Hz, rad/s)")
-    v = ch.samples * per
-    if v.size == 1:
-        return np.full(n, float(v[0]))
-    v = _on_grid(v, ch.fs_hz, fs, n_file, f"--rpm {opts.rpm!r}")[span]
-    if not np.all(np.isfinite(v)) or not float(np.min(v)) > 0.0:
-        raise ImportFileError(f"--rpm {opts.rpm!r}: speeds must be finite and above 0 rpm "
-                              f"(the lowest is {float(np.nanmin(v)):g}); cut the standstill")
-    return np.asarray(v, dtype=np.float64)
-
-
-def synthesized_tacho(rpm: NDArray[np.float64], fs: float, ppr: int) -> NDArray[np.float64]:
-    """gear_node's tacho level from a speed: high while ppr x the shaft's turns (from 0 at
-    the first sample) is in the first TACHO_DUTY of a unit."""
-    turns = np.concatenate(([0.0], np.cumsum(rpm[:-1]) / (60.0 * fs))) * ppr
-    return np.where(turns - np.floor(turns) < TACHO_DUTY, TACHO_HIGH_V, 0.0)
-
-
-def _speed(opts: ImportOptions, src: Path, fs: float, n_file: int, span: slice
-           ) -> tuple[NDArray[np.float64], NDArray[np.float64], str]:
-    """(speed in rpm a sample, tacho level a sample, "measured" or "synthesized") of the
-    stretch ``span`` of a file of ``n_file`` samples: from its tachometer channel's edges,
-    or its speed channel, or the constant speed given (a tacho made from it)."""
-    if opts.tacho:
-        try:
-            tch = read_channel(src, opts.tacho, opts.format)
-        except MeasurementError as exc:
-            raise ImportFileError(f"--tacho: {exc}") from None
-        tacho = np.asarray(_on_grid(tch.samples, tch.fs_hz, fs, n_file,
-                                    f"--tacho {opts.tacho!r}")[span],
-                           dtype=np.float64)
-        if not np.all(np.isfinite(tacho)):
-            raise ImportFileError(f"--tacho {opts.tacho!r}: NaN or infinite samples")
-        if opts.ppr < 1:
-            raise ImportFileError(f"--ppr {opts.ppr}: expected 1 or more pulses per revolution")
-        rpm_series, _ = tacho_speed(tacho, fs, opts.ppr)
-        return rpm_series, tacho, "measured"
-    speed = _given_speed(opts, src, fs, n_file, span)
-    if speed is None:
-        raise ImportFileError(f"{src}: no speed: give --rpm N, --shaft-hz N or a "
-                           "tachometer channel (--tacho NAME --ppr N)")
-    return speed, synthesized_tacho(speed, fs, opts.ppr), "synthesized"
-
-
-def _on_grid(level: NDArray[np.float64], level_fs: float | None, fs: float, n: int,
-             name: str) -> NDArray[np.float64]:
-    """A tachometer's level or a speed channel on the vibration channel's grid of ``n``
-    samples at ``fs``: as it is where it shares that grid; linearly interpolated from its
-    own rate where the file gives it one (a DAQ's counter or tacho task at another rate
-    than the accelerometer's, as TDMS files hold them), so that each edge keeps its
-    crossing time. ``name``: the option that named it, for the messages."""
-    if level.shape[0] == n and (level_fs is None or abs(level_fs - fs) <= 1e-9 * fs):
-        return level
-    if level_fs is None:
-        raise ImportFileError(f"{name}: {level.shape[0]} samples, the channel {n}, and the "
-                              "file gives it no rate of its own: it must share the channel's "
-                              "grid (or hold one number)")
-    span_t, span = level.shape[0] / level_fs, n / fs
-    if abs(span_t - span) > 2.0 / min(level_fs, fs):
-        raise ImportFileError(f"{name}: {span_t:.4f} s at {level_fs:g} Hz, the "
-                              f"channel {span:.4f} s at {fs:g} Hz: they must cover the same "
-                              "time")
-    t = np.arange(n) / fs
-    return np.asarray(np.interp(t, np.arange(level.shape[0]) / level_fs, level),
-                      dtype=np.float64)
-
-
 def import_file(opts: ImportOptions) -> Imported:
     """Read, check and write one file; ImportFileError (nothing written) on any problem."""
     src = Path(opts.file)
@@ -362,11 +192,11 @@ def import_file(opts: ImportOptions) -> Imported:
         raise ImportFileError(f"{src}: no sample rate: the format carries none; give --fs N "
                            "(Hz) or --fs FIELD (the field holding it)")
     if not (math.isfinite(fs) and 1000.0 <= fs <= 1.0e6):
-        given = "" if opts.fs is None or _is_float(opts.fs) else (
+        given = "" if opts.fs is None or is_float(opts.fs) else (
             f" (read from the file's {opts.fs!r}: a column of times must be in seconds)")
         raise ImportFileError(f"--fs {fs:g}: expected a sample rate in [1000, 1e6] Hz{given}")
     n_file = ch.samples.shape[0]
-    span = _span(opts, fs, n_file)
+    span = span_of(opts, fs, n_file)
     x = ch.samples[span]
     bad = np.flatnonzero(~np.isfinite(x))
     if bad.size:
@@ -394,7 +224,7 @@ def import_file(opts: ImportOptions) -> Imported:
     accel = _acceleration(x * (opts.scale * factor), units, opts.sensitivity_mv_per_g)
     ratio = _resampling(opts.resample_hz, fs)
     geometries, designations = _bearings(opts)
-    rpm_series, tacho, tacho_kind = _speed(opts, src, fs, n_file, span)
+    rpm_series, tacho, tacho_kind = speed_of(opts, src, fs, n_file, span)
     clipped = clipped_runs(x)          # on the file's own samples, where the rail is
     flat = flat_runs(x)
     source_fs = fs
