@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import math
+import os
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
@@ -875,12 +876,54 @@ def test_a_batch_imports_each_file_by_its_manifest_row(tmp_path: Path) -> None:
     assert p.returncode == 2, p.stderr
     assert "columns that are no option, not used: comment" in p.stderr, p.stderr
     assert "nan.npy" in p.stderr and "NaN" in p.stderr and "1 of 3 files" in p.stderr
+    # standard error is a pipe here, no terminal: each file's line, no bar between them
+    assert "\r" not in p.stderr and "file/s" not in p.stderr, p.stderr
+    assert all(ln.startswith("gear_sim: ") for ln in p.stderr.splitlines()), p.stderr
     assert sorted(q.name for q in out.iterdir()) == ["a_run", "b_run"]
     a, b = Recording(out / "a_run"), Recording(out / "b_run")
     assert np.allclose(_accel(a), _signal(seed=1) * 9.80665)
     assert np.allclose(_accel(b), _signal(seed=2))          # the row's m/s2
     assert np.allclose(b.series("/gear/shaft1_speed")[1], 1500.0)
     assert a.conditions()[0]["truth"] == "outer" and b.conditions()[0]["truth"] != "outer"
+
+
+def test_a_batch_draws_its_progress_bar_on_a_terminal(tmp_path: Path) -> None:
+    """On a terminal (a pseudo-terminal as standard error) the batch draws its bar."""
+    import fcntl
+    import pty
+    import struct
+    import termios
+
+    sources = []
+    for k in range(2):
+        sources.append(str(tmp_path / f"run{k}.npy"))
+        np.save(sources[-1], _signal(seed=k))
+    leader, follower = pty.openpty()
+    # a terminal of 30 x 100: one of no size (a bare pty's 0 x 0) gets no bar from tqdm
+    fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 30, 100, 0, 0))
+    try:
+        try:
+            p = subprocess.run([str(executable("gear_sim")), "import", *sources, "-o",
+                                f"{tmp_path / 'out'}/", "--fs", str(FS), "--rpm", "1797"],
+                               stdout=subprocess.PIPE, stderr=follower, env=ros_env(),
+                               timeout=300, check=False)
+        finally:
+            os.close(follower)
+        seen = b""
+        while True:
+            try:
+                chunk = os.read(leader, 65536)
+            except OSError:        # the terminal's other end closed: all of it read
+                break
+            if not chunk:
+                break
+            seen += chunk
+    finally:
+        os.close(leader)
+    text = seen.decode(errors="replace")
+    assert p.returncode == 0, text
+    assert "import: 100%" in text and "2/2" in text, text
+    assert text.count("gear_sim: imported ") == 2, text
 
 
 def test_diagnose_refuses_a_record_too_large_for_memory_and_names_the_window(

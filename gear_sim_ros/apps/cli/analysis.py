@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from gear_sim_ros.apps.cli.common import _analysis_overrides, _overrides
+from gear_sim_ros.apps.cli.common import _analysis_overrides, _overrides, no_progress_bar
 from gear_sim_ros.errors import GearSimError
 
 
@@ -120,7 +120,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     sweep = SweepSpec.parse(args.range, _overrides(args), args.duration, args.settle)
     total = len(sweep.values) * (2 if args.mode == "continuation" else 1)
     with tqdm(total=total, unit="pt", desc=f"sweep {sweep.name}", file=sys.stderr,
-              disable=args.quiet) as bar:
+              disable=no_progress_bar(args.quiet)) as bar:
         result = run_sweep(sweep, args.mode, args.jobs, args.scheduler, bar.update)
     csv_path = Path(args.csv) if args.csv else out.with_suffix(".csv")
     write_csv(result, csv_path)

@@ -1,9 +1,10 @@
-"""Helpers that the gear_sim commands share: parameter overrides, checks."""
+"""Helpers that the gear_sim commands share: parameter overrides, checks, the progress bar."""
 
 from __future__ import annotations
 
 import argparse
 import math
+import sys
 
 from gear_sim_ros.errors import GearSimError
 from gear_sim_ros.model.schema import ParamValue, parse_assignment, resolve
@@ -44,3 +45,10 @@ def _analysis_overrides(args: argparse.Namespace) -> dict[str, ParamValue]:
                                "the gearbox, use the diagnostics parameters (gear_sim params)")
         values[name] = value
     return values
+
+
+def no_progress_bar(quiet: bool) -> bool:
+    """Whether a command's progress bar stays off: with --quiet, and where standard error
+    is no terminal (a log file, a pipe, CI), as pip's and tqdm's own default do: there a
+    bar is a run of carriage returns that interleaves with each item's line."""
+    return quiet or not sys.stderr.isatty()

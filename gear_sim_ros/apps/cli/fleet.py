@@ -28,6 +28,7 @@ def cmd_dataset(args: argparse.Namespace) -> int:
 def _dataset(args: argparse.Namespace, pool: ProcessPoolExecutor | None) -> int:
     from tqdm import tqdm
 
+    from gear_sim_ros.apps.cli.common import no_progress_bar
     from gear_sim_ros.apps.dataset import generate, unit_name
     from gear_sim_ros.model.population import Population
 
@@ -35,7 +36,7 @@ def _dataset(args: argparse.Namespace, pool: ProcessPoolExecutor | None) -> int:
     out = Path(args.output)
     total = 1 if args.unit is not None else pop.units
     with tqdm(total=total, unit="unit", desc=f"dataset {Path(args.spec).name}",
-              file=sys.stderr, disable=args.quiet) as bar:
+              file=sys.stderr, disable=no_progress_bar(args.quiet)) as bar:
         manifest = generate(pop, out, args.jobs or 1, args.scheduler, args.unit, bar.update,
                             pool)
     failed = manifest["failed"]

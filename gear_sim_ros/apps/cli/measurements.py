@@ -177,13 +177,14 @@ def _jobs(args: argparse.Namespace) -> list[Any]:
 def cmd_import(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
+    from gear_sim_ros.apps.cli.common import no_progress_bar
     from gear_sim_ros.apps.importer import import_file
 
     jobs = _jobs(args)
     failed = 0
     single = len(jobs) == 1
     with tqdm(total=len(jobs), unit="file", desc="import", file=sys.stderr,
-              disable=args.quiet or single) as bar:
+              disable=no_progress_bar(args.quiet) or single) as bar:
         for job in jobs:
             try:
                 got = import_file(job)
