@@ -15,12 +15,12 @@ import numpy as np
 import pytest
 import yaml
 
+from gear_sim_ros.apps.import_speed import tacho_speed
 from gear_sim_ros.apps.importer import (
     ImportFileError,
     ImportOptions,
     import_file,
     measurement_condition,
-    tacho_speed,
 )
 from gear_sim_ros.apps.trend import labels_at
 from gear_sim_ros.errors import RecordingError

@@ -30,19 +30,8 @@ import numpy as np
 import yaml
 from numpy.typing import NDArray
 
-from gear_sim_ros.apps.import_options import (  # noqa: F401  (re-exported)
-    OPTIONS,
-    Imported,
-    ImportFileError,
-    ImportOptions,
-    is_float,
-)
-from gear_sim_ros.apps.import_speed import (  # noqa: F401  (re-exported)
-    span_of,
-    speed_of,
-    synthesized_tacho,
-    tacho_speed,
-)
+from gear_sim_ros.apps.import_options import Imported, ImportFileError, ImportOptions, is_float
+from gear_sim_ros.apps.import_speed import span_of, speed_of, synthesized_tacho
 from gear_sim_ros.io.bag_writer import STORE, BagWriter, qos_profile
 from gear_sim_ros.io.layout import ACCEL_TOPIC, CONDITION_TOPIC, PARAMETERS_TOPIC
 from gear_sim_ros.io.measurement import (

@@ -91,7 +91,7 @@ def add_diagnose(sub: Any) -> None:
 
 def _options(args: argparse.Namespace, file: str, output: str, row: dict[str, str] | None
              ) -> Any:
-    from gear_sim_ros.apps.importer import OPTIONS, ImportOptions
+    from gear_sim_ros.apps.import_options import OPTIONS, ImportOptions
 
     given: dict[str, Any] = {f.name: getattr(args, f.name) for f in fields(ImportOptions)
                              if f.name not in ("file", "output") and hasattr(args, f.name)}
@@ -123,7 +123,7 @@ def _jobs(args: argparse.Namespace) -> list[Any]:
     rows: list[tuple[str, dict[str, str] | None]] = [(f, None) for f in args.files]
     unknown: set[str] = set()
     if args.manifest:
-        from gear_sim_ros.apps.importer import OPTIONS
+        from gear_sim_ros.apps.import_options import OPTIONS
 
         path = Path(args.manifest)
         try:
